@@ -1,0 +1,11 @@
+//! hockle: nonlinear dynamics of Kirchhoff rods (Goyal, Perkins & Lee 2005).
+//!
+//! The core (`rod`, `solver`, `geometry`, `observe`, `analytic`, `scenario`) knows nothing of
+//! windows or GPUs; `render`, `ui` and `sim_thread` build the viewer on top of it.
+
+pub mod observe;
+pub mod rod;
+pub mod scenario;
+pub mod simulation;
+pub mod snapshot;
+pub mod solver;
