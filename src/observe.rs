@@ -59,3 +59,181 @@ impl Observables {
         )
     }
 }
+
+use crate::geometry::Centerline;
+use crate::rod::{Constitutive, RodState};
+use nalgebra::Vector3;
+use std::f64::consts::PI;
+
+/// Normalizations of the paper: end tension by the Euler load 4π²A/L² (eq. 13), torque by
+/// 2πA/L (eq. 15), energy by 4π²A/L (eq. 16).
+#[derive(Clone, Copy, Debug)]
+pub struct Normalization {
+    /// Rod length L (m).
+    pub length_m: f64,
+    /// Reference bending stiffness A (N m²).
+    pub bending_stiffness: f64,
+}
+
+impl Normalization {
+    /// P from a tension f3 (N).
+    pub fn tension(&self, f3: f64) -> f64 {
+        f3 * self.length_m * self.length_m / (4.0 * PI * PI * self.bending_stiffness)
+    }
+    /// T from a torque q3 (N m).
+    pub fn torque(&self, q3: f64) -> f64 {
+        q3 * self.length_m / (2.0 * PI * self.bending_stiffness)
+    }
+    /// U from an energy (J).
+    pub fn energy(&self, e: f64) -> f64 {
+        e * self.length_m / (4.0 * PI * PI * self.bending_stiffness)
+    }
+}
+
+/// Trapezoidal integral of nodal values on a uniform grid of spacing `ds`.
+pub fn trapezoid(values: impl ExactSizeIterator<Item = f64>, ds: f64) -> f64 {
+    let n = values.len();
+    values
+        .enumerate()
+        .map(|(i, v)| if i == 0 || i + 1 == n { 0.5 * v } else { v })
+        .sum::<f64>()
+        * ds
+}
+
+/// Strain energies (bending, torsion) of `state` (J), trapezoidal over the nodes.
+pub fn strain_energies(state: &RodState, law: &Constitutive, ds: f64) -> (f64, f64) {
+    let n = state.nodes.len();
+    let mut b = 0.0;
+    let mut t = 0.0;
+    for (i, node) in state.nodes.iter().enumerate() {
+        let w = if i == 0 || i + 1 == n { 0.5 } else { 1.0 };
+        let (eb, et) = law.energy_density(i, &node.k, &node.f);
+        b += w * eb;
+        t += w * et;
+    }
+    (b * ds, t * ds)
+}
+
+/// Kinetic energy ∫ ½(m v² + ωᵀIω) ds of `state` (J).
+pub fn kinetic_energy(state: &RodState, law: &Constitutive, ds: f64) -> f64 {
+    let n = state.nodes.len();
+    state
+        .nodes
+        .iter()
+        .enumerate()
+        .map(|(i, node)| {
+            let w = if i == 0 || i + 1 == n { 0.5 } else { 1.0 };
+            let iw = law.inertia[i].component_mul(&node.w);
+            w * 0.5 * (law.mass[i] * node.v.norm_squared() + node.w.dot(&iw))
+        })
+        .sum::<f64>()
+        * ds
+}
+
+/// Twist Tw = (1/2π) ∫ κ3 ds (turns).
+pub fn twist(state: &RodState, ds: f64) -> f64 {
+    trapezoid(state.nodes.iter().map(|n| n.k.z), ds) / (2.0 * PI)
+}
+
+/// Loop angle φ (eq. 22): angle between a3(0) and a3 at the node farthest from the axis
+/// through the fixed clamp along a3(0) (rad).
+pub fn loop_angle(c: &Centerline) -> f64 {
+    let axis = c.tangent(0);
+    let origin = c.positions[0];
+    let mut best = 0.0;
+    let mut tip = 0;
+    for (i, p) in c.positions.iter().enumerate() {
+        let dist = axis.cross(&(p - origin)).norm();
+        if dist > best {
+            best = dist;
+            tip = i;
+        }
+    }
+    axis.dot(&c.tangent(tip)).clamp(-1.0, 1.0).acos()
+}
+
+/// Tangent derivative ∂a3/∂s at each node in inertial components: Lᵀ(κ × e3) (1/m).
+pub fn tangent_derivative(c: &Centerline, state: &RodState, i: usize) -> Vector3<f64> {
+    let k = state.nodes[i].k;
+    c.frames[i].transpose() * Vector3::new(k.y, -k.x, 0.0)
+}
+
+/// Change of writhe between two shapes of the rod with the same fixed end tangents, by
+/// Fuller's formula (turns):
+/// `ΔWr = (1/2π) ∫ (t0 × t1)·(t0' + t1') / (1 + t0·t1) ds`,
+/// exact for any pair whose tangents are never opposite; used step by step, where the
+/// tangents barely move, it follows the writhe of the rod closed by the clamp axis
+/// continuously through every deformation (docs/numerics.md).
+pub fn writhe_change(
+    tangents0: &[Vector3<f64>],
+    derivs0: &[Vector3<f64>],
+    tangents1: &[Vector3<f64>],
+    derivs1: &[Vector3<f64>],
+    ds: f64,
+) -> f64 {
+    let it = (0..tangents0.len()).map(|i| {
+        let (t0, t1) = (&tangents0[i], &tangents1[i]);
+        let denom = 1.0 + t0.dot(t1);
+        if denom < 1e-12 {
+            0.0
+        } else {
+            t0.cross(t1).dot(&(derivs0[i] + derivs1[i])) / denom
+        }
+    });
+    trapezoid(it, ds) / (2.0 * PI)
+}
+
+/// Writhe of the polyline `points` closed by two rays along `axis` (leaving the first point
+/// backward and the last point forward), by the Gauss double integral over segment pairs
+/// (the exact solid-angle form for straight segments). O(n²); a check for [`writhe_change`].
+pub fn writhe_gauss(points: &[Vector3<f64>], axis: &Vector3<f64>) -> f64 {
+    // Close with long segments instead of rays: 1e4 rod lengths is far enough for 1e-8.
+    let span: f64 = points.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    let far = 1e4 * span;
+    let mut pts = Vec::with_capacity(points.len() + 2);
+    pts.push(points[0] - axis * far);
+    pts.extend_from_slice(points);
+    pts.push(points[points.len() - 1] + axis * far);
+    let segs = pts.len() - 1;
+    let mut total = 0.0;
+    for i in 0..segs {
+        for j in (i + 2)..segs {
+            total += segment_pair_writhe(&pts[i], &pts[i + 1], &pts[j], &pts[j + 1]);
+        }
+    }
+    // Each unordered pair counted once: Wr = 2 × Σ_{i<j} / 4π.
+    2.0 * total / (4.0 * PI)
+}
+
+/// Signed solid-angle contribution Ω/… of two straight segments (Klenin & Langowski 2000).
+fn segment_pair_writhe(
+    p1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    p3: &Vector3<f64>,
+    p4: &Vector3<f64>,
+) -> f64 {
+    let r13 = p3 - p1;
+    let r14 = p4 - p1;
+    let r23 = p3 - p2;
+    let r24 = p4 - p2;
+    let faces = [
+        r13.cross(&r14),
+        r14.cross(&r24),
+        r24.cross(&r23),
+        r23.cross(&r13),
+    ];
+    let mut n = [Vector3::zeros(); 4];
+    for (k, f) in faces.iter().enumerate() {
+        let len = f.norm();
+        if len < 1e-300 {
+            return 0.0;
+        }
+        n[k] = f / len;
+    }
+    let omega = (n[0].dot(&n[1]).clamp(-1.0, 1.0)).asin()
+        + (n[1].dot(&n[2]).clamp(-1.0, 1.0)).asin()
+        + (n[2].dot(&n[3]).clamp(-1.0, 1.0)).asin()
+        + (n[3].dot(&n[0]).clamp(-1.0, 1.0)).asin();
+    let sign = (p4 - p3).cross(&(p2 - p1)).dot(&r13);
+    omega * sign.signum()
+}

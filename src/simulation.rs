@@ -1,10 +1,23 @@
-//! A running simulation: scene, solver state, live loading targets, observables.
+//! A running simulation: the scene, the solver state, the moving clamp driven by live
+//! loading targets (or a sweep protocol), the disturbance flow, and the observables.
 //!
-//! Temporary interface outline: the bodies are being written (issue 2).
+//! Boundary conditions (paper §4.1): the clamp at s = 0 is fixed; the clamp at s = L
+//! translates along the axis through both clamps at the loading rate and turns about its
+//! own a3 toward the twist target. Both are imposed as velocities at the new time level, with
+//! a Baumgarte-type correction toward the clamp pose that keeps the closure error bounded
+//! (DESIGN.md §3 item 4, docs/numerics.md).
 
-use crate::observe::Observables;
+use crate::geometry::{Centerline, exp_so3, log_so3, rotation_angle};
+use crate::observe::{self, Normalization, Observables};
+use crate::rod::{DisturbanceKind, NodeState, RodState};
 use crate::scenario::Scene;
-use crate::snapshot::RodSnapshot;
+use crate::snapshot::{Pose, RodSnapshot, SweepDirection};
+use crate::solver::{ClampMotion, RodSolver};
+use nalgebra::{Matrix3, Vector3};
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use rand_core::SeedableRng;
+use std::f64::consts::PI;
 
 /// Live loading targets that the viewer (or a protocol) changes between steps.
 #[derive(Clone, Debug, PartialEq)]
@@ -45,48 +58,475 @@ pub struct StepReport {
 
 /// A rod being simulated.
 pub struct Simulation {
-    _private: (),
+    scene: Scene,
+    solver: RodSolver,
+    centerline: Centerline,
+    loading: Loading,
+    norm: Normalization,
+    /// Moving clamp: initial position and frame, and the axis it travels along.
+    clamp_position0: Vector3<f64>,
+    clamp_frame0: Matrix3<f64>,
+    axis: Vector3<f64>,
+    /// Current end shortening (normalized) and end rotation (turns) of the moving clamp.
+    d: f64,
+    d_initial: f64,
+    rotation_turns: f64,
+    rotation_initial: f64,
+    /// Signed clamp speed along d (m/s), acceleration-limited.
+    clamp_speed: f64,
+    direction: SweepDirection,
+    writhe: f64,
+    tangents: Vec<Vector3<f64>>,
+    tangent_derivs: Vec<Vector3<f64>>,
+    tangents_new: Vec<Vector3<f64>>,
+    tangent_derivs_new: Vec<Vector3<f64>>,
+    flow: Vec<Vector3<f64>>,
+    rng: ChaCha8Rng,
+    steps: u64,
+    last_iters: u32,
+    rest_velocity: f64,
+    rest_angular_velocity: f64,
+}
+
+/// Time in which the moving clamp reaches its set speed from rest (s). A smooth start keeps
+/// the lateral velocity that an inextensible, nearly straight rod needs bounded.
+pub const CLAMP_RAMP_S: f64 = 1.0;
+
+fn move_toward(x: f64, target: f64, max_step: f64) -> f64 {
+    if (target - x).abs() <= max_step {
+        target
+    } else {
+        x + max_step * (target - x).signum()
+    }
+}
+
+/// The initial curvature: R turns of uniform twist plus a minute in-plane imperfection
+/// w(s) = ε(1 − cos 2πs/L)/2 in the inertial x–z plane, expressed in the twisting body
+/// frame (docs/numerics.md: the straight rod is a singular point of the kinematics).
+fn initial_state(scene: &Scene) -> RodState {
+    let rod = &scene.rod;
+    let l = rod.length_m;
+    let twist = 2.0 * PI * scene.loading.twist_turns / l;
+    let eps = scene.numerics.imperfection_m;
+    let mut state = RodState::straight(rod.intervals, twist);
+    for (i, node) in state.nodes.iter_mut().enumerate() {
+        let s = rod.s_node(i);
+        let bend = 0.5 * eps * (2.0 * PI / l).powi(2) * (2.0 * PI * s / l).cos();
+        let frame = exp_so3(&Vector3::new(0.0, 0.0, -twist * s));
+        node.k += frame * Vector3::new(0.0, bend, 0.0);
+    }
+    state
 }
 
 impl Simulation {
     /// Builds the initial state of `scene` (straight rod with R turns, at rest).
-    pub fn new(_scene: &Scene) -> Result<Self, SimError> {
-        unimplemented!("issue 2 in progress")
+    pub fn new(scene: &Scene) -> Result<Self, SimError> {
+        scene
+            .rod
+            .validate()
+            .map_err(|e| SimError::Scene(e.to_string()))?;
+        let state = initial_state(scene);
+        if !state.is_finite() {
+            return Err(SimError::Scene("the initial state is not finite".into()));
+        }
+        let rod = &scene.rod;
+        let nodes = rod.intervals + 1;
+        let mut centerline = Centerline::with_nodes(nodes);
+        centerline.reconstruct(
+            state.nodes.iter().map(|n| n.k),
+            rod.ds(),
+            &Matrix3::identity(),
+            &Vector3::zeros(),
+        );
+        let axis = Vector3::z();
+        let clamp_position0 = centerline.positions[nodes - 1];
+        let clamp_frame0 = centerline.frames[nodes - 1];
+        let d_initial = 1.0 - clamp_position0.dot(&axis) / rod.length_m;
+        let fluid = scene.fluid.clone();
+        let solver = RodSolver::new(rod, fluid, &scene.numerics, state);
+        let spec = &scene.loading;
+        let loading = Loading {
+            d_target: spec.d_end,
+            rate_m_per_s: spec.rate_m_per_s,
+            twist_target_turns: spec.twist_turns,
+            twist_rate_turns_per_s: spec.twist_rate_turns_per_s,
+            queue: if spec.return_sweep {
+                vec![d_initial]
+            } else {
+                Vec::new()
+            },
+        };
+        let norm = Normalization {
+            length_m: rod.length_m,
+            bending_stiffness: rod.reference_bending_stiffness(),
+        };
+        let m = rod.mass_per_length.at(0.5 * rod.length_m);
+        let bending_time = rod.length_m.powi(2) * (m / norm.bending_stiffness).sqrt();
+        let mut sim = Simulation {
+            scene: scene.clone(),
+            solver,
+            centerline,
+            loading,
+            norm,
+            clamp_position0,
+            clamp_frame0,
+            axis,
+            d: d_initial,
+            d_initial,
+            rotation_turns: spec.twist_turns,
+            rotation_initial: spec.twist_turns,
+            clamp_speed: 0.0,
+            direction: SweepDirection::Up,
+            writhe: 0.0,
+            tangents: vec![Vector3::zeros(); nodes],
+            tangent_derivs: vec![Vector3::zeros(); nodes],
+            tangents_new: vec![Vector3::zeros(); nodes],
+            tangent_derivs_new: vec![Vector3::zeros(); nodes],
+            flow: vec![Vector3::zeros(); nodes],
+            rng: ChaCha8Rng::seed_from_u64(scene.disturbance.seed),
+            steps: 0,
+            last_iters: 0,
+            rest_velocity: 1e-7 * rod.length_m / bending_time,
+            rest_angular_velocity: 1e-7 / bending_time,
+        };
+        sim.fill_tangents(false);
+        Ok(sim)
     }
-    /// Advances one time step Δt with the current loading targets.
+
+    fn fill_tangents(&mut self, new: bool) {
+        let (t, dt) = if new {
+            (&mut self.tangents_new, &mut self.tangent_derivs_new)
+        } else {
+            (&mut self.tangents, &mut self.tangent_derivs)
+        };
+        for i in 0..t.len() {
+            t[i] = self.centerline.tangent(i);
+            dt[i] = observe::tangent_derivative(&self.centerline, self.solver.state(), i);
+        }
+    }
+
+    /// Pose of the moving clamp for end shortening `d` and rotation `turns`.
+    fn clamp_pose(&self, d: f64, turns: f64) -> (Vector3<f64>, Matrix3<f64>) {
+        let l = self.scene.rod.length_m;
+        let position = self.clamp_position0 - self.axis * ((d - self.d_initial) * l);
+        let spin = exp_so3(&Vector3::new(
+            0.0,
+            0.0,
+            -2.0 * PI * (turns - self.rotation_initial),
+        ));
+        (position, spin * self.clamp_frame0)
+    }
+
+    /// End shortening and clamp speed after a step `h`: the clamp accelerates toward the set
+    /// rate in [`CLAMP_RAMP_S`], brakes to stop at the target, never overshoots it.
+    fn plan_travel(&self, h: f64) -> (f64, f64) {
+        let l = self.scene.rod.length_m;
+        let rate = self.loading.rate_m_per_s;
+        let accel = rate / CLAMP_RAMP_S;
+        let gap = (self.loading.d_target - self.d) * l;
+        if gap == 0.0 && self.clamp_speed == 0.0 {
+            return (self.d, 0.0);
+        }
+        let braking = (2.0 * accel * gap.abs()).sqrt();
+        let desired = gap.signum() * rate.min(braking);
+        let speed1 = move_toward(self.clamp_speed, desired, accel * h);
+        let travel = 0.5 * (self.clamp_speed + speed1) * h;
+        if travel.abs() >= gap.abs() || (gap.abs() < 1e-12 * l && speed1.abs() < accel * h) {
+            (self.loading.d_target, 0.0)
+        } else {
+            (self.d + travel / l, speed1)
+        }
+    }
+
+    /// The clamp targets reached after a step `h` from now, and the clamp motion to impose.
+    fn plan_clamp(&self, h: f64) -> (f64, f64, f64, ClampMotion) {
+        let l = self.scene.rod.length_m;
+        let holding = self.solver.time() < self.scene.loading.hold_s;
+        let (d1, speed1, r1) = if holding {
+            (self.d, 0.0, self.rotation_turns)
+        } else {
+            let (d1, speed1) = self.plan_travel(h);
+            (
+                d1,
+                speed1,
+                move_toward(
+                    self.rotation_turns,
+                    self.loading.twist_target_turns,
+                    self.loading.twist_rate_turns_per_s * h,
+                ),
+            )
+        };
+        let (_, frame1) = self.clamp_pose(d1, r1);
+        let velocity_inertial = -self.axis * ((d1 - self.d) * l / h);
+        let mut velocity = frame1 * velocity_inertial;
+        let mut angular_velocity =
+            Vector3::new(0.0, 0.0, 2.0 * PI * (r1 - self.rotation_turns) / h);
+        // Closure correction toward the clamp pose at the current level.
+        let gain = self.scene.numerics.closure_gain;
+        if gain > 0.0 {
+            let last = self.centerline.positions.len() - 1;
+            let (p_c, frame_c) = self.clamp_pose(self.d, self.rotation_turns);
+            let end_frame = self.centerline.frames[last];
+            let e_p = p_c - self.centerline.positions[last];
+            velocity += end_frame * e_p * (gain / h);
+            let e_r = -log_so3(&(frame_c * end_frame.transpose()));
+            angular_velocity += e_r * (gain / h);
+        }
+        (
+            d1,
+            speed1,
+            r1,
+            ClampMotion {
+                velocity,
+                angular_velocity,
+            },
+        )
+    }
+
+    fn draw_flow(&mut self, h: f64) {
+        if self.solver.fluid().is_none() {
+            return;
+        }
+        let current = self.solver.fluid().map(|f| f.current).unwrap_or_default();
+        let kind = self.scene.disturbance.kind;
+        let amp = self.scene.disturbance.amplitude;
+        if kind == DisturbanceKind::None && current == Vector3::zeros() {
+            self.solver.clear_flow();
+            return;
+        }
+        for u in self.flow.iter_mut() {
+            *u = current;
+            match kind {
+                DisturbanceKind::None => {}
+                DisturbanceKind::Planar => {
+                    u.x += amp * (self.rng.random::<f64>() - 0.5);
+                    u.z += amp * (self.rng.random::<f64>() - 0.5);
+                }
+                DisturbanceKind::Spatial => {
+                    u.x += amp * (self.rng.random::<f64>() - 0.5);
+                    u.y += amp * (self.rng.random::<f64>() - 0.5);
+                    u.z += amp * (self.rng.random::<f64>() - 0.5);
+                }
+            }
+        }
+        self.solver.set_flow(&self.centerline, &self.flow, h);
+    }
+
+    /// Advances one time step Δt with the current loading targets. A step whose Newton
+    /// iteration fails is retried as substeps of half the length, down to
+    /// Δt/2^max_halvings; if even that fails the error says which step and why, and the
+    /// last good state (the end of the last successful substep) is kept.
     pub fn step(&mut self) -> Result<StepReport, SimError> {
-        unimplemented!()
+        let dt = self.scene.numerics.dt_s;
+        let max_halvings = self.scene.numerics.max_halvings;
+        let mut remaining = dt;
+        let mut h = dt;
+        let mut halvings = 0;
+        let mut iters = 0;
+        let mut substeps = 0;
+        while remaining > 1e-12 * dt {
+            h = h.min(remaining);
+            let (d1, speed1, r1, motion) = self.plan_clamp(h);
+            self.draw_flow(h);
+            match self.solver.advance(h, &motion) {
+                Ok(it) => {
+                    iters += it;
+                    substeps += 1;
+                    remaining -= h;
+                    self.clamp_speed = speed1;
+                    self.after_substep(d1, r1);
+                }
+                Err(failure) => {
+                    if halvings >= max_halvings {
+                        self.last_iters = iters;
+                        return Err(SimError::Solver(format!(
+                            "step {} at t = {:.6} s failed after {} halvings (substep {:.3e} s): {}; \
+                             the last good state (t = {:.6} s) is kept",
+                            self.steps + 1,
+                            self.solver.time(),
+                            halvings,
+                            h,
+                            failure,
+                            self.solver.time()
+                        )));
+                    }
+                    halvings += 1;
+                    h *= 0.5;
+                }
+            }
+        }
+        self.steps += 1;
+        self.last_iters = iters;
+        Ok(StepReport {
+            t: self.solver.time(),
+            newton_iters: iters,
+            substeps,
+        })
     }
+
+    fn after_substep(&mut self, d1: f64, r1: f64) {
+        let previous = self.d;
+        self.d = d1;
+        self.rotation_turns = r1;
+        self.direction = if d1 > previous {
+            SweepDirection::Up
+        } else if d1 < previous {
+            SweepDirection::Down
+        } else {
+            SweepDirection::Hold
+        };
+        if self.d == self.loading.d_target && !self.loading.queue.is_empty() {
+            self.loading.d_target = self.loading.queue.remove(0);
+        }
+        self.centerline.reconstruct(
+            self.solver.state().nodes.iter().map(|n| n.k),
+            self.solver.ds(),
+            &Matrix3::identity(),
+            &Vector3::zeros(),
+        );
+        self.fill_tangents(true);
+        self.writhe += observe::writhe_change(
+            &self.tangents,
+            &self.tangent_derivs,
+            &self.tangents_new,
+            &self.tangent_derivs_new,
+            self.solver.ds(),
+        );
+        std::mem::swap(&mut self.tangents, &mut self.tangents_new);
+        std::mem::swap(&mut self.tangent_derivs, &mut self.tangent_derivs_new);
+    }
+
     /// The live loading targets.
     pub fn loading(&self) -> &Loading {
-        unimplemented!()
+        &self.loading
     }
+
     /// Changes the live loading targets (takes effect at the next step).
     pub fn loading_mut(&mut self) -> &mut Loading {
-        unimplemented!()
+        &mut self.loading
     }
+
     /// Changes the tension–torsion coupling k_c (takes effect at the next step).
-    pub fn set_coupling(&mut self, _k_c: f64) {
-        unimplemented!()
+    pub fn set_coupling(&mut self, k_c: f64) {
+        self.scene.rod.coupling = k_c;
+        self.solver.set_coupling_c5(self.scene.rod.coupling_c5());
     }
+
+    /// The solver (state, constitutive law) for diagnostics and tests.
+    pub fn solver(&self) -> &RodSolver {
+        &self.solver
+    }
+
+    /// Frames and positions of the current state.
+    pub fn centerline(&self) -> &Centerline {
+        &self.centerline
+    }
+
+    /// Current end shortening d (normalized by L).
+    pub fn end_shortening(&self) -> f64 {
+        self.d
+    }
+
+    /// Closure error: |R(L) − clamp position|/L plus the rotation angle between the
+    /// reconstructed end frame and the clamp frame (rad).
+    pub fn closure_error(&self) -> f64 {
+        let last = self.centerline.positions.len() - 1;
+        let (p, frame) = self.clamp_pose(self.d, self.rotation_turns);
+        (p - self.centerline.positions[last]).norm() / self.scene.rod.length_m
+            + rotation_angle(&(frame * self.centerline.frames[last].transpose()))
+    }
+
     /// Observables of the current state.
     pub fn observables(&self) -> Observables {
-        unimplemented!()
+        let state = self.solver.state();
+        let law = self.solver.constitutive();
+        let ds = self.solver.ds();
+        let (ub, ut) = observe::strain_energies(state, law, ds);
+        let n0 = &state.nodes[0];
+        let q0 = law.moment(0, &n0.k, &n0.f);
+        Observables {
+            t: self.solver.time(),
+            d: self.d,
+            end_tension: self.norm.tension(n0.f.z),
+            end_torque: self.norm.torque(q0.z),
+            strain_energy: self.norm.energy(ub + ut),
+            bending_energy: self.norm.energy(ub),
+            torsion_energy: self.norm.energy(ut),
+            loop_angle: observe::loop_angle(&self.centerline),
+            twist: observe::twist(state, ds),
+            writhe: self.writhe,
+            closure_error: self.closure_error(),
+            newton_iters: self.last_iters,
+        }
     }
+
     /// A snapshot of the current state for rendering.
     pub fn snapshot(&self) -> RodSnapshot {
-        unimplemented!()
+        let state = self.solver.state();
+        let law = self.solver.constitutive();
+        let to3 = |v: &Vector3<f64>| [v.x, v.y, v.z];
+        let axes = |m: &Matrix3<f64>| {
+            [
+                to3(&m.row(0).transpose()),
+                to3(&m.row(1).transpose()),
+                to3(&m.row(2).transpose()),
+            ]
+        };
+        let (p_c, frame_c) = self.clamp_pose(self.d, self.rotation_turns);
+        RodSnapshot {
+            observables: self.observables(),
+            length_m: self.scene.rod.length_m,
+            diameter_m: self.scene.rod.diameter_m,
+            centerline: self.centerline.positions.iter().map(to3).collect(),
+            frames: self.centerline.frames.iter().map(axes).collect(),
+            curvature: state.nodes.iter().map(|n: &NodeState| to3(&n.k)).collect(),
+            internal_force: state.nodes.iter().map(|n| to3(&n.f)).collect(),
+            energy_density: state
+                .nodes
+                .iter()
+                .enumerate()
+                .map(|(i, n)| {
+                    let (b, t) = law.energy_density(i, &n.k, &n.f);
+                    b + t
+                })
+                .collect(),
+            fixed_clamp: Pose {
+                position: [0.0; 3],
+                axes: axes(&Matrix3::identity()),
+            },
+            moving_clamp: Pose {
+                position: to3(&p_c),
+                axes: axes(&frame_c),
+            },
+            direction: self.direction,
+        }
     }
+
     /// True when the clamps have reached their targets and the rod has come to rest.
     pub fn is_at_rest(&self) -> bool {
-        unimplemented!()
+        self.protocol_done()
+            && self
+                .solver
+                .state()
+                .nodes
+                .iter()
+                .all(|n| n.v.norm() < self.rest_velocity && n.w.norm() < self.rest_angular_velocity)
     }
+
     /// True when the loading targets (and queue) are all reached.
     pub fn protocol_done(&self) -> bool {
-        unimplemented!()
+        self.d == self.loading.d_target
+            && self.loading.queue.is_empty()
+            && self.rotation_turns == self.loading.twist_target_turns
     }
-    /// The scene this simulation was built from.
+
+    /// The scene this simulation was built from (with live coupling changes applied).
     pub fn scene(&self) -> &Scene {
-        unimplemented!()
+        &self.scene
+    }
+
+    /// Time steps taken so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
     }
 }

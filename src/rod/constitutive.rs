@@ -68,7 +68,12 @@ impl Constitutive {
 
     /// Strain energy density split into (bending, torsion) (J/m) at node `i`:
     /// ½(A1 Δκ1² + A2 Δκ2²) and ½ q3²/C.
-    pub fn energy_density(&self, i: usize, kappa: &Vector3<f64>, force: &Vector3<f64>) -> (f64, f64) {
+    pub fn energy_density(
+        &self,
+        i: usize,
+        kappa: &Vector3<f64>,
+        force: &Vector3<f64>,
+    ) -> (f64, f64) {
         let q = self.moment(i, kappa, force);
         let b = &self.stiffness[i];
         let bending = 0.5 * (q.x * q.x / b.x + q.y * q.y / b.y);

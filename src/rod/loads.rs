@@ -43,7 +43,11 @@ impl Fluid {
     /// Derivative of [`Fluid::drag`] with respect to the relative flow (N s/m²): a 3×3
     /// matrix, the normal block `c Cn (|v_n| I + v_n v_nᵀ/|v_n|)` and `2 c π Ct |v_t|`.
     #[inline]
-    pub fn drag_jacobian(&self, diameter_m: f64, relative: &Vector3<f64>) -> nalgebra::Matrix3<f64> {
+    pub fn drag_jacobian(
+        &self,
+        diameter_m: f64,
+        relative: &Vector3<f64>,
+    ) -> nalgebra::Matrix3<f64> {
         let c = 0.5 * self.density * diameter_m;
         let vn = (relative.x * relative.x + relative.y * relative.y).sqrt();
         let mut j = nalgebra::Matrix3::zeros();

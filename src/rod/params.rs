@@ -105,16 +105,31 @@ impl RodParams {
     /// Checks every field; the error names the first bad one and why.
     pub fn validate(&self) -> Result<(), RodError> {
         if !(self.length_m.is_finite() && self.length_m > 0.0) {
-            return Err(invalid("length", format!("{} must be a positive length in m", self.length_m)));
+            return Err(invalid(
+                "length",
+                format!("{} must be a positive length in m", self.length_m),
+            ));
         }
         if self.intervals < 4 {
-            return Err(invalid("intervals", format!("{} is too few; at least 4 grid intervals are needed", self.intervals)));
+            return Err(invalid(
+                "intervals",
+                format!(
+                    "{} is too few; at least 4 grid intervals are needed",
+                    self.intervals
+                ),
+            ));
         }
         if self.intervals > 100_000 {
-            return Err(invalid("intervals", format!("{} is more than the 100000 supported", self.intervals)));
+            return Err(invalid(
+                "intervals",
+                format!("{} is more than the 100000 supported", self.intervals),
+            ));
         }
         if !(self.diameter_m.is_finite() && self.diameter_m > 0.0) {
-            return Err(invalid("diameter", format!("{} must be a positive diameter in m", self.diameter_m)));
+            return Err(invalid(
+                "diameter",
+                format!("{} must be a positive diameter in m", self.diameter_m),
+            ));
         }
         let positive = [
             ("bending_stiffness_1", &self.bending_stiffness_1),
@@ -126,11 +141,19 @@ impl RodParams {
             ("inertia_3", &self.inertia[2]),
         ];
         for (field, profile) in positive {
-            profile.check(true).map_err(|reason| invalid(field, reason))?;
+            profile
+                .check(true)
+                .map_err(|reason| invalid(field, reason))?;
         }
-        let names = ["intrinsic_curvature_1", "intrinsic_curvature_2", "intrinsic_curvature_3"];
+        let names = [
+            "intrinsic_curvature_1",
+            "intrinsic_curvature_2",
+            "intrinsic_curvature_3",
+        ];
         for (field, profile) in names.into_iter().zip(&self.intrinsic_curvature) {
-            profile.check(false).map_err(|reason| invalid(field, reason))?;
+            profile
+                .check(false)
+                .map_err(|reason| invalid(field, reason))?;
         }
         if !self.coupling.is_finite() {
             return Err(invalid("coupling", "must be a finite number"));
@@ -141,7 +164,10 @@ impl RodParams {
     /// Builds N from a requested Δs, which must divide L (to 1e-9 relative).
     pub fn intervals_for_ds(length_m: f64, ds_m: f64) -> Result<usize, RodError> {
         if !(ds_m.is_finite() && ds_m > 0.0) {
-            return Err(invalid("ds", format!("{ds_m} must be a positive step in m")));
+            return Err(invalid(
+                "ds",
+                format!("{ds_m} must be a positive step in m"),
+            ));
         }
         let n = length_m / ds_m;
         let rounded = n.round();

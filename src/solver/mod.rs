@@ -1,5 +1,13 @@
-//! The implicit solver: centred box scheme in space, generalized-α in time (paper §3).
+//! The implicit solver (paper §3, DESIGN.md §3): centred box scheme in space, first-order
+//! generalized-α in time, one damped Newton over the whole grid per step with an analytic
+//! Jacobian and a banded LU. See `docs/numerics.md` for the discrete equations.
 
+pub mod banded;
+pub mod discretization;
+pub mod generalized_alpha;
 pub mod numerics;
+pub mod stepper;
 
+pub use generalized_alpha::GeneralizedAlpha;
 pub use numerics::Numerics;
+pub use stepper::{ClampMotion, RodSolver, StepFailure};

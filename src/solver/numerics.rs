@@ -30,7 +30,7 @@ impl Default for Numerics {
             max_newton_iters: 25,
             max_halvings: 6,
             closure_gain: 0.2,
-            imperfection_m: 1e-4,
+            imperfection_m: 1e-3,
         }
     }
 }

@@ -1,0 +1,151 @@
+//! Rotations, frames and positions reconstructed from the curvature (paper eq. 11–12, 31,
+//! 36, 43).
+//!
+//! Conventions: `L` is the paper's transformation `body_from_inertial` (its rows are the
+//! body axes a1, a2, a3 in inertial components, eq. 28); `∂L/∂s = −κ̃ L` (eq. 31) and
+//! `∂L/∂t = −ω̃ L` (eq. 30); `∂R/∂s = a3` (eq. 36).
+
+use nalgebra::{Matrix3, Vector3};
+
+/// The skew-symmetric matrix x̃ with x̃ y = x × y (eq. 42).
+#[inline]
+pub fn skew(x: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -x.z, x.y, x.z, 0.0, -x.x, -x.y, x.x, 0.0)
+}
+
+/// exp(x̃) by the closed form of eq. 43 (Rodrigues), with series near |x| = 0.
+pub fn exp_so3(x: &Vector3<f64>) -> Matrix3<f64> {
+    let theta2 = x.norm_squared();
+    let (a, b) = if theta2 < 1e-12 {
+        (1.0 - theta2 / 6.0, 0.5 - theta2 / 24.0)
+    } else {
+        let theta = theta2.sqrt();
+        (theta.sin() / theta, (1.0 - theta.cos()) / theta2)
+    };
+    let k = skew(x);
+    Matrix3::identity() + k * a + k * k * b
+}
+
+/// The rotation vector x with exp(x̃) = `r` (the inverse of [`exp_so3`]), |x| ≤ π.
+pub fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
+    let cos = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let theta = cos.acos();
+    let w = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    );
+    if theta < 1e-6 {
+        return w * 0.5 * (1.0 + theta * theta / 6.0);
+    }
+    if std::f64::consts::PI - theta < 1e-6 {
+        // Near a half turn: the axis is the column of r + I with the largest norm.
+        let m = r + Matrix3::identity();
+        let mut best = 0;
+        for c in 1..3 {
+            if m.column(c).norm() > m.column(best).norm() {
+                best = c;
+            }
+        }
+        let axis = m.column(best).normalize();
+        return axis * theta;
+    }
+    w * (theta / (2.0 * theta.sin()))
+}
+
+/// Rotation angle (rad) of `r`.
+pub fn rotation_angle(r: &Matrix3<f64>) -> f64 {
+    ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0).acos()
+}
+
+/// Frames and positions of the rod at its nodes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Centerline {
+    /// `body_from_inertial` L(s_i) at each node.
+    pub frames: Vec<Matrix3<f64>>,
+    /// Positions R(s_i), inertial (m).
+    pub positions: Vec<Vector3<f64>>,
+}
+
+impl Centerline {
+    /// Storage for `nodes` nodes (identity frames at the origin).
+    pub fn with_nodes(nodes: usize) -> Self {
+        Centerline {
+            frames: vec![Matrix3::identity(); nodes],
+            positions: vec![Vector3::zeros(); nodes],
+        }
+    }
+
+    /// The tangent a3 at node `i`, inertial components.
+    pub fn tangent(&self, i: usize) -> Vector3<f64> {
+        self.frames[i].row(2).transpose()
+    }
+
+    /// Reconstructs frames and positions from the nodal curvature `kappa` (body, 1/m) on a
+    /// grid of spacing `ds` (m), starting from the clamp pose (`frame0`, `position0`).
+    ///
+    /// Each interval is a second-order Lie midpoint step: `L_{i+1} = exp(−Δs κ̃_{i+½}) L_i`
+    /// with `κ_{i+½}` the mean of the two nodes, and `R_{i+1} = R_i + Δs a3(s_{i+½})`.
+    pub fn reconstruct(
+        &mut self,
+        kappa: impl Iterator<Item = Vector3<f64>>,
+        ds: f64,
+        frame0: &Matrix3<f64>,
+        position0: &Vector3<f64>,
+    ) {
+        let mut kappa = kappa;
+        let Some(mut k_prev) = kappa.next() else {
+            return;
+        };
+        self.frames[0] = *frame0;
+        self.positions[0] = *position0;
+        for (i, k) in kappa.enumerate() {
+            let mid = (k_prev + k) * 0.5;
+            let half = exp_so3(&(-mid * (0.5 * ds)));
+            let frame_mid = half * self.frames[i];
+            let tangent_mid = frame_mid.row(2).transpose();
+            self.positions[i + 1] = self.positions[i] + tangent_mid * ds;
+            self.frames[i + 1] = half * frame_mid;
+            k_prev = k;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exp_and_log_are_inverse() {
+        for x in [
+            Vector3::new(0.3, -0.2, 0.9),
+            Vector3::new(1e-9, 2e-9, -1e-9),
+            Vector3::new(0.0, 3.0, 0.0),
+        ] {
+            let r = exp_so3(&x);
+            assert!((r * r.transpose() - Matrix3::identity()).norm() < 1e-14);
+            assert!((log_so3(&r) - x).norm() < 1e-9, "{x:?}");
+        }
+    }
+
+    #[test]
+    fn constant_curvature_gives_a_circle() {
+        // κ2 = 2π/L bends the rod into one full circle of radius L/2π returning to the start.
+        let n = 200;
+        let ds = 1.0 / n as f64;
+        let mut c = Centerline::with_nodes(n + 1);
+        let k = Vector3::new(0.0, 2.0 * std::f64::consts::PI, 0.0);
+        c.reconstruct(
+            std::iter::repeat_n(k, n + 1),
+            ds,
+            &Matrix3::identity(),
+            &Vector3::zeros(),
+        );
+        assert!(c.positions[n].norm() < 1e-12);
+        assert!((c.frames[n] - Matrix3::identity()).norm() < 1e-12);
+        let radius = 1.0 / (2.0 * std::f64::consts::PI);
+        // The midpoint chord rule puts nodes on a circle of radius r·(θ/2)/sin(θ/2).
+        let mid = c.positions[n / 2];
+        assert!((mid.norm() - 2.0 * radius).abs() < 1e-4);
+    }
+}

@@ -1,0 +1,325 @@
+//! The discrete equations of one time step: eq. 6–9 (in the order 8, 9, 7, 6 of eq. 10)
+//! on each grid interval by the centred box scheme, generalized-α in time, plus six clamp
+//! rows at each end; their residual and analytic Jacobian in banded form.
+//!
+//! Unknowns per node `j` (12, in this order): `v¹, ω¹, κ¹` at the new time level and the
+//! internal force `f^{α}` at the generalized-α level. The force carries no time derivative
+//! (it is the Lagrange multiplier of inextensibility) and is solved directly where it acts.
+//! Rows per interval `[j, j+1]`:
+//! - inextensibility (eq. 8), an algebraic constraint, enforced at the new level:
+//!   `(v¹_{j+1} − v¹_j)/Δs + κ̄¹ × v̄¹ − ω̄¹ × a3 = 0`;
+//! - compatibility (eq. 9), angular (eq. 7) and linear (eq. 6) momentum at the α levels,
+//!   with bars the interval means, `q_j = q(κ^α_j, f^α_j)` the nodal moments and
+//!   `∂(·)/∂s` the difference of the two nodes over Δs.
+//!
+//! The clamp rows prescribe `v¹, ω¹` at both ends (docs/numerics.md). All rows and unknowns
+//! are scaled by characteristic magnitudes so that pivots and norms are comparable.
+
+use super::banded::BandedMatrix;
+use super::generalized_alpha::GeneralizedAlpha;
+use crate::geometry::skew;
+use crate::rod::{Constitutive, Fluid};
+use nalgebra::{Matrix3, Vector3};
+
+/// Unknowns per node.
+pub const NODE_DOF: usize = 12;
+/// Sub- and super-diagonals of the Newton matrix in the row order used here.
+pub const BANDWIDTH: usize = 17;
+
+/// Characteristic magnitudes used to scale unknowns and rows (SI).
+#[derive(Clone, Copy, Debug)]
+pub struct Scales {
+    /// Unknown scales: v, ω, κ, f.
+    pub unknown: [f64; 4],
+    /// Row scales: inextensibility, compatibility, angular, linear momentum.
+    pub row: [f64; 4],
+}
+
+impl Scales {
+    /// Scales from the rod length `l` (m), bending stiffness `a` (N m²) and mass per length
+    /// `m` (kg/m): the bending time T = L²√(m/A).
+    pub fn new(l: f64, a: f64, m: f64) -> Self {
+        let t = l * l * (m / a).sqrt();
+        let v = l / t;
+        let w = 1.0 / t;
+        let k = 1.0 / l;
+        let f = a / (l * l);
+        Scales {
+            unknown: [v, w, k, f],
+            row: [v / l, k / t, a / (l * l), a / (l * l * l)],
+        }
+    }
+
+    /// Scale of unknown component `c` (0..12) of a node.
+    #[inline]
+    pub fn column(&self, c: usize) -> f64 {
+        self.unknown[c / 3]
+    }
+}
+
+/// Everything one step's residual needs besides the unknowns.
+pub struct StepProblem<'a> {
+    /// Sampled constitutive law and inertia.
+    pub constitutive: &'a Constitutive,
+    /// Grid spacing Δs (m).
+    pub ds: f64,
+    /// Rod diameter (m), for drag.
+    pub diameter_m: f64,
+    /// Fluid for Morison drag; `None`: no drag work.
+    pub fluid: Option<&'a Fluid>,
+    /// Far-field flow in body components at each interval midpoint (m/s), used with a fluid.
+    pub flow_body: &'a [Vector3<f64>],
+    /// Old values `v, ω, κ` per node (9 numbers each).
+    pub y0: &'a [[f64; 9]],
+    /// Old rates per node (9 numbers each).
+    pub ydot0: &'a [[f64; 9]],
+    /// Time weights.
+    pub alpha: GeneralizedAlpha,
+    /// Step (s).
+    pub h: f64,
+    /// Prescribed body-frame velocity and angular velocity of the moving clamp at the new level.
+    pub clamp_velocity: Vector3<f64>,
+    /// Prescribed body-frame angular velocity of the moving clamp at the new level.
+    pub clamp_angular_velocity: Vector3<f64>,
+    /// Scaling.
+    pub scales: Scales,
+}
+
+/// The two 12×12 Jacobian blocks of one interval (nodes j and j+1).
+type IntervalJacobian<'b> = (&'b mut [[f64; 12]; 12], &'b mut [[f64; 12]; 12]);
+
+/// Node values derived from the unknowns.
+struct NodeLevels {
+    v1: Vector3<f64>,
+    w1: Vector3<f64>,
+    k1: Vector3<f64>,
+    va: Vector3<f64>,
+    wa: Vector3<f64>,
+    ka: Vector3<f64>,
+    vd: Vector3<f64>,
+    wd: Vector3<f64>,
+    kd: Vector3<f64>,
+    f: Vector3<f64>,
+}
+
+#[inline]
+fn v3(a: &[f64]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+impl StepProblem<'_> {
+    /// Number of nodes N + 1.
+    pub fn nodes(&self) -> usize {
+        self.y0.len()
+    }
+
+    /// Order of the Newton system.
+    pub fn unknowns(&self) -> usize {
+        NODE_DOF * self.nodes()
+    }
+
+    fn levels(&self, j: usize, x: &[f64]) -> NodeLevels {
+        let xs = &x[NODE_DOF * j..NODE_DOF * (j + 1)];
+        let y0 = &self.y0[j];
+        let yd0 = &self.ydot0[j];
+        let ga = &self.alpha;
+        let mut ya = [0.0; 9];
+        let mut yd = [0.0; 9];
+        for c in 0..9 {
+            ya[c] = y0[c] + ga.alpha_f * (xs[c] - y0[c]);
+            let rate1 = ga.rate(xs[c], y0[c], yd0[c], self.h);
+            yd[c] = yd0[c] + ga.alpha_m * (rate1 - yd0[c]);
+        }
+        NodeLevels {
+            v1: v3(&xs[0..3]),
+            w1: v3(&xs[3..6]),
+            k1: v3(&xs[6..9]),
+            va: v3(&ya[0..3]),
+            wa: v3(&ya[3..6]),
+            ka: v3(&ya[6..9]),
+            vd: v3(&yd[0..3]),
+            wd: v3(&yd[3..6]),
+            kd: v3(&yd[6..9]),
+            f: v3(&xs[9..12]),
+        }
+    }
+
+    /// Residual of interval `e` (12 rows, unscaled) and, if asked, its Jacobian with
+    /// respect to the 24 unknowns of nodes e and e+1 (as two 12×12 blocks, unscaled).
+    fn interval(&self, e: usize, x: &[f64], jac: Option<IntervalJacobian<'_>>) -> [f64; 12] {
+        let c = self.constitutive;
+        let (a, b) = (e, e + 1);
+        let na = self.levels(a, x);
+        let nb = self.levels(b, x);
+        let inv = 1.0 / self.ds;
+        let e3 = Vector3::z();
+
+        let kb1 = (na.k1 + nb.k1) * 0.5;
+        let vb1 = (na.v1 + nb.v1) * 0.5;
+        let wb1 = (na.w1 + nb.w1) * 0.5;
+        let vb = (na.va + nb.va) * 0.5;
+        let wb = (na.wa + nb.wa) * 0.5;
+        let kb = (na.ka + nb.ka) * 0.5;
+        let fb = (na.f + nb.f) * 0.5;
+        let vdb = (na.vd + nb.vd) * 0.5;
+        let wdb = (na.wd + nb.wd) * 0.5;
+        let kdb = (na.kd + nb.kd) * 0.5;
+        let qa = c.moment(a, &na.ka, &na.f);
+        let qb = c.moment(b, &nb.ka, &nb.f);
+        let qbar = (qa + qb) * 0.5;
+        let ibar = (c.inertia[a] + c.inertia[b]) * 0.5;
+        let mbar = 0.5 * (c.mass[a] + c.mass[b]);
+        let iw = ibar.component_mul(&wb);
+
+        let r1 = (nb.v1 - na.v1) * inv + kb1.cross(&vb1) - wb1.cross(&e3);
+        let r2 = kdb - (nb.wa - na.wa) * inv - kb.cross(&wb);
+        let r3 = ibar.component_mul(&wdb) + wb.cross(&iw) - (qb - qa) * inv - kb.cross(&qbar)
+            + fb.cross(&e3);
+        let mut r4 = (vdb + wb.cross(&vb)) * mbar - (nb.f - na.f) * inv - kb.cross(&fb);
+        let mut drag_jac = Matrix3::zeros();
+        if let Some(fluid) = self.fluid {
+            let relative = self.flow_body[e] - vb;
+            r4 -= fluid.drag(self.diameter_m, &relative);
+            if jac.is_some() {
+                drag_jac = fluid.drag_jacobian(self.diameter_m, &relative);
+            }
+        }
+
+        if let Some((ja, jb)) = jac {
+            let af = self.alpha.alpha_f;
+            let cm = self.alpha.rate_weight(self.h);
+            let id = Matrix3::identity();
+            let put = |j: &mut [[f64; 12]; 12], rb: usize, cb: usize, m: &Matrix3<f64>| {
+                for r in 0..3 {
+                    for col in 0..3 {
+                        j[3 * rb + r][3 * cb + col] = m[(r, col)];
+                    }
+                }
+            };
+            for blk in ja.iter_mut().chain(jb.iter_mut()) {
+                blk.fill(0.0);
+            }
+            // Row block 0: inextensibility at the new level.
+            let s_kb1 = skew(&kb1) * 0.5;
+            put(ja, 0, 0, &(-id * inv + s_kb1));
+            put(jb, 0, 0, &(id * inv + s_kb1));
+            let s_vb1 = -skew(&vb1) * 0.5;
+            put(ja, 0, 2, &s_vb1);
+            put(jb, 0, 2, &s_vb1);
+            let s_e3 = skew(&e3) * 0.5;
+            put(ja, 0, 1, &s_e3);
+            put(jb, 0, 1, &s_e3);
+            // Row block 1: compatibility.
+            let s_kb = skew(&kb);
+            let dk = id * (0.5 * cm) + skew(&wb) * (0.5 * af);
+            put(ja, 1, 2, &dk);
+            put(jb, 1, 2, &dk);
+            put(ja, 1, 1, &((id * inv - s_kb * 0.5) * af));
+            put(jb, 1, 1, &((-id * inv - s_kb * 0.5) * af));
+            // Row block 2: angular momentum.
+            let di = Matrix3::from_diagonal(&ibar);
+            let dw = di * (0.5 * cm) + (skew(&wb) * di - skew(&iw)) * (0.5 * af);
+            put(ja, 2, 1, &dw);
+            put(jb, 2, 1, &dw);
+            let s_q = skew(&qbar) * 0.5;
+            let ba = Matrix3::from_diagonal(&c.stiffness[a]);
+            let bbm = Matrix3::from_diagonal(&c.stiffness[b]);
+            put(ja, 2, 2, &((ba * inv + s_q - s_kb * ba * 0.5) * af));
+            put(jb, 2, 2, &((-bbm * inv + s_q - s_kb * bbm * 0.5) * af));
+            let mut ga = Matrix3::zeros();
+            ga[(2, 2)] = -c.stiffness[a].z * c.c5;
+            let mut gb = Matrix3::zeros();
+            gb[(2, 2)] = -c.stiffness[b].z * c.c5;
+            let s_e3f = skew(&e3) * 0.5;
+            put(ja, 2, 3, &(ga * inv - s_kb * ga * 0.5 - s_e3f));
+            put(jb, 2, 3, &(-gb * inv - s_kb * gb * 0.5 - s_e3f));
+            // Row block 3: linear momentum.
+            let dv = id * (0.5 * mbar * cm) + (skew(&wb) * mbar + drag_jac) * (0.5 * af);
+            put(ja, 3, 0, &dv);
+            put(jb, 3, 0, &dv);
+            let dwl = -skew(&vb) * (0.5 * af * mbar);
+            put(ja, 3, 1, &dwl);
+            put(jb, 3, 1, &dwl);
+            let dkl = skew(&fb) * (0.5 * af);
+            put(ja, 3, 2, &dkl);
+            put(jb, 3, 2, &dkl);
+            put(ja, 3, 3, &(id * inv - s_kb * 0.5));
+            put(jb, 3, 3, &(-id * inv - s_kb * 0.5));
+        }
+
+        let mut r = [0.0; 12];
+        r[0..3].copy_from_slice(r1.as_slice());
+        r[3..6].copy_from_slice(r2.as_slice());
+        r[6..9].copy_from_slice(r3.as_slice());
+        r[9..12].copy_from_slice(r4.as_slice());
+        r
+    }
+
+    /// Scaled residual of the whole step at unknowns `x` (unscaled, SI) into `out`.
+    pub fn residual(&self, x: &[f64], out: &mut [f64]) {
+        self.assemble(x, out, None);
+    }
+
+    /// Scaled residual and scaled Jacobian (`∂r̃/∂x̃`, x̃ = x / scale) at `x`.
+    pub fn residual_and_jacobian(&self, x: &[f64], out: &mut [f64], jac: &mut BandedMatrix) {
+        self.assemble(x, out, Some(jac));
+    }
+
+    fn assemble(&self, x: &[f64], out: &mut [f64], mut jac: Option<&mut BandedMatrix>) {
+        let nodes = self.nodes();
+        let last = nodes - 1;
+        let sc = &self.scales;
+        let bc_scale = [sc.unknown[0], sc.unknown[1]];
+        if let Some(j) = jac.as_deref_mut() {
+            j.clear();
+        }
+        // Fixed clamp: v¹ = ω¹ = 0 at node 0.
+        for r in 0..6 {
+            out[r] = x[r] / bc_scale[r / 3];
+            if let Some(j) = jac.as_deref_mut() {
+                j.add(r, r, 1.0);
+            }
+        }
+        // Moving clamp at node N.
+        let row0 = 6 + NODE_DOF * last;
+        let col0 = NODE_DOF * last;
+        for r in 0..3 {
+            out[row0 + r] = (x[col0 + r] - self.clamp_velocity[r]) / bc_scale[0];
+            out[row0 + 3 + r] = (x[col0 + 3 + r] - self.clamp_angular_velocity[r]) / bc_scale[1];
+            if let Some(j) = jac.as_deref_mut() {
+                j.add(row0 + r, col0 + r, 1.0);
+                j.add(row0 + 3 + r, col0 + 3 + r, 1.0);
+            }
+        }
+        let mut ja = [[0.0; 12]; 12];
+        let mut jb = [[0.0; 12]; 12];
+        for e in 0..last {
+            let want = jac.is_some();
+            let r = if want {
+                self.interval(e, x, Some((&mut ja, &mut jb)))
+            } else {
+                self.interval(e, x, None)
+            };
+            let row = 6 + NODE_DOF * e;
+            for k in 0..12 {
+                out[row + k] = r[k] / sc.row[k / 3];
+            }
+            if let Some(j) = jac.as_deref_mut() {
+                for k in 0..12 {
+                    let rs = 1.0 / sc.row[k / 3];
+                    for c in 0..12 {
+                        let cs = sc.column(c) * rs;
+                        let va = ja[k][c];
+                        if va != 0.0 {
+                            j.add(row + k, NODE_DOF * e + c, va * cs);
+                        }
+                        let vb = jb[k][c];
+                        if vb != 0.0 {
+                            j.add(row + k, NODE_DOF * (e + 1) + c, vb * cs);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

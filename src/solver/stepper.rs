@@ -1,0 +1,371 @@
+//! One time step of the rod: the damped Newton iteration over the whole grid, the banded
+//! solve, and the generalized-α update of the history (DESIGN.md §3).
+
+use super::banded::{BandedError, BandedMatrix};
+use super::discretization::{BANDWIDTH, NODE_DOF, Scales, StepProblem};
+use super::generalized_alpha::GeneralizedAlpha;
+use super::numerics::Numerics;
+use crate::geometry::{Centerline, exp_so3};
+use crate::rod::{Constitutive, Fluid, NodeState, RodParams, RodState};
+use nalgebra::Vector3;
+
+/// Why one attempt at a (sub)step failed.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum StepFailure {
+    /// The Newton matrix had a zero pivot.
+    #[error(transparent)]
+    Singular(#[from] BandedError),
+    /// Newton did not reach the tolerance in the allowed iterations.
+    #[error("Newton did not converge in {iterations} iterations (scaled residual {residual:.3e})")]
+    NotConverged {
+        /// Iterations done.
+        iterations: u32,
+        /// Scaled residual norm reached.
+        residual: f64,
+    },
+    /// The line search found no decrease of the residual.
+    #[error("the Newton line search stalled (scaled residual {residual:.3e})")]
+    Stalled {
+        /// Scaled residual norm reached.
+        residual: f64,
+    },
+    /// A number became NaN or infinite.
+    #[error("the solution became non-finite")]
+    NonFinite,
+}
+
+/// Prescribed motion of the moving clamp over one step, body components of its frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ClampMotion {
+    /// Velocity of the clamp (m/s) at the new level.
+    pub velocity: Vector3<f64>,
+    /// Angular velocity of the clamp (rad/s) at the new level.
+    pub angular_velocity: Vector3<f64>,
+}
+
+/// The rod's discrete state with its generalized-α history, and all work storage of the
+/// step: after construction, stepping allocates nothing.
+pub struct RodSolver {
+    constitutive: Constitutive,
+    ds: f64,
+    diameter_m: f64,
+    fluid: Option<Fluid>,
+    numerics: Numerics,
+    alpha: GeneralizedAlpha,
+    scales: Scales,
+    /// State at the current time level (f extrapolated to this level).
+    state: RodState,
+    /// Rates of (v, ω, κ) at the current level.
+    rates: Vec<[f64; 9]>,
+    /// Force at the last step's α level, and the time it belongs to.
+    f_alpha: Vec<Vector3<f64>>,
+    f_alpha_time: Option<f64>,
+    /// Current time (s).
+    time_s: f64,
+    // Work storage.
+    y0: Vec<[f64; 9]>,
+    flow_body: Vec<Vector3<f64>>,
+    work: NewtonWork,
+}
+
+/// Work vectors of the Newton iteration.
+#[derive(Default)]
+struct NewtonWork {
+    x: Vec<f64>,
+    x_trial: Vec<f64>,
+    dx: Vec<f64>,
+    res: Vec<f64>,
+    res_trial: Vec<f64>,
+    jac: Option<BandedMatrix>,
+}
+
+/// Damped Newton on `problem` from the unknowns in `w.x`; returns the iterations used.
+fn newton(
+    problem: &StepProblem<'_>,
+    w: &mut NewtonWork,
+    tol: f64,
+    max_iters: u32,
+) -> Result<u32, StepFailure> {
+    let Some(jac) = w.jac.as_mut() else {
+        return Err(StepFailure::NonFinite);
+    };
+    let mut iterations = 0u32;
+    problem.residual_and_jacobian(&w.x, &mut w.res, jac);
+    let mut rnorm = two_norm(&w.res);
+    if !rnorm.is_finite() {
+        return Err(StepFailure::NonFinite);
+    }
+    loop {
+        if iterations >= max_iters {
+            return Err(StepFailure::NotConverged {
+                iterations,
+                residual: rnorm,
+            });
+        }
+        jac.factor()?;
+        for (d, r) in w.dx.iter_mut().zip(&w.res) {
+            *d = -r;
+        }
+        jac.solve(&mut w.dx);
+        let step_norm = inf_norm(&w.dx);
+        if !step_norm.is_finite() {
+            return Err(StepFailure::NonFinite);
+        }
+        for (i, d) in w.dx.iter_mut().enumerate() {
+            *d *= problem.scales.column(i % NODE_DOF);
+        }
+        // Backtracking on the scaled residual's Euclidean norm, from an update capped at
+        // MAX_UPDATE in the scaled max-norm (a guard against wild first iterates).
+        let mut lambda = (MAX_UPDATE / step_norm).min(1.0);
+        loop {
+            for ((t, x), d) in w.x_trial.iter_mut().zip(&w.x).zip(&w.dx) {
+                *t = x + lambda * d;
+            }
+            problem.residual(&w.x_trial, &mut w.res_trial);
+            let trial_norm = two_norm(&w.res_trial);
+            let small = step_norm * lambda < 100.0 * tol;
+            if trial_norm.is_finite() && (trial_norm <= (1.0 - 1e-4 * lambda) * rnorm || small) {
+                break;
+            }
+            lambda *= 0.5;
+            if lambda < 1e-8 {
+                return Err(StepFailure::Stalled { residual: rnorm });
+            }
+        }
+        std::mem::swap(&mut w.x, &mut w.x_trial);
+        iterations += 1;
+        if lambda == 1.0 && step_norm < tol {
+            return Ok(iterations);
+        }
+        problem.residual_and_jacobian(&w.x, &mut w.res, jac);
+        rnorm = two_norm(&w.res);
+    }
+}
+
+/// Largest Newton update taken at once, in scaled units (see [`Scales`]).
+const MAX_UPDATE: f64 = 1e3;
+
+fn inf_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// Euclidean norm, the merit function of the line search.
+fn two_norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+impl RodSolver {
+    /// A solver for `rod` starting from `state` at rest (zero rates) at time 0.
+    pub fn new(
+        rod: &RodParams,
+        fluid: Option<Fluid>,
+        numerics: &Numerics,
+        state: RodState,
+    ) -> Self {
+        let constitutive = Constitutive::new(rod);
+        let nodes = rod.intervals + 1;
+        let n = NODE_DOF * nodes;
+        let scales = Scales::new(
+            rod.length_m,
+            rod.reference_bending_stiffness(),
+            rod.mass_per_length.at(0.5 * rod.length_m),
+        );
+        let f_alpha = state.nodes.iter().map(|n| n.f).collect();
+        RodSolver {
+            constitutive,
+            ds: rod.ds(),
+            diameter_m: rod.diameter_m,
+            fluid,
+            numerics: numerics.clone(),
+            alpha: GeneralizedAlpha::new(numerics.rho_inf),
+            scales,
+            state,
+            rates: vec![[0.0; 9]; nodes],
+            f_alpha,
+            f_alpha_time: None,
+            time_s: 0.0,
+            y0: vec![[0.0; 9]; nodes],
+            flow_body: vec![Vector3::zeros(); nodes - 1],
+            work: NewtonWork {
+                x: vec![0.0; n],
+                x_trial: vec![0.0; n],
+                dx: vec![0.0; n],
+                res: vec![0.0; n],
+                res_trial: vec![0.0; n],
+                jac: Some(BandedMatrix::new(n, BANDWIDTH, BANDWIDTH)),
+            },
+        }
+    }
+
+    /// The state at the current time level.
+    pub fn state(&self) -> &RodState {
+        &self.state
+    }
+
+    /// Current time (s).
+    pub fn time(&self) -> f64 {
+        self.time_s
+    }
+
+    /// The sampled constitutive law.
+    pub fn constitutive(&self) -> &Constitutive {
+        &self.constitutive
+    }
+
+    /// Changes the tension–torsion coupling C5 (1/N) from the next step on.
+    pub fn set_coupling_c5(&mut self, c5: f64) {
+        self.constitutive.c5 = c5;
+    }
+
+    /// The fluid, if the scene has one.
+    pub fn fluid(&self) -> Option<&Fluid> {
+        self.fluid.as_ref()
+    }
+
+    /// Sets the far-field flow for the next step from inertial node velocities `flow`
+    /// (m/s), rotating it into the body frame predicted at the step's α level from the
+    /// current frames of `centerline`.
+    pub fn set_flow(&mut self, centerline: &Centerline, flow: &[Vector3<f64>], h: f64) {
+        let lead = self.alpha.alpha_f * h;
+        let mut prev = Vector3::zeros();
+        for (j, u) in flow.iter().enumerate() {
+            let w = self.state.nodes[j].w;
+            let frame = exp_so3(&(-w * lead)) * centerline.frames[j];
+            let body = frame * u;
+            if j > 0 {
+                self.flow_body[j - 1] = (prev + body) * 0.5;
+            }
+            prev = body;
+        }
+    }
+
+    /// Sets a zero far-field flow for the next step.
+    pub fn clear_flow(&mut self) {
+        self.flow_body.fill(Vector3::zeros());
+    }
+
+    fn problem(&self, h: f64, clamp: &ClampMotion) -> StepProblem<'_> {
+        StepProblem {
+            constitutive: &self.constitutive,
+            ds: self.ds,
+            diameter_m: self.diameter_m,
+            fluid: self.fluid.as_ref(),
+            flow_body: &self.flow_body,
+            y0: &self.y0,
+            ydot0: &self.rates,
+            alpha: self.alpha,
+            h,
+            clamp_velocity: clamp.velocity,
+            clamp_angular_velocity: clamp.angular_velocity,
+            scales: self.scales,
+        }
+    }
+
+    /// Scaled residual of a step of length `h` at unknowns `x` (for tests and diagnostics).
+    pub fn step_residual(&mut self, h: f64, clamp: &ClampMotion, x: &[f64], out: &mut [f64]) {
+        self.load_old_level();
+        self.problem(h, clamp).residual(x, out);
+    }
+
+    /// Scaled residual and banded Jacobian of a step at `x` (for tests and diagnostics).
+    pub fn step_jacobian(
+        &mut self,
+        h: f64,
+        clamp: &ClampMotion,
+        x: &[f64],
+        out: &mut [f64],
+    ) -> BandedMatrix {
+        self.load_old_level();
+        let mut jac = BandedMatrix::new(x.len(), BANDWIDTH, BANDWIDTH);
+        self.problem(h, clamp)
+            .residual_and_jacobian(x, out, &mut jac);
+        jac
+    }
+
+    /// Scale of unknown `i` of the global vector (SI units per scaled unit).
+    pub fn unknown_scale(&self, i: usize) -> f64 {
+        self.scales.column(i % NODE_DOF)
+    }
+
+    fn load_old_level(&mut self) {
+        for (y, n) in self.y0.iter_mut().zip(&self.state.nodes) {
+            y[0..3].copy_from_slice(n.v.as_slice());
+            y[3..6].copy_from_slice(n.w.as_slice());
+            y[6..9].copy_from_slice(n.k.as_slice());
+        }
+    }
+
+    /// Advances the state by one step `h` (s) with the clamp motion `clamp`. On failure the
+    /// state is unchanged. Returns the Newton iterations used.
+    pub fn advance(&mut self, h: f64, clamp: &ClampMotion) -> Result<u32, StepFailure> {
+        self.load_old_level();
+        let mut work = std::mem::take(&mut self.work);
+        for j in 0..self.state.nodes.len() {
+            let x = &mut work.x[NODE_DOF * j..NODE_DOF * (j + 1)];
+            x[0..9].copy_from_slice(&self.y0[j]);
+            x[9..12].copy_from_slice(self.f_alpha[j].as_slice());
+        }
+        let result = newton(
+            &self.problem(h, clamp),
+            &mut work,
+            self.numerics.newton_tol,
+            self.numerics.max_newton_iters,
+        );
+        if result.is_ok() {
+            self.commit(h, &work.x);
+        }
+        self.work = work;
+        result
+    }
+
+    /// Takes the converged unknowns in `x` as the new time level.
+    fn commit(&mut self, h: f64, x_new: &[f64]) {
+        let ga = self.alpha;
+        let t_new = self.time_s + h;
+        let tau = self.time_s + ga.alpha_f * h;
+        for j in 0..self.state.nodes.len() {
+            let x = &x_new[NODE_DOF * j..NODE_DOF * (j + 1)];
+            for (c, rate) in self.rates[j].iter_mut().enumerate() {
+                *rate = ga.rate(x[c], self.y0[j][c], *rate, h);
+            }
+            let f_new = Vector3::new(x[9], x[10], x[11]);
+            // The force lives at the α level; extrapolate linearly to the new level from the
+            // previous step's α-level force (second order; no error is fed back).
+            let f_at_new = match self.f_alpha_time {
+                Some(tau_prev) if tau - tau_prev > 0.0 => {
+                    f_new + (f_new - self.f_alpha[j]) * ((t_new - tau) / (tau - tau_prev))
+                }
+                _ => f_new,
+            };
+            self.f_alpha[j] = f_new;
+            self.state.nodes[j] = NodeState {
+                v: Vector3::new(x[0], x[1], x[2]),
+                w: Vector3::new(x[3], x[4], x[5]),
+                k: Vector3::new(x[6], x[7], x[8]),
+                f: f_at_new,
+            };
+        }
+        self.f_alpha_time = Some(tau);
+        self.time_s = t_new;
+    }
+
+    /// Grid spacing Δs (m).
+    pub fn ds(&self) -> f64 {
+        self.ds
+    }
+
+    /// The generalized-α weights in use.
+    pub fn alpha(&self) -> GeneralizedAlpha {
+        self.alpha
+    }
+
+    /// The unknown vector a step would start from (the current level), for tests.
+    pub fn current_unknowns(&self) -> Vec<f64> {
+        let mut x = vec![0.0; NODE_DOF * self.state.nodes.len()];
+        for (j, n) in self.state.nodes.iter().enumerate() {
+            let a = n.to_array();
+            x[NODE_DOF * j..NODE_DOF * (j + 1)].copy_from_slice(&a);
+        }
+        x
+    }
+}
