@@ -3,6 +3,8 @@
 //! The core (`rod`, `solver`, `geometry`, `observe`, `analytic`, `scenario`) knows nothing of
 //! windows or GPUs; `render`, `ui` and `sim_thread` build the viewer on top of it.
 
+pub mod analytic;
+pub mod cli;
 pub mod observe;
 pub mod rod;
 pub mod scenario;

@@ -1,0 +1,465 @@
+//! The command line (DESIGN.md §5): `hockle [view|sim|render] [SCENE.toml] [overrides]`.
+//!
+//! This module parses the command line (clap derive), resolves the scene (file or preset,
+//! then the overrides, re-validated so that an error names the flag), and runs the headless
+//! `sim` command. The viewer and the renderer live elsewhere: [`main_entry`] takes them as
+//! closures, so `main.rs` is just
+//!
+//! ```no_run
+//! fn main() -> std::process::ExitCode {
+//!     hockle::cli::main_entry(
+//!         |args, scene| todo!("open the viewer on `scene`"),
+//!         |args, scene| todo!("render `scene` to args.out"),
+//!     )
+//! }
+//! ```
+//!
+//! Errors are reported once, at this edge, with `anyhow` context: `error: …` on stderr and a
+//! non-zero exit status, never a panic.
+
+use crate::observe::CSV_HEADER;
+use crate::rod::{DisturbanceKind, RodParams};
+use crate::scenario::{InvalidField, PRESET_NAMES, Scene, SceneError};
+use crate::simulation::Simulation;
+use anyhow::{Context, bail};
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::str::FromStr;
+use std::time::{Duration, Instant};
+
+/// `hockle`: nonlinear dynamics of Kirchhoff rods (Goyal, Perkins & Lee 2005).
+///
+/// Without a subcommand it opens the viewer (the scene options of `view` work here too).
+#[derive(Debug, Parser)]
+#[command(
+    name = "hockle",
+    version,
+    about,
+    args_conflicts_with_subcommands = true
+)]
+pub struct Cli {
+    /// What to do; none opens the viewer.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// Viewer options when no subcommand is given.
+    #[command(flatten)]
+    pub view: ViewArgs,
+}
+
+impl Cli {
+    /// The command to run: the subcommand, or `view` with the top-level options.
+    pub fn into_command(self) -> Command {
+        self.command.unwrap_or(Command::View(self.view))
+    }
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Open the interactive viewer on a scene.
+    View(ViewArgs),
+    /// Headless simulation writing the observables to CSV (no GPU needed).
+    Sim(SimArgs),
+    /// Offscreen PNG frames DIR/frame_000000.png … plus DIR/observables.csv.
+    Render(RenderArgs),
+}
+
+/// Which scene to use and the overrides every command accepts.
+#[derive(Clone, Debug, Default, Args)]
+pub struct SceneArgs {
+    /// Scene file (TOML); without it and without --preset, the paper's benchmark scene.
+    #[arg(value_name = "SCENE.toml")]
+    pub scene: Option<PathBuf>,
+    /// A built-in scene from assets/presets/ instead of a file.
+    #[arg(long, value_name = "NAME", conflicts_with = "scene",
+          value_parser = clap::builder::PossibleValuesParser::new(PRESET_NAMES.iter().copied()))]
+    pub preset: Option<String>,
+    /// Initial twist R carried by the straight rod (full turns).
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
+    pub twist: Option<f64>,
+    /// Tension–torsion coupling factor k_c (eq. 20; > 0 left-handed).
+    #[arg(long, value_name = "KC", allow_negative_numbers = true)]
+    pub coupling: Option<f64>,
+    /// End-shortening rate |ḋ| (m/s).
+    #[arg(long, value_name = "DDOT", allow_negative_numbers = true)]
+    pub rate: Option<f64>,
+    /// Final end shortening d (normalized by L), in (0, 2).
+    #[arg(long = "d-end", value_name = "D", allow_negative_numbers = true)]
+    pub d_end: Option<f64>,
+    /// Sweep back to d = 0 after reaching d-end.
+    #[arg(long = "return")]
+    pub return_sweep: bool,
+    /// Time step Δt (s).
+    #[arg(long, value_name = "DT", allow_negative_numbers = true)]
+    pub dt: Option<f64>,
+    /// Grid step Δs (m); must divide the rod length.
+    #[arg(long, value_name = "DS", allow_negative_numbers = true)]
+    pub ds: Option<f64>,
+    /// Generalized-α spectral radius ρ∞ in [0, 1] (1: no numerical dissipation).
+    #[arg(long = "rho-inf", value_name = "RHO", allow_negative_numbers = true)]
+    pub rho_inf: Option<f64>,
+    /// Random disturbance flow: planar, spatial or none (Appendix 5).
+    #[arg(long, value_name = "KIND")]
+    pub disturbance: Option<DisturbanceKind>,
+    /// Seed of the random disturbance.
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+    /// No progress bar or summary on stderr.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// The flag that overrides the scene key `key`, if that flag was given.
+fn flag_for(args: &SceneArgs, key: &str) -> Option<&'static str> {
+    let (flag, given) = match key {
+        "loading.twist" => ("--twist", args.twist.is_some()),
+        "rod.coupling" => ("--coupling", args.coupling.is_some()),
+        "loading.rate" => ("--rate", args.rate.is_some()),
+        "loading.d_end" => ("--d-end", args.d_end.is_some()),
+        "numerics.dt" => ("--dt", args.dt.is_some()),
+        "rod.ds" | "rod.intervals" => ("--ds", args.ds.is_some()),
+        "numerics.rho_inf" => ("--rho-inf", args.rho_inf.is_some()),
+        _ => return None,
+    };
+    given.then_some(flag)
+}
+
+impl SceneArgs {
+    /// Loads the scene (file, preset, or the default scene), applies the overrides and
+    /// validates the result. An invalid override is reported by its flag, e.g.
+    /// `--dt: -0.1 must be a positive time step in s`.
+    pub fn resolve(&self) -> Result<Scene, SceneError> {
+        let mut scene = match (&self.scene, &self.preset) {
+            (Some(path), _) => Scene::load(path)?,
+            (None, Some(name)) => Scene::preset(name)?,
+            (None, None) => Scene::preset("default")?,
+        };
+        self.apply_overrides(&mut scene)?;
+        Ok(scene)
+    }
+
+    /// Applies the overrides to `scene` and re-validates it.
+    pub fn apply_overrides(&self, scene: &mut Scene) -> Result<(), SceneError> {
+        let flag_error = |flag: &str, reason: String| SceneError::Override {
+            flag: flag.to_owned(),
+            reason,
+        };
+        if let Some(r) = self.twist {
+            scene.loading.twist_turns = r;
+        }
+        if let Some(kc) = self.coupling {
+            scene.rod.coupling = kc;
+        }
+        if let Some(rate) = self.rate {
+            scene.loading.rate_m_per_s = rate;
+        }
+        if let Some(d) = self.d_end {
+            scene.loading.d_end = d;
+        }
+        if self.return_sweep {
+            scene.loading.return_sweep = true;
+        }
+        if let Some(dt) = self.dt {
+            scene.numerics.dt_s = dt;
+        }
+        if let Some(ds) = self.ds {
+            scene.rod.intervals = RodParams::intervals_for_ds(scene.rod.length_m, ds).map_err(
+                |crate::rod::RodError::Invalid { reason, .. }| flag_error("--ds", reason),
+            )?;
+        }
+        if let Some(rho) = self.rho_inf {
+            scene.numerics.rho_inf = rho;
+        }
+        if let Some(kind) = self.disturbance {
+            if kind != DisturbanceKind::None && scene.fluid.is_none() {
+                return Err(flag_error(
+                    "--disturbance",
+                    format!(
+                        "the disturbance acts through the fluid, which scene '{}' disables \
+                         ([fluid] enabled = false)",
+                        scene.name
+                    ),
+                ));
+            }
+            scene.disturbance.kind = kind;
+        }
+        if let Some(seed) = self.seed {
+            scene.disturbance.seed = seed;
+        }
+        scene
+            .validate()
+            .map_err(|InvalidField { key, reason }| match flag_for(self, &key) {
+                Some(flag) => flag_error(flag, reason),
+                None => SceneError::Invalid {
+                    origin: format!("scene '{}'", scene.name),
+                    key,
+                    reason,
+                },
+            })
+    }
+}
+
+/// Image size `WIDTHxHEIGHT` in pixels, e.g. `1280x720`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Size {
+    /// Width (px).
+    pub width: u32,
+    /// Height (px).
+    pub height: u32,
+}
+
+/// The largest width or height accepted (px).
+pub const MAX_IMAGE_SIDE: u32 = 16_384;
+
+impl FromStr for Size {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let usage = || format!("'{s}' is not WIDTHxHEIGHT in pixels (e.g. 1280x720)");
+        let (w, h) = s.split_once(['x', 'X', '×']).ok_or_else(usage)?;
+        let side = |v: &str| -> Result<u32, String> {
+            let n: u32 = v.trim().parse().map_err(|_| usage())?;
+            if n == 0 || n > MAX_IMAGE_SIDE {
+                return Err(format!(
+                    "'{s}': each side must be between 1 and {MAX_IMAGE_SIDE} pixels"
+                ));
+            }
+            Ok(n)
+        };
+        Ok(Size {
+            width: side(w)?,
+            height: side(h)?,
+        })
+    }
+}
+
+impl std::fmt::Display for Size {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}x{}", self.width, self.height)
+    }
+}
+
+/// A positive count (≥ 1) parser for `--every`.
+fn positive_count() -> clap::builder::RangedU64ValueParser<usize> {
+    clap::builder::RangedU64ValueParser::<usize>::new().range(1..)
+}
+
+/// `hockle view`: the interactive viewer.
+#[derive(Clone, Debug, Default, Args)]
+pub struct ViewArgs {
+    /// The scene and its overrides.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Close the window after this many frames (for scripts and CI).
+    #[arg(long = "exit-after-frames", value_name = "N")]
+    pub exit_after_frames: Option<u64>,
+    /// Save the window's last frame to this PNG file on exit.
+    #[arg(long, value_name = "FILE")]
+    pub screenshot: Option<PathBuf>,
+}
+
+/// `hockle sim`: headless simulation to CSV.
+#[derive(Clone, Debug, Args)]
+pub struct SimArgs {
+    /// The scene and its overrides.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Output CSV file (columns t,d,P,T,U,U_b,U_t,phi,Tw,Wr,closure,newton_iters).
+    #[arg(long, value_name = "OUT.csv")]
+    pub csv: PathBuf,
+    /// Write one row every K time steps (the initial and the final state are always written).
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = positive_count())]
+    pub every: usize,
+}
+
+/// `hockle render`: offscreen PNG frames and the matching CSV.
+#[derive(Clone, Debug, Args)]
+pub struct RenderArgs {
+    /// The scene and its overrides.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Output directory for frame_000000.png … and observables.csv.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Render one frame every K time steps.
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = positive_count())]
+    pub every: usize,
+    /// Image size in pixels.
+    #[arg(long, value_name = "WxH", default_value = "1280x720")]
+    pub size: Size,
+    /// Stop after this many frames.
+    #[arg(long = "max-frames", value_name = "N")]
+    pub max_frames: Option<u64>,
+}
+
+/// Parses the process's command line and runs it: `sim` here, `view` and `render` through
+/// the given closures, which receive their arguments and the resolved scene. Prints errors
+/// (with their context chain) to stderr and returns a failing exit status; clap's own
+/// messages (usage errors, `--help`, `--version`) keep clap's exit status.
+pub fn main_entry<V, R>(view: V, render: R) -> ExitCode
+where
+    V: FnOnce(&ViewArgs, Scene) -> anyhow::Result<()>,
+    R: FnOnce(&RenderArgs, Scene) -> anyhow::Result<()>,
+{
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+        }
+    };
+    match dispatch(cli.into_command(), view, render) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Runs one parsed command (see [`main_entry`]).
+pub fn dispatch<V, R>(command: Command, view: V, render: R) -> anyhow::Result<()>
+where
+    V: FnOnce(&ViewArgs, Scene) -> anyhow::Result<()>,
+    R: FnOnce(&RenderArgs, Scene) -> anyhow::Result<()>,
+{
+    match command {
+        Command::Sim(args) => run_sim(&args),
+        Command::View(args) => {
+            let scene = args.scene.resolve()?;
+            view(&args, scene)
+        }
+        Command::Render(args) => {
+            let scene = args.scene.resolve()?;
+            render(&args, scene)
+        }
+    }
+}
+
+/// A progress bar on stderr over `total` steps, shown only once the run has lasted a
+/// second (short runs stay silent) and never with `quiet`.
+pub struct Progress {
+    bar: ProgressBar,
+    started: Instant,
+    quiet: bool,
+    shown: bool,
+}
+
+impl Progress {
+    /// A hidden bar over `total` steps labelled `what`.
+    pub fn new(total: u64, what: &str, quiet: bool) -> Self {
+        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
+        if let Ok(style) = ProgressStyle::with_template(
+            "{msg} [{elapsed_precise}] {wide_bar} {pos}/{len} steps (eta {eta})",
+        ) {
+            bar.set_style(style);
+        }
+        bar.set_message(what.to_owned());
+        Progress {
+            bar,
+            started: Instant::now(),
+            quiet,
+            shown: false,
+        }
+    }
+
+    /// Sets the position (steps done); shows the bar once a second has passed.
+    pub fn set(&mut self, steps: u64) {
+        if !self.quiet && !self.shown && self.started.elapsed() >= Duration::from_secs(1) {
+            self.bar.set_draw_target(ProgressDrawTarget::stderr());
+            self.shown = true;
+        }
+        if steps > self.bar.length().unwrap_or(0) {
+            self.bar.set_length(steps);
+        }
+        self.bar.set_position(steps);
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+/// `hockle sim`: resolves the scene, runs the protocol until [`Simulation::protocol_done`],
+/// and writes the CSV header, the initial state (t = 0) and one row every `every` steps
+/// (plus the final state). On a solver error the rows computed so far are written and
+/// flushed, and the error is returned with the step and time at which it happened.
+pub fn run_sim(args: &SimArgs) -> anyhow::Result<()> {
+    let scene = args.scene.resolve()?;
+    simulate_to_csv(&scene, &args.csv, args.every, args.scene.quiet)
+}
+
+/// The body of [`run_sim`] for an already resolved scene.
+pub fn simulate_to_csv(scene: &Scene, csv: &Path, every: usize, quiet: bool) -> anyhow::Result<()> {
+    if every == 0 {
+        bail!("--every: 0 must be a positive number of steps");
+    }
+    let file = std::fs::File::create(csv)
+        .with_context(|| format!("cannot create the CSV file {}", csv.display()))?;
+    let mut out = std::io::BufWriter::new(file);
+    let write_err = || format!("cannot write to {}", csv.display());
+    writeln!(out, "{CSV_HEADER}").with_context(write_err)?;
+
+    let mut sim = Simulation::new(scene)
+        .with_context(|| format!("cannot set up the simulation of scene '{}'", scene.name))?;
+    writeln!(out, "{}", sim.observables().csv_row()).with_context(write_err)?;
+    let mut rows: u64 = 1;
+
+    let expected = scene.expected_steps();
+    // A guard against a protocol that never ends (it should end after `expected` steps).
+    let max_steps = expected.saturating_mul(4).saturating_add(10_000);
+    let mut progress = Progress::new(expected, &format!("sim {}", scene.name), quiet);
+    let mut step: u64 = 0;
+    let mut last_written = 0;
+    while !sim.protocol_done() {
+        if step >= max_steps {
+            out.flush().with_context(write_err)?;
+            progress.finish();
+            bail!(
+                "the loading protocol of scene '{}' did not finish after {step} steps \
+                 (expected {expected}); {rows} rows are in {}",
+                scene.name,
+                csv.display()
+            );
+        }
+        let t_before = sim.observables().t;
+        step += 1;
+        match sim.step() {
+            Ok(_) => {
+                if step.is_multiple_of(every as u64) {
+                    writeln!(out, "{}", sim.observables().csv_row()).with_context(write_err)?;
+                    rows += 1;
+                    last_written = step;
+                }
+            }
+            Err(e) => {
+                out.flush().with_context(write_err)?;
+                progress.finish();
+                return Err(anyhow::Error::new(e).context(format!(
+                    "step {step} (from t = {t_before} s, Δt = {} s) failed; the {rows} rows \
+                     computed before it are in {}",
+                    scene.numerics.dt_s,
+                    csv.display()
+                )));
+            }
+        }
+        progress.set(step);
+    }
+    if last_written != step {
+        writeln!(out, "{}", sim.observables().csv_row()).with_context(write_err)?;
+        rows += 1;
+    }
+    out.flush().with_context(write_err)?;
+    progress.finish();
+    if !quiet {
+        eprintln!(
+            "hockle sim: {step} steps, t = {:.3} s, {rows} rows written to {}",
+            sim.observables().t,
+            csv.display()
+        );
+    }
+    Ok(())
+}

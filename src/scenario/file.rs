@@ -1,0 +1,362 @@
+//! The TOML form of a scene: one serde struct per section, every field optional (a missing
+//! key keeps the Table-1 default), unknown keys refused.
+
+use super::{LoadingSpec, Scene, SceneError};
+use crate::rod::{Disturbance, DisturbanceKind, Fluid, Profile, RodParams};
+use crate::solver::Numerics;
+use nalgebra::Vector3;
+use serde::Deserialize;
+
+/// Top-level keys of a scene file.
+const TOP_KEYS: &[&str] = &["name", "rod", "fluid", "disturbance", "loading", "numerics"];
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RodSection {
+    length: Option<f64>,
+    intervals: Option<i64>,
+    ds: Option<f64>,
+    diameter: Option<f64>,
+    bending_stiffness: Option<Profile>,
+    bending_stiffness_1: Option<Profile>,
+    bending_stiffness_2: Option<Profile>,
+    torsional_stiffness: Option<Profile>,
+    mass_per_length: Option<Profile>,
+    inertia: Option<[Profile; 3]>,
+    intrinsic_curvature: Option<[Profile; 3]>,
+    coupling: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FluidSection {
+    enabled: Option<bool>,
+    density: Option<f64>,
+    normal_drag: Option<f64>,
+    tangential_drag: Option<f64>,
+    current: Option<[f64; 3]>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DisturbanceSection {
+    kind: Option<String>,
+    amplitude: Option<f64>,
+    seed: Option<i64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LoadingSection {
+    twist: Option<f64>,
+    rate: Option<f64>,
+    d_end: Option<f64>,
+    #[serde(rename = "return")]
+    return_sweep: Option<bool>,
+    hold: Option<f64>,
+    twist_rate: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NumericsSection {
+    dt: Option<f64>,
+    rho_inf: Option<f64>,
+    newton_tol: Option<f64>,
+    max_newton_iters: Option<i64>,
+    max_halvings: Option<i64>,
+    closure_gain: Option<f64>,
+    imperfection: Option<f64>,
+}
+
+/// Turns a serde error on one section into a [`SceneError`] naming the key path.
+fn section_error(origin: &str, section: &str, err: &toml::de::Error) -> SceneError {
+    let text = err.to_string();
+    let text = text.trim_end();
+    if let Some(rest) = text.strip_prefix("unknown field `") {
+        let (key, expected) = rest.split_once('`').unwrap_or((rest, ""));
+        let expected = expected.trim_start_matches(',').trim();
+        return SceneError::UnknownKey {
+            origin: origin.to_owned(),
+            key: format!("{section}.{key}"),
+            hint: expected.replace('`', "'"),
+        };
+    }
+    // Type errors from a toml::Value end in "\nin `key`" (possibly nested).
+    let (message, key) = match text.rsplit_once("\nin `") {
+        Some((message, key)) => (message, format!("{section}.{}", key.trim_end_matches('`'))),
+        None => (text, section.to_owned()),
+    };
+    let message = if message.contains("untagged enum Profile") {
+        "expected a number or a table [[s, value], …]".to_owned()
+    } else {
+        message.replace('\n', " ")
+    };
+    SceneError::Invalid {
+        origin: origin.to_owned(),
+        key,
+        reason: message,
+    }
+}
+
+fn section<T: for<'de> Deserialize<'de> + Default>(
+    origin: &str,
+    table: &toml::Table,
+    name: &str,
+) -> Result<T, SceneError> {
+    match table.get(name) {
+        None => Ok(T::default()),
+        Some(value @ toml::Value::Table(_)) => {
+            T::deserialize(value.clone()).map_err(|e| section_error(origin, name, &e))
+        }
+        Some(other) => Err(SceneError::Invalid {
+            origin: origin.to_owned(),
+            key: name.to_owned(),
+            reason: format!("must be a table [{name}], found a {}", other.type_str()),
+        }),
+    }
+}
+
+fn invalid(origin: &str, key: &str, reason: impl Into<String>) -> SceneError {
+    SceneError::Invalid {
+        origin: origin.to_owned(),
+        key: key.to_owned(),
+        reason: reason.into(),
+    }
+}
+
+/// Parses the text of a scene file into a [`Scene`] (not yet validated).
+pub(super) fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
+    let table: toml::Table = toml::from_str(text).map_err(|e| SceneError::Syntax {
+        origin: origin.to_owned(),
+        message: e.to_string().trim_end().to_owned(),
+    })?;
+    for key in table.keys() {
+        if !TOP_KEYS.contains(&key.as_str()) {
+            return Err(SceneError::UnknownKey {
+                origin: origin.to_owned(),
+                key: key.clone(),
+                hint: format!("expected one of {}", TOP_KEYS.join(", ")),
+            });
+        }
+    }
+    let mut scene = Scene::default();
+    match table.get("name") {
+        None => {}
+        Some(toml::Value::String(name)) => scene.name = name.clone(),
+        Some(other) => {
+            return Err(invalid(
+                origin,
+                "name",
+                format!("must be a string, found a {}", other.type_str()),
+            ));
+        }
+    }
+    let rod: RodSection = section(origin, &table, "rod")?;
+    let fluid: FluidSection = section(origin, &table, "fluid")?;
+    let disturbance: DisturbanceSection = section(origin, &table, "disturbance")?;
+    let loading: LoadingSection = section(origin, &table, "loading")?;
+    let numerics: NumericsSection = section(origin, &table, "numerics")?;
+
+    apply_rod(origin, rod, &mut scene.rod)?;
+    scene.fluid = apply_fluid(fluid)?;
+    apply_disturbance(origin, disturbance, &mut scene.disturbance)?;
+    apply_loading(loading, &mut scene.loading);
+    apply_numerics(origin, numerics, &mut scene.numerics)?;
+    Ok(scene)
+}
+
+fn apply_rod(origin: &str, r: RodSection, rod: &mut RodParams) -> Result<(), SceneError> {
+    if let Some(v) = r.length {
+        rod.length_m = v;
+    }
+    if !(rod.length_m.is_finite() && rod.length_m > 0.0) {
+        return Err(invalid(
+            origin,
+            "rod.length",
+            format!("{} must be a positive length in m", rod.length_m),
+        ));
+    }
+    match (r.intervals, r.ds) {
+        (Some(_), Some(_)) => {
+            return Err(invalid(
+                origin,
+                "rod.ds",
+                "give either rod.intervals or rod.ds, not both",
+            ));
+        }
+        (Some(n), None) => {
+            rod.intervals = usize::try_from(n).map_err(|_| {
+                invalid(
+                    origin,
+                    "rod.intervals",
+                    format!("{n} must be a positive number of grid intervals"),
+                )
+            })?;
+        }
+        (None, Some(ds)) => {
+            rod.intervals = RodParams::intervals_for_ds(rod.length_m, ds)
+                .map_err(|e| invalid(origin, "rod.ds", rod_reason(&e)))?;
+        }
+        (None, None) => {
+            // Keep Δs = 0.01 m (Table 1) when only the length changes.
+            if r.length.is_some() {
+                rod.intervals =
+                    RodParams::intervals_for_ds(rod.length_m, 0.01).unwrap_or(rod.intervals);
+            }
+        }
+    }
+    if let Some(v) = r.diameter {
+        rod.diameter_m = v;
+    }
+    if r.bending_stiffness.is_some()
+        && (r.bending_stiffness_1.is_some() || r.bending_stiffness_2.is_some())
+    {
+        return Err(invalid(
+            origin,
+            "rod.bending_stiffness",
+            "give either bending_stiffness (isotropic) or bending_stiffness_1/_2, not both",
+        ));
+    }
+    if let Some(a) = r.bending_stiffness {
+        rod.bending_stiffness_1 = a.clone();
+        rod.bending_stiffness_2 = a;
+    }
+    if let Some(a) = r.bending_stiffness_1 {
+        rod.bending_stiffness_1 = a;
+    }
+    if let Some(a) = r.bending_stiffness_2 {
+        rod.bending_stiffness_2 = a;
+    }
+    if let Some(c) = r.torsional_stiffness {
+        rod.torsional_stiffness = c;
+    }
+    if let Some(m) = r.mass_per_length {
+        rod.mass_per_length = m;
+    }
+    if let Some(i) = r.inertia {
+        rod.inertia = i;
+    }
+    if let Some(k) = r.intrinsic_curvature {
+        rod.intrinsic_curvature = k;
+    }
+    if let Some(kc) = r.coupling {
+        rod.coupling = kc;
+    }
+    Ok(())
+}
+
+/// The reason part of a [`crate::rod::RodError`] (without its "rod.field: " prefix).
+pub(super) fn rod_reason(e: &crate::rod::RodError) -> String {
+    match e {
+        crate::rod::RodError::Invalid { reason, .. } => reason.clone(),
+    }
+}
+
+fn apply_fluid(f: FluidSection) -> Result<Option<Fluid>, SceneError> {
+    let mut fluid = Fluid::default();
+    if let Some(v) = f.density {
+        fluid.density = v;
+    }
+    if let Some(v) = f.normal_drag {
+        fluid.normal_drag = v;
+    }
+    if let Some(v) = f.tangential_drag {
+        fluid.tangential_drag = v;
+    }
+    if let Some([x, y, z]) = f.current {
+        fluid.current = Vector3::new(x, y, z);
+    }
+    Ok(if f.enabled.unwrap_or(true) {
+        Some(fluid)
+    } else {
+        None
+    })
+}
+
+fn apply_disturbance(
+    origin: &str,
+    d: DisturbanceSection,
+    disturbance: &mut Disturbance,
+) -> Result<(), SceneError> {
+    if let Some(kind) = d.kind {
+        disturbance.kind = kind
+            .parse::<DisturbanceKind>()
+            .map_err(|reason| invalid(origin, "disturbance.kind", reason))?;
+    }
+    if let Some(a) = d.amplitude {
+        disturbance.amplitude = a;
+    }
+    if let Some(seed) = d.seed {
+        disturbance.seed = u64::try_from(seed).map_err(|_| {
+            invalid(
+                origin,
+                "disturbance.seed",
+                format!("{seed} must be a non-negative integer"),
+            )
+        })?;
+    }
+    Ok(())
+}
+
+fn apply_loading(l: LoadingSection, loading: &mut LoadingSpec) {
+    if let Some(v) = l.twist {
+        loading.twist_turns = v;
+    }
+    if let Some(v) = l.rate {
+        loading.rate_m_per_s = v;
+    }
+    if let Some(v) = l.d_end {
+        loading.d_end = v;
+    }
+    if let Some(v) = l.return_sweep {
+        loading.return_sweep = v;
+    }
+    if let Some(v) = l.hold {
+        loading.hold_s = v;
+    }
+    if let Some(v) = l.twist_rate {
+        loading.twist_rate_turns_per_s = v;
+    }
+}
+
+fn apply_numerics(
+    origin: &str,
+    n: NumericsSection,
+    numerics: &mut Numerics,
+) -> Result<(), SceneError> {
+    if let Some(v) = n.dt {
+        numerics.dt_s = v;
+    }
+    if let Some(v) = n.rho_inf {
+        numerics.rho_inf = v;
+    }
+    if let Some(v) = n.newton_tol {
+        numerics.newton_tol = v;
+    }
+    if let Some(v) = n.max_newton_iters {
+        numerics.max_newton_iters = u32::try_from(v).ok().filter(|&k| k >= 1).ok_or_else(|| {
+            invalid(
+                origin,
+                "numerics.max_newton_iters",
+                format!("{v} must be a positive number of iterations"),
+            )
+        })?;
+    }
+    if let Some(v) = n.max_halvings {
+        numerics.max_halvings = u32::try_from(v).ok().filter(|&k| k <= 30).ok_or_else(|| {
+            invalid(
+                origin,
+                "numerics.max_halvings",
+                format!("{v} must be an integer in 0..=30"),
+            )
+        })?;
+    }
+    if let Some(v) = n.closure_gain {
+        numerics.closure_gain = v;
+    }
+    if let Some(v) = n.imperfection {
+        numerics.imperfection_m = v;
+    }
+    Ok(())
+}
