@@ -1,0 +1,87 @@
+//! `hockle sim` end to end: the CSV it writes. These need the core solver (issue 2).
+
+use clap::Parser;
+use hockle::cli::{Cli, Command, SimArgs, run_sim};
+use hockle::observe::CSV_HEADER;
+
+fn sim_args(args: &[&str]) -> SimArgs {
+    let argv = ["hockle", "sim"].into_iter().chain(args.iter().copied());
+    match Cli::try_parse_from(argv).map(Cli::into_command) {
+        Ok(Command::Sim(a)) => a,
+        other => panic!("expected sim: {other:?}"),
+    }
+}
+
+fn run(tag: &str, extra: &[&str]) -> Vec<String> {
+    let dir = std::env::temp_dir().join(format!("hockle-sim-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let csv = dir.join("out.csv");
+    let csv_arg = csv.to_string_lossy().into_owned();
+    let mut args = vec!["--quiet", "--csv", &csv_arg];
+    args.extend_from_slice(extra);
+    run_sim(&sim_args(&args)).expect("sim runs");
+    let text = std::fs::read_to_string(&csv).expect("csv written");
+    let _ = std::fs::remove_dir_all(&dir);
+    text.lines().map(str::to_owned).collect()
+}
+
+#[test]
+#[ignore = "needs the core solver"]
+fn writes_header_initial_state_and_one_row_per_step() {
+    // d from 0 to 0.02 at 5e-3 m/s on L = 1 m: 4 s, 40 steps of 0.1 s.
+    let lines = run("every1", &["--d-end", "0.02"]);
+    assert_eq!(lines[0], CSV_HEADER);
+    assert_eq!(lines.len(), 1 + 1 + 40, "header, t = 0, one row per step");
+    let columns = CSV_HEADER.split(',').count();
+    for line in &lines[1..] {
+        let cells: Vec<f64> = line
+            .split(',')
+            .map(|c| c.parse().expect("numeric cell"))
+            .collect();
+        assert_eq!(cells.len(), columns);
+        assert!(cells.iter().all(|c| c.is_finite()), "{line}");
+    }
+    let first: Vec<f64> = lines[1]
+        .split(',')
+        .map(|c| c.parse().unwrap_or(f64::NAN))
+        .collect();
+    assert_eq!(
+        (first[0], first[1]),
+        (0.0, 0.0),
+        "initial state at t = 0, d = 0"
+    );
+    let last: Vec<f64> = lines[41]
+        .split(',')
+        .map(|c| c.parse().unwrap_or(f64::NAN))
+        .collect();
+    assert!(
+        (last[0] - 4.0).abs() < 1e-9 && (last[1] - 0.02).abs() < 1e-9,
+        "{last:?}"
+    );
+}
+
+#[test]
+#[ignore = "needs the core solver"]
+fn every_k_steps_keeps_the_final_state() {
+    // 40 steps with --every 7: t = 0, steps 7, 14, 21, 28, 35 and the final step 40.
+    let lines = run("every7", &["--d-end", "0.02", "--every", "7"]);
+    assert_eq!(lines.len(), 1 + 1 + 5 + 1);
+    let t_last: f64 = lines[7]
+        .split(',')
+        .next()
+        .and_then(|c| c.parse().ok())
+        .unwrap_or(f64::NAN);
+    assert!((t_last - 4.0).abs() < 1e-9);
+}
+
+#[test]
+#[ignore = "needs the core solver"]
+fn return_sweep_comes_back_to_zero() {
+    let lines = run("return", &["--d-end", "0.02", "--return", "--every", "10"]);
+    let d_last: f64 = lines[lines.len() - 1]
+        .split(',')
+        .nth(1)
+        .and_then(|c| c.parse().ok())
+        .unwrap_or(f64::NAN);
+    assert!(d_last.abs() < 1e-9, "d returns to 0: {d_last}");
+}
