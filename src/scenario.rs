@@ -361,6 +361,13 @@ impl Scene {
         validate_numerics(&self.numerics)
     }
 
+    /// The scene as TOML text (every key written, in the layout of the presets), e.g. for
+    /// saving the viewer's current scene; [`Scene::from_toml_str`] reads it back unchanged.
+    /// Fails only for values TOML cannot hold (a seed or grid size above i64::MAX).
+    pub fn to_toml_string(&self) -> Result<String, SceneError> {
+        file::to_toml(self)
+    }
+
     /// Number of time steps Δt the loading protocol takes (rounded up), for progress bars.
     pub fn expected_steps(&self) -> u64 {
         let steps = self.loading.duration_s(self.rod.length_m) / self.numerics.dt_s;

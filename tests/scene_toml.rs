@@ -294,3 +294,30 @@ fn expected_steps_counts_the_protocol() {
     s.loading.return_sweep = true;
     assert_eq!(s.expected_steps(), 7600);
 }
+
+#[test]
+fn scenes_round_trip_through_toml() {
+    let mut scenes: Vec<Scene> = PRESET_NAMES
+        .iter()
+        .map(|n| Scene::preset(n).expect("preset"))
+        .collect();
+    let mut custom = Scene::default();
+    custom.name = "anisotropic".into();
+    custom.rod.bending_stiffness_2 = Profile::Table(vec![[0.0, 1e-4], [1.0, 2e-4]]);
+    custom.rod.intrinsic_curvature[2] = Profile::Constant(0.3);
+    custom.fluid = None;
+    custom.disturbance.kind = DisturbanceKind::None;
+    custom.disturbance.seed = 123_456_789;
+    custom.loading.return_sweep = true;
+    custom.numerics.dt_s = 0.037;
+    scenes.push(custom);
+    for scene in scenes {
+        let text = scene.to_toml_string().expect("serializable");
+        let back = Scene::from_toml_str(&text, "round trip").expect("reparses");
+        assert_eq!(back, scene, "{text}");
+    }
+    let mut huge = Scene::default();
+    huge.disturbance.seed = u64::MAX;
+    let e = huge.to_toml_string().expect_err("seed too large");
+    assert!(e.to_string().contains("disturbance.seed"), "{e}");
+}

@@ -360,3 +360,131 @@ fn apply_numerics(
     }
     Ok(())
 }
+
+/// A profile as a TOML value: a float, or an array of `[s, value]` pairs.
+fn profile_value(p: &Profile) -> toml::Value {
+    match p {
+        Profile::Constant(v) => toml::Value::Float(*v),
+        Profile::Table(points) => toml::Value::Array(
+            points
+                .iter()
+                .map(|[s, v]| toml::Value::Array(vec![(*s).into(), (*v).into()]))
+                .collect(),
+        ),
+    }
+}
+
+fn floats(values: &[f64]) -> toml::Value {
+    toml::Value::Array(values.iter().map(|&v| v.into()).collect())
+}
+
+/// The scene as TOML text in the layout of `assets/presets/default.toml`, every key
+/// written; [`parse`] of the result gives the scene back.
+pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
+    use toml::{Table, Value};
+    let too_big = |key: &str, v: u64| SceneError::Invalid {
+        origin: format!("scene '{}'", scene.name),
+        key: key.to_owned(),
+        reason: format!("{v} exceeds the TOML integer range"),
+    };
+    let r = &scene.rod;
+    let mut rod = Table::new();
+    rod.insert("length".into(), r.length_m.into());
+    rod.insert(
+        "intervals".into(),
+        Value::Integer(
+            i64::try_from(r.intervals).map_err(|_| too_big("rod.intervals", r.intervals as u64))?,
+        ),
+    );
+    rod.insert("diameter".into(), r.diameter_m.into());
+    if r.bending_stiffness_1 == r.bending_stiffness_2 {
+        rod.insert(
+            "bending_stiffness".into(),
+            profile_value(&r.bending_stiffness_1),
+        );
+    } else {
+        rod.insert(
+            "bending_stiffness_1".into(),
+            profile_value(&r.bending_stiffness_1),
+        );
+        rod.insert(
+            "bending_stiffness_2".into(),
+            profile_value(&r.bending_stiffness_2),
+        );
+    }
+    rod.insert(
+        "torsional_stiffness".into(),
+        profile_value(&r.torsional_stiffness),
+    );
+    rod.insert("mass_per_length".into(), profile_value(&r.mass_per_length));
+    rod.insert(
+        "inertia".into(),
+        Value::Array(r.inertia.iter().map(profile_value).collect()),
+    );
+    rod.insert(
+        "intrinsic_curvature".into(),
+        Value::Array(r.intrinsic_curvature.iter().map(profile_value).collect()),
+    );
+    rod.insert("coupling".into(), r.coupling.into());
+
+    let mut fluid = Table::new();
+    fluid.insert("enabled".into(), scene.fluid.is_some().into());
+    if let Some(f) = &scene.fluid {
+        fluid.insert("density".into(), f.density.into());
+        fluid.insert("normal_drag".into(), f.normal_drag.into());
+        fluid.insert("tangential_drag".into(), f.tangential_drag.into());
+        fluid.insert(
+            "current".into(),
+            floats(&[f.current.x, f.current.y, f.current.z]),
+        );
+    }
+
+    let d = &scene.disturbance;
+    let mut disturbance = Table::new();
+    let kind = match d.kind {
+        DisturbanceKind::None => "none",
+        DisturbanceKind::Planar => "planar",
+        DisturbanceKind::Spatial => "spatial",
+    };
+    disturbance.insert("kind".into(), kind.into());
+    disturbance.insert("amplitude".into(), d.amplitude.into());
+    disturbance.insert(
+        "seed".into(),
+        Value::Integer(i64::try_from(d.seed).map_err(|_| too_big("disturbance.seed", d.seed))?),
+    );
+
+    let l = &scene.loading;
+    let mut loading = Table::new();
+    loading.insert("twist".into(), l.twist_turns.into());
+    loading.insert("rate".into(), l.rate_m_per_s.into());
+    loading.insert("d_end".into(), l.d_end.into());
+    loading.insert("return".into(), l.return_sweep.into());
+    loading.insert("hold".into(), l.hold_s.into());
+    loading.insert("twist_rate".into(), l.twist_rate_turns_per_s.into());
+
+    let n = &scene.numerics;
+    let mut numerics = Table::new();
+    numerics.insert("dt".into(), n.dt_s.into());
+    numerics.insert("rho_inf".into(), n.rho_inf.into());
+    numerics.insert("newton_tol".into(), n.newton_tol.into());
+    numerics.insert(
+        "max_newton_iters".into(),
+        Value::Integer(n.max_newton_iters.into()),
+    );
+    numerics.insert("max_halvings".into(), Value::Integer(n.max_halvings.into()));
+    numerics.insert("closure_gain".into(), n.closure_gain.into());
+    numerics.insert("imperfection".into(), n.imperfection_m.into());
+
+    let mut top = Table::new();
+    top.insert("name".into(), scene.name.clone().into());
+    top.insert("rod".into(), rod.into());
+    top.insert("fluid".into(), fluid.into());
+    top.insert("disturbance".into(), disturbance.into());
+    top.insert("loading".into(), loading.into());
+    top.insert("numerics".into(), numerics.into());
+    toml::to_string(&top).map_err(|e| SceneError::Invalid {
+        origin: format!("scene '{}'", scene.name),
+        key: "scene".into(),
+        reason: format!("cannot be written as TOML: {e}"),
+    })
+}
