@@ -301,11 +301,13 @@ fn scenes_round_trip_through_toml() {
         .iter()
         .map(|n| Scene::preset(n).expect("preset"))
         .collect();
-    let mut custom = Scene::default();
-    custom.name = "anisotropic".into();
+    let mut custom = Scene {
+        name: "anisotropic".into(),
+        fluid: None,
+        ..Scene::default()
+    };
     custom.rod.bending_stiffness_2 = Profile::Table(vec![[0.0, 1e-4], [1.0, 2e-4]]);
     custom.rod.intrinsic_curvature[2] = Profile::Constant(0.3);
-    custom.fluid = None;
     custom.disturbance.kind = DisturbanceKind::None;
     custom.disturbance.seed = 123_456_789;
     custom.loading.return_sweep = true;
@@ -317,7 +319,7 @@ fn scenes_round_trip_through_toml() {
         assert_eq!(back, scene, "{text}");
     }
     let mut huge = Scene::default();
-    huge.disturbance.seed = u64::MAX;
+    huge.disturbance.seed = u64::MAX; // beyond i64, TOML's integer range
     let e = huge.to_toml_string().expect_err("seed too large");
     assert!(e.to_string().contains("disturbance.seed"), "{e}");
 }
