@@ -85,3 +85,40 @@ fn return_sweep_comes_back_to_zero() {
         .unwrap_or(f64::NAN);
     assert!(d_last.abs() < 1e-9, "d returns to 0: {d_last}");
 }
+
+#[test]
+#[ignore = "needs the core solver"]
+fn drive_stops_when_the_callback_breaks() {
+    use std::ops::ControlFlow;
+    let scene = sim_args(&["--d-end", "0.02", "--csv", "unused.csv"])
+        .scene
+        .resolve()
+        .expect("scene");
+    let mut steps_seen = Vec::new();
+    let summary = hockle::cli::drive(&scene, 5, true, "test", |_, step| {
+        steps_seen.push(step);
+        Ok(if steps_seen.len() == 3 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        })
+    })
+    .expect("runs");
+    assert_eq!(steps_seen, vec![0, 5, 10]);
+    assert!(summary.stopped_early);
+    assert_eq!((summary.samples, summary.steps), (3, 10));
+}
+
+#[test]
+fn zero_every_is_refused_before_anything_runs() {
+    let scene = hockle::scenario::Scene::default();
+    let csv = std::env::temp_dir().join(format!("hockle-every0-{}.csv", std::process::id()));
+    let e = hockle::cli::simulate_to_csv(&scene, &csv, 0, true).expect_err("every = 0");
+    assert!(e.to_string().contains("--every"), "{e}");
+    assert!(!csv.exists());
+    let e = hockle::cli::drive(&scene, 0, true, "test", |_, _| {
+        Ok(std::ops::ControlFlow::Continue(()))
+    })
+    .expect_err("every = 0");
+    assert!(e.to_string().contains("--every"), "{e}");
+}
