@@ -14,6 +14,9 @@
 //! }
 //! ```
 //!
+//! `render` can reuse the loop of `sim`: [`drive`] runs a scene's protocol with progress and
+//! error context and calls back every K steps, and [`CsvOut`] writes `observables.csv`.
+//!
 //! Errors are reported once, at this edge, with `anyhow` context: `error: …` on stderr and a
 //! non-zero exit status, never a panic.
 
