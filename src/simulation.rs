@@ -88,6 +88,11 @@ pub struct Simulation {
     rest_angular_velocity: f64,
 }
 
+/// Smallest end shortening the clamp is driven to (normalized). The straight rod, d → 0,
+/// is a singular point of inextensible kinematics (docs/numerics.md §7): a sweep back, or
+/// a target below this, stops here.
+pub const MIN_D_TARGET: f64 = 2e-3;
+
 /// Time in which the moving clamp reaches its set speed from rest (s). A smooth start keeps
 /// the lateral velocity that an inextensible, nearly straight rod needs bounded.
 pub const CLAMP_RAMP_S: f64 = 1.0;
@@ -151,7 +156,7 @@ impl Simulation {
             twist_target_turns: spec.twist_turns,
             twist_rate_turns_per_s: spec.twist_rate_turns_per_s,
             queue: if spec.return_sweep {
-                vec![d_initial]
+                vec![0.0]
             } else {
                 Vec::new()
             },
@@ -223,7 +228,8 @@ impl Simulation {
         let l = self.scene.rod.length_m;
         let rate = self.loading.rate_m_per_s;
         let accel = rate / CLAMP_RAMP_S;
-        let gap = (self.loading.d_target - self.d) * l;
+        let target = self.effective_target();
+        let gap = (target - self.d) * l;
         if gap == 0.0 && self.clamp_speed == 0.0 {
             return (self.d, 0.0);
         }
@@ -232,7 +238,7 @@ impl Simulation {
         let speed1 = move_toward(self.clamp_speed, desired, accel * h);
         let travel = 0.5 * (self.clamp_speed + speed1) * h;
         if travel.abs() >= gap.abs() || (gap.abs() < 1e-12 * l && speed1.abs() < accel * h) {
-            (self.loading.d_target, 0.0)
+            (target, 0.0)
         } else {
             (self.d + travel / l, speed1)
         }
@@ -375,7 +381,7 @@ impl Simulation {
         } else {
             SweepDirection::Hold
         };
-        if self.d == self.loading.d_target && !self.loading.queue.is_empty() {
+        if self.d == self.effective_target() && !self.loading.queue.is_empty() {
             self.loading.d_target = self.loading.queue.remove(0);
         }
         self.centerline.reconstruct(
@@ -394,6 +400,12 @@ impl Simulation {
         );
         std::mem::swap(&mut self.tangents, &mut self.tangents_new);
         std::mem::swap(&mut self.tangent_derivs, &mut self.tangent_derivs_new);
+    }
+
+    /// The end shortening the clamp actually travels to: the target, but not below
+    /// [`MIN_D_TARGET`] (unless the rod starts above the target already there).
+    pub fn effective_target(&self) -> f64 {
+        self.loading.d_target.max(MIN_D_TARGET)
     }
 
     /// The live loading targets.
@@ -515,7 +527,7 @@ impl Simulation {
 
     /// True when the loading targets (and queue) are all reached.
     pub fn protocol_done(&self) -> bool {
-        self.d == self.loading.d_target
+        self.d == self.effective_target()
             && self.loading.queue.is_empty()
             && self.rotation_turns == self.loading.twist_target_turns
     }
