@@ -32,6 +32,9 @@ pub struct Loading {
     pub twist_rate_turns_per_s: f64,
     /// Further targets of d after the current one is reached (a sweep up and back).
     pub queue: Vec<f64>,
+    /// Lowest d the clamp is driven to, whatever the target (normalized); defaults to
+    /// [`MIN_D_TARGET`].
+    pub d_min: f64,
 }
 
 /// What went wrong in a simulation.
@@ -74,6 +77,8 @@ pub struct Simulation {
     rotation_initial: f64,
     /// Signed clamp speed along d (m/s), acceleration-limited.
     clamp_speed: f64,
+    /// The moving clamp slides freely along its axis (zero axial force).
+    axial_free: bool,
     direction: SweepDirection,
     writhe: f64,
     tangents: Vec<Vector3<f64>>,
@@ -160,6 +165,7 @@ impl Simulation {
             } else {
                 Vec::new()
             },
+            d_min: MIN_D_TARGET,
         };
         let norm = Normalization {
             length_m: rod.length_m,
@@ -181,6 +187,7 @@ impl Simulation {
             rotation_turns: spec.twist_turns,
             rotation_initial: spec.twist_turns,
             clamp_speed: 0.0,
+            axial_free: false,
             direction: SweepDirection::Up,
             writhe: 0.0,
             tangents: vec![Vector3::zeros(); nodes],
@@ -285,6 +292,7 @@ impl Simulation {
             ClampMotion {
                 velocity,
                 angular_velocity,
+                axial_free: self.axial_free,
             },
         )
     }
@@ -403,9 +411,24 @@ impl Simulation {
     }
 
     /// The end shortening the clamp actually travels to: the target, but not below
-    /// [`MIN_D_TARGET`] (unless the rod starts above the target already there).
+    /// `loading.d_min`.
     pub fn effective_target(&self) -> f64 {
-        self.loading.d_target.max(MIN_D_TARGET)
+        self.loading.d_target.max(self.loading.d_min)
+    }
+
+    /// Lets the moving clamp slide freely along its axis (zero end tension) instead of
+    /// following the end-shortening protocol: the clamped–sliding beam of linear theory.
+    /// The reported d and the closure error then refer to the held clamp position.
+    pub fn set_axial_free(&mut self, free: bool) {
+        self.axial_free = free;
+    }
+
+    /// Holds the moving clamp where it is from now on (no sweep, no twist change).
+    pub fn hold_clamp(&mut self) {
+        self.loading.d_target = self.d;
+        self.loading.d_min = self.d.min(self.loading.d_min);
+        self.loading.queue.clear();
+        self.loading.twist_target_turns = self.rotation_turns;
     }
 
     /// The live loading targets.

@@ -81,6 +81,8 @@ pub struct StepProblem<'a> {
     pub clamp_velocity: Vector3<f64>,
     /// Prescribed body-frame angular velocity of the moving clamp at the new level.
     pub clamp_angular_velocity: Vector3<f64>,
+    /// The moving clamp slides freely along a3: row `f3 = 0` replaces the axial velocity.
+    pub clamp_axial_free: bool,
     /// Scaling.
     pub scales: Scales,
 }
@@ -289,6 +291,14 @@ impl StepProblem<'_> {
             if let Some(j) = jac.as_deref_mut() {
                 j.add(row0 + r, col0 + r, 1.0);
                 j.add(row0 + 3 + r, col0 + 3 + r, 1.0);
+            }
+        }
+        if self.clamp_axial_free {
+            // f3 at the moving end: column 11 of the last node, within the band.
+            out[row0 + 2] = x[col0 + 11] / sc.unknown[3];
+            if let Some(j) = jac.as_deref_mut() {
+                j.add(row0 + 2, col0 + 2, -1.0);
+                j.add(row0 + 2, col0 + 11, 1.0);
             }
         }
         let mut ja = [[0.0; 12]; 12];

@@ -41,6 +41,9 @@ pub struct ClampMotion {
     pub velocity: Vector3<f64>,
     /// Angular velocity of the clamp (rad/s) at the new level.
     pub angular_velocity: Vector3<f64>,
+    /// Leave the clamp free to slide along its a3 (zero axial force f3 instead of the
+    /// axial velocity): the clamped–sliding end of a linear beam test.
+    pub axial_free: bool,
 }
 
 /// The rod's discrete state with its generalized-α history, and all work storage of the
@@ -257,6 +260,7 @@ impl RodSolver {
             h,
             clamp_velocity: clamp.velocity,
             clamp_angular_velocity: clamp.angular_velocity,
+            clamp_axial_free: clamp.axial_free,
             scales: self.scales,
         }
     }
