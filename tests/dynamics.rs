@@ -12,8 +12,10 @@ use hockle::simulation::Simulation;
 /// slide along the axis (otherwise that shape is the Euler-load equilibrium): a free
 /// vibration of the clamped–sliding beam, whose bending modes are the clamped–clamped ones.
 fn free_vibration(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -> Simulation {
-    let mut scene = Scene::default();
-    scene.fluid = None;
+    let mut scene = Scene {
+        fluid: None,
+        ..Scene::default()
+    };
     scene.disturbance.kind = DisturbanceKind::None;
     scene.rod.intervals = intervals;
     scene.numerics.dt_s = dt_s;

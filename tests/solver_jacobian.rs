@@ -37,6 +37,7 @@ fn analytic_jacobian_matches_finite_differences() {
     let clamp = ClampMotion {
         velocity: Vector3::new(0.0, 0.0, -5e-3),
         angular_velocity: Vector3::new(0.0, 0.0, 0.3),
+        axial_free: true,
     };
     let h = 0.05;
     // Evaluate at a point away from the old level so that every term is exercised.
