@@ -198,10 +198,13 @@ impl Simulation {
             rng: ChaCha8Rng::seed_from_u64(scene.disturbance.seed),
             steps: 0,
             last_iters: 0,
-            rest_velocity: 1e-7 * rod.length_m / bending_time,
-            rest_angular_velocity: 1e-7 / bending_time,
+            rest_velocity: 1e-5 * rod.length_m / bending_time,
+            rest_angular_velocity: 1e-5 / bending_time,
         };
         sim.fill_tangents(false);
+        sim.solver
+            .start_consistently(&ClampMotion::default())
+            .map_err(|e| SimError::Solver(format!("the initial state cannot be started: {e}")))?;
         Ok(sim)
     }
 
@@ -419,8 +422,20 @@ impl Simulation {
     /// Lets the moving clamp slide freely along its axis (zero end tension) instead of
     /// following the end-shortening protocol: the clamped–sliding beam of linear theory.
     /// The reported d and the closure error then refer to the held clamp position.
-    pub fn set_axial_free(&mut self, free: bool) {
+    /// Before the first step this also restarts the time history consistently with the
+    /// released end.
+    pub fn set_axial_free(&mut self, free: bool) -> Result<(), SimError> {
         self.axial_free = free;
+        if self.steps == 0 {
+            let clamp = ClampMotion {
+                axial_free: free,
+                ..ClampMotion::default()
+            };
+            self.solver.start_consistently(&clamp).map_err(|e| {
+                SimError::Solver(format!("the initial state cannot be started: {e}"))
+            })?;
+        }
+        Ok(())
     }
 
     /// Holds the moving clamp where it is from now on (no sweep, no twist change).

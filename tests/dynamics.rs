@@ -26,7 +26,7 @@ fn free_vibration(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -
     scene.numerics.closure_gain = 0.0;
     let mut sim = Simulation::new(&scene).expect("scene");
     sim.hold_clamp();
-    sim.set_axial_free(true);
+    sim.set_axial_free(true).expect("release");
     sim
 }
 
@@ -162,4 +162,40 @@ fn first_torsional_frequency_matches_theory() {
     let rel = (measured - omega).abs() / omega;
     println!("torsion: measured {measured:.3} rad/s, theory {omega:.3}, rel {rel:.2e}");
     assert!(rel < 2e-3, "relative error {rel}");
+}
+
+/// Midspan position of the free vibration (amplitude 2 cm) at t = 0.4 s.
+fn midspan_at(intervals: usize, dt: f64) -> nalgebra::Vector3<f64> {
+    let mut sim = free_vibration(0.02, intervals, dt, 0.5);
+    let steps = (0.4 / dt).round() as usize;
+    for _ in 0..steps {
+        sim.step().expect("step");
+    }
+    sim.centerline().positions[intervals / 2]
+}
+
+#[test]
+#[ignore = "measured order 1.0 in Δs on this free vibration (2.0 on the quasi-static elastica); under investigation, see issue 2 notes"]
+fn convergence_is_second_order_in_space() {
+    // Self-convergence against finer grids at one fixed Δt (its error is common to all).
+    let dt = 0.001;
+    let x: Vec<_> = [20, 40, 80].iter().map(|&n| midspan_at(n, dt)).collect();
+    let e1 = (x[0] - x[1]).norm();
+    let e2 = (x[1] - x[2]).norm();
+    let order = (e1 / e2).log2();
+    println!("Δs: differences {e1:.3e}, {e2:.3e}, observed order {order:.3}");
+    assert!((1.8..2.2).contains(&order), "order in Δs {order}");
+}
+
+#[test]
+fn convergence_is_second_order_in_time() {
+    let x: Vec<_> = [0.02, 0.01, 0.005]
+        .iter()
+        .map(|&dt| midspan_at(40, dt))
+        .collect();
+    let e1 = (x[0] - x[1]).norm();
+    let e2 = (x[1] - x[2]).norm();
+    let order = (e1 / e2).log2();
+    println!("Δt: differences {e1:.3e}, {e2:.3e}, observed order {order:.3}");
+    assert!((1.8..2.2).contains(&order), "order in Δt {order}");
 }

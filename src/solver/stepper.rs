@@ -322,6 +322,39 @@ impl RodSolver {
         result
     }
 
+    /// Makes the generalized-α history consistent with the initial state: the rates of
+    /// (v, ω, κ) and the force are taken from one tiny backward-Euler step (h₀ = 1e-6 Δt),
+    /// whose new-level rates equal ẏ(0) to O(h₀); the state itself is left at t = 0. For a
+    /// rod in equilibrium this gives zero rates; for a rod released out of equilibrium it
+    /// gives its initial accelerations, without which the first steps lose an order.
+    pub fn start_consistently(&mut self, clamp: &ClampMotion) -> Result<(), StepFailure> {
+        let saved_alpha = self.alpha;
+        let saved_state = self.state.clone();
+        self.alpha = GeneralizedAlpha {
+            alpha_f: 1.0,
+            alpha_m: 1.0,
+            gamma: 1.0,
+        };
+        let h0 = 1e-6 * self.numerics.dt_s;
+        let result = self.advance(h0, clamp);
+        self.alpha = saved_alpha;
+        if result.is_ok() {
+            let forces: Vec<Vector3<f64>> = self.state.nodes.iter().map(|n| n.f).collect();
+            self.state = saved_state;
+            for (node, f) in self.state.nodes.iter_mut().zip(&forces) {
+                node.f = *f;
+            }
+            self.f_alpha = forces;
+            self.f_alpha_time = None;
+            self.time_s = 0.0;
+        } else {
+            self.state = saved_state;
+            self.rates.iter_mut().for_each(|r| *r = [0.0; 9]);
+            self.time_s = 0.0;
+        }
+        result.map(|_| ())
+    }
+
     /// Takes the converged unknowns in `x` as the new time level.
     fn commit(&mut self, h: f64, x_new: &[f64]) {
         let ga = self.alpha;
