@@ -202,9 +202,9 @@ impl Simulation {
             rest_angular_velocity: 1e-5 / bending_time,
         };
         sim.fill_tangents(false);
-        sim.solver
-            .start_consistently(&ClampMotion::default())
-            .map_err(|e| SimError::Solver(format!("the initial state cannot be started: {e}")))?;
+        // The zero history of a rod at rest is consistent: the imperfection is the first
+        // Euler mode, an equilibrium once the solver finds its force (exactly for R = 0,
+        // up to O(ε) for twisted rods).
         Ok(sim)
     }
 

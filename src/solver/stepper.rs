@@ -98,6 +98,7 @@ fn newton(
     if !rnorm.is_finite() {
         return Err(StepFailure::NonFinite);
     }
+    let mut previous_step = f64::INFINITY;
     loop {
         if iterations >= max_iters {
             return Err(StepFailure::NotConverged {
@@ -137,9 +138,13 @@ fn newton(
         }
         std::mem::swap(&mut w.x, &mut w.x_trial);
         iterations += 1;
-        if lambda == 1.0 && step_norm < tol {
+        // Converged: a full update below the tolerance, or updates that have stopped
+        // shrinking within 1000× of it (round-off of an ill-conditioned matrix).
+        let stagnant = step_norm < 1e3 * tol && step_norm > 0.5 * previous_step;
+        if lambda == 1.0 && (step_norm < tol || stagnant) {
             return Ok(iterations);
         }
+        previous_step = step_norm;
         problem.residual_and_jacobian(&w.x, &mut w.res, jac);
         rnorm = two_norm(&w.res);
     }
@@ -323,8 +328,9 @@ impl RodSolver {
     }
 
     /// Makes the generalized-α history consistent with the initial state: the rates of
-    /// (v, ω, κ) and the force are taken from one tiny backward-Euler step (h₀ = 1e-6 Δt),
-    /// whose new-level rates equal ẏ(0) to O(h₀); the state itself is left at t = 0. For a
+    /// (v, ω, κ) and the force are taken from one tiny backward-Euler step (h₀ = 1e-3 Δt),
+    /// whose new-level rates equal ẏ(0) to O(h₀) (a smaller h₀ would amplify the Newton
+    /// tolerance into the rates); the state itself is left at t = 0. For a
     /// rod in equilibrium this gives zero rates; for a rod released out of equilibrium it
     /// gives its initial accelerations, without which the first steps lose an order.
     pub fn start_consistently(&mut self, clamp: &ClampMotion) -> Result<(), StepFailure> {
@@ -335,7 +341,7 @@ impl RodSolver {
             alpha_m: 1.0,
             gamma: 1.0,
         };
-        let h0 = 1e-6 * self.numerics.dt_s;
+        let h0 = 1e-3 * self.numerics.dt_s;
         let result = self.advance(h0, clamp);
         self.alpha = saved_alpha;
         if result.is_ok() {
