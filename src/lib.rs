@@ -4,8 +4,11 @@
 //! windows or GPUs; `render`, `ui` and `sim_thread` build the viewer on top of it.
 
 pub mod observe;
+pub mod render;
 pub mod rod;
 pub mod scenario;
+pub mod sim_thread;
 pub mod simulation;
 pub mod snapshot;
 pub mod solver;
+pub mod ui;

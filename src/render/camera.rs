@@ -1,0 +1,146 @@
+//! Orbit camera (world up +z): orbit about a target, pan, zoom, and a fit view that frames
+//! a bounding box. Angles in radians, lengths in metres.
+
+use glam::{Mat4, Vec3};
+
+/// A perspective camera orbiting a target point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitCamera {
+    /// The point looked at (m, inertial).
+    pub target: Vec3,
+    /// Distance from the eye to the target (m).
+    pub distance_m: f32,
+    /// Azimuth about +z, measured from +x (rad).
+    pub yaw_rad: f32,
+    /// Elevation above the x–y plane (rad), kept inside ±89°.
+    pub pitch_rad: f32,
+    /// Vertical field of view (rad).
+    pub fov_y_rad: f32,
+}
+
+impl Default for OrbitCamera {
+    fn default() -> Self {
+        OrbitCamera {
+            target: Vec3::ZERO,
+            distance_m: 2.0,
+            yaw_rad: -1.2,
+            pitch_rad: 0.45,
+            fov_y_rad: 40f32.to_radians(),
+        }
+    }
+}
+
+const MAX_PITCH: f32 = 89.0 * std::f32::consts::PI / 180.0;
+
+impl OrbitCamera {
+    /// Eye position (m).
+    pub fn eye(&self) -> Vec3 {
+        let (sy, cy) = self.yaw_rad.sin_cos();
+        let (sp, cp) = self.pitch_rad.sin_cos();
+        self.target + self.distance_m * Vec3::new(cp * cy, cp * sy, sp)
+    }
+
+    /// Clip-from-world matrix for an image of `aspect` = width / height (wgpu depth 0..1).
+    pub fn clip_from_world(&self, aspect: f32) -> Mat4 {
+        let near = (self.distance_m * 0.01).max(1e-4);
+        let far = self.distance_m * 20.0 + 10.0;
+        let proj = glam::camera::rh::proj::directx::perspective(
+            self.fov_y_rad,
+            aspect.max(1e-3),
+            near,
+            far,
+        );
+        let view = glam::camera::rh::view::look_at_mat4(self.eye(), self.target, Vec3::Z);
+        proj * view
+    }
+
+    /// Turns the camera by (Δyaw, Δpitch) (rad).
+    pub fn orbit(&mut self, d_yaw_rad: f32, d_pitch_rad: f32) {
+        self.yaw_rad += d_yaw_rad;
+        self.pitch_rad = (self.pitch_rad + d_pitch_rad).clamp(-MAX_PITCH, MAX_PITCH);
+    }
+
+    /// Moves the target in the view plane by a fraction (dx, dy) of the view height
+    /// (positive dx: scene moves right, positive dy: scene moves down, as a mouse drag).
+    pub fn pan(&mut self, dx: f32, dy: f32) {
+        let forward = (self.target - self.eye()).normalize_or_zero();
+        let right = forward.cross(Vec3::Z).normalize_or(Vec3::X);
+        let up = right.cross(forward);
+        let h = 2.0 * self.distance_m * (self.fov_y_rad * 0.5).tan();
+        self.target += (-dx * right + dy * up) * h;
+    }
+
+    /// Multiplies the distance by `factor` (< 1 zooms in).
+    pub fn zoom(&mut self, factor: f32) {
+        if factor.is_finite() && factor > 0.0 {
+            self.distance_m = (self.distance_m * factor).clamp(1e-3, 1e4);
+        }
+    }
+
+    /// Keeps the direction and sets target and distance so that the box `[min, max]` fills the
+    /// view of an image with `aspect` = width / height, with a small margin.
+    pub fn fit(&mut self, min: Vec3, max: Vec3, aspect: f32) {
+        let center = 0.5 * (min + max);
+        let radius = (0.5 * (max - min).length()).max(1e-3);
+        let half_v = self.fov_y_rad * 0.5;
+        let half_h = (half_v.tan() * aspect.max(1e-3)).atan();
+        let half = half_v.min(half_h);
+        self.target = center;
+        self.distance_m = radius / half.sin() * 1.02;
+    }
+
+    /// Pixel coordinates (x right, y down) of world point `p` in an image of `size`, or
+    /// `None` behind the camera.
+    pub fn project(&self, p: Vec3, size: (u32, u32)) -> Option<(f32, f32)> {
+        let aspect = size.0 as f32 / size.1.max(1) as f32;
+        let c = self.clip_from_world(aspect) * p.extend(1.0);
+        if c.w <= 0.0 {
+            return None;
+        }
+        let ndc = c.truncate() / c.w;
+        Some((
+            (ndc.x + 1.0) * 0.5 * size.0 as f32,
+            (1.0 - ndc.y) * 0.5 * size.1 as f32,
+        ))
+    }
+}
+
+/// Axis-aligned bounding box of points (m), or `None` when there are none.
+pub fn bounds(points: impl IntoIterator<Item = Vec3>) -> Option<(Vec3, Vec3)> {
+    let mut it = points.into_iter();
+    let first = it.next()?;
+    Some(it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fit_puts_the_box_inside_the_image() {
+        let mut cam = OrbitCamera::default();
+        let (lo, hi) = (Vec3::new(0.0, -0.1, -0.1), Vec3::new(1.0, 0.1, 0.1));
+        cam.fit(lo, hi, 16.0 / 9.0);
+        for x in [lo.x, hi.x] {
+            for y in [lo.y, hi.y] {
+                for z in [lo.z, hi.z] {
+                    let (px, py) = cam.project(Vec3::new(x, y, z), (1600, 900)).expect("front");
+                    assert!((0.0..1600.0).contains(&px) && (0.0..900.0).contains(&py));
+                }
+            }
+        }
+        let (cx, cy) = cam.project(0.5 * (lo + hi), (1600, 900)).expect("front");
+        assert!((cx - 800.0).abs() < 1.0 && (cy - 450.0).abs() < 1.0);
+    }
+
+    #[test]
+    fn orbit_keeps_distance_and_clamps_pitch() {
+        let mut cam = OrbitCamera::default();
+        let d = (cam.eye() - cam.target).length();
+        cam.orbit(0.3, 10.0);
+        assert!(((cam.eye() - cam.target).length() - d).abs() < 1e-4);
+        assert!(cam.pitch_rad < std::f32::consts::FRAC_PI_2);
+        cam.zoom(0.5);
+        assert!((cam.distance_m - 0.5 * d).abs() < 1e-4);
+    }
+}

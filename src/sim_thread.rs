@@ -1,0 +1,468 @@
+//! The simulation worker: a thread that owns the rod model, takes [`Command`]s over a
+//! channel and publishes immutable snapshots through a single-slot latest-value handoff.
+//!
+//! - The UI never waits on a step: [`SimHandle::send`] only queues a command, and
+//!   [`SimHandle::latest`] takes whatever frame is newest (older ones are dropped).
+//! - The worker never waits on a frame: it overwrites the slot and calls the wake-up
+//!   callback (the viewer's repaint request / event-loop proxy).
+//! - When paused, or when the rod is at rest and no target changes, the worker blocks in
+//!   `recv` (no busy loop); with a finite speed it paces itself with `recv_timeout`, so
+//!   commands still take effect at once.
+//! - A failed step is published as [`SimFrame::error`] with the last good snapshot; the
+//!   worker pauses and keeps taking commands.
+//!
+//! The worker is generic over [`RodModel`] so that the command/snapshot layer can be tested
+//! without the solver (and the viewer run on demo geometry); [`Simulation`] implements it.
+
+use crate::observe::Observables;
+use crate::scenario::Scene;
+use crate::simulation::{Loading, Simulation, StepReport};
+use crate::snapshot::{RodSnapshot, SweepDirection};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// What the worker needs of a rod simulation.
+pub trait RodModel: Send + 'static {
+    /// Advances one time step.
+    ///
+    /// # Errors
+    /// The solver's message; the model keeps its last good state.
+    fn step(&mut self) -> Result<StepReport, String>;
+    /// The live loading targets.
+    fn loading(&self) -> &Loading;
+    /// The live loading targets, for changing.
+    fn loading_mut(&mut self) -> &mut Loading;
+    /// Sets the tension–torsion coupling k_c (–).
+    fn set_coupling(&mut self, k_c: f64);
+    /// A snapshot of the current state.
+    fn snapshot(&self) -> RodSnapshot;
+    /// True when the clamps have reached their targets and the rod is at rest.
+    fn is_at_rest(&self) -> bool;
+    /// The time step Δt (s).
+    fn time_step_s(&self) -> f64;
+}
+
+impl RodModel for Simulation {
+    fn step(&mut self) -> Result<StepReport, String> {
+        Simulation::step(self).map_err(|e| e.to_string())
+    }
+    fn loading(&self) -> &Loading {
+        Simulation::loading(self)
+    }
+    fn loading_mut(&mut self) -> &mut Loading {
+        Simulation::loading_mut(self)
+    }
+    fn set_coupling(&mut self, k_c: f64) {
+        Simulation::set_coupling(self, k_c);
+    }
+    fn snapshot(&self) -> RodSnapshot {
+        Simulation::snapshot(self)
+    }
+    fn is_at_rest(&self) -> bool {
+        Simulation::is_at_rest(self)
+    }
+    fn time_step_s(&self) -> f64 {
+        self.scene().numerics.dt_s
+    }
+}
+
+/// Builds a model from a scene (initial state and on every [`Command::Reset`]).
+pub type ModelFactory<M> = Box<dyn Fn(&Scene) -> Result<M, String> + Send>;
+
+/// A command from the UI to the worker.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    /// Move the clamp toward end shortening d (normalized by L); clears a queued sweep.
+    SetDTarget(f64),
+    /// Turn the moving clamp toward this total end rotation (turns).
+    SetTwistTarget(f64),
+    /// Set the tension–torsion coupling k_c (–).
+    SetCoupling(f64),
+    /// Set the clamp speed |ḋ| (m/s).
+    SetRate(f64),
+    /// Sweep to `d_end`, then (if `return_sweep`) back to d = 0.
+    Sweep {
+        /// Far end of the sweep (normalized by L).
+        d_end: f64,
+        /// Come back to d = 0 afterwards.
+        return_sweep: bool,
+    },
+    /// Stop advancing time.
+    Pause,
+    /// Resume advancing time.
+    Play,
+    /// Advance exactly one step (while paused).
+    Step,
+    /// Target speed: simulated seconds per wall-clock second; `f64::INFINITY` (or ≤ 0) runs
+    /// as fast as the solver can.
+    SetSpeed(f64),
+    /// Start over from this scene (a new model).
+    Reset(Box<Scene>),
+    /// Keep every K-th step's snapshot in the history (for recording a PNG sequence);
+    /// `None` stops.
+    Record(Option<usize>),
+    /// End the worker.
+    Shutdown,
+}
+
+/// Timing and state of the worker at a frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SimStats {
+    /// Steps taken since the last reset.
+    pub steps: u64,
+    /// Wall-clock time per step, exponentially averaged (ms).
+    pub ms_per_step: f64,
+    /// Simulated time per wall-clock time while running (–).
+    pub real_time_factor: f64,
+    /// Paused (by the user or by an error).
+    pub paused: bool,
+    /// The rod is at rest and the worker sleeps.
+    pub at_rest: bool,
+}
+
+/// One published frame.
+#[derive(Clone, Debug)]
+pub struct SimFrame {
+    /// The latest good snapshot.
+    pub snapshot: Arc<RodSnapshot>,
+    /// Worker state at this frame.
+    pub stats: SimStats,
+    /// The live targets at this frame.
+    pub loading: Loading,
+    /// The last solver (or reset) error, kept until the next successful step or reset.
+    pub error: Option<String>,
+}
+
+/// One step's entry in the history (every step is recorded, even when frames are dropped).
+#[derive(Clone, Debug)]
+pub struct HistoryEntry {
+    /// Observables after the step.
+    pub observables: Observables,
+    /// Sweep direction at the step.
+    pub direction: SweepDirection,
+    /// The snapshot, when recording and this step is a K-th one.
+    pub snapshot: Option<Arc<RodSnapshot>>,
+    /// True for the first entry after a reset (plots start a new trace).
+    pub reset: bool,
+}
+
+#[derive(Default)]
+struct Shared {
+    latest: Mutex<Option<Arc<SimFrame>>>,
+    history: Mutex<Vec<HistoryEntry>>,
+}
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    // A panic while holding the lock leaves plain data; keep using it.
+    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// Error starting the worker.
+#[derive(Debug, thiserror::Error)]
+pub enum SimThreadError {
+    /// The initial model could not be built.
+    #[error("cannot start the simulation: {0}")]
+    Model(String),
+    /// The OS refused a thread.
+    #[error("cannot start the simulation thread: {0}")]
+    Spawn(#[from] std::io::Error),
+}
+
+/// The UI's end of the worker.
+pub struct SimHandle {
+    tx: Sender<Command>,
+    shared: Arc<Shared>,
+    join: Option<JoinHandle<()>>,
+}
+
+impl SimHandle {
+    /// Starts the worker on [`Simulation`] for `scene`, playing. `wake` is called after
+    /// every publication (e.g. `egui::Context::request_repaint`).
+    ///
+    /// # Errors
+    /// The scene is refused, or no thread can be started.
+    pub fn spawn_simulation(
+        scene: Scene,
+        wake: Box<dyn Fn() + Send>,
+    ) -> Result<Self, SimThreadError> {
+        let factory: ModelFactory<Simulation> =
+            Box::new(|s: &Scene| Simulation::new(s).map_err(|e| e.to_string()));
+        Self::spawn(scene, factory, wake)
+    }
+
+    /// Starts the worker on the model `factory` builds from `scene`, playing.
+    ///
+    /// # Errors
+    /// The factory fails, or no thread can be started.
+    pub fn spawn<M: RodModel>(
+        scene: Scene,
+        factory: ModelFactory<M>,
+        wake: Box<dyn Fn() + Send>,
+    ) -> Result<Self, SimThreadError> {
+        let model = factory(&scene).map_err(SimThreadError::Model)?;
+        let (tx, rx) = mpsc::channel();
+        let last = Arc::new(model.snapshot());
+        let shared = Arc::new(Shared::default());
+        let mut worker = Worker {
+            model,
+            factory,
+            rx,
+            shared: shared.clone(),
+            wake,
+            stats: SimStats::default(),
+            speed: f64::INFINITY,
+            error: None,
+            record_every: None,
+            pending_reset: false,
+            step_requested: false,
+            run_started: None,
+            last,
+        };
+        worker.restart();
+        let join = std::thread::Builder::new()
+            .name("simulation".into())
+            .spawn(move || worker.run())?;
+        Ok(SimHandle {
+            tx,
+            shared,
+            join: Some(join),
+        })
+    }
+
+    /// Queues a command (never blocks). Returns false when the worker has ended.
+    pub fn send(&self, cmd: Command) -> bool {
+        self.tx.send(cmd).is_ok()
+    }
+
+    /// Takes the newest frame published since the last call, if any.
+    pub fn take_latest(&self) -> Option<Arc<SimFrame>> {
+        lock(&self.shared.latest).take()
+    }
+
+    /// Takes the history entries of all steps since the last call.
+    pub fn drain_history(&self) -> Vec<HistoryEntry> {
+        std::mem::take(&mut *lock(&self.shared.history))
+    }
+
+    /// True while the worker thread runs.
+    pub fn is_running(&self) -> bool {
+        self.join.as_ref().is_some_and(|j| !j.is_finished())
+    }
+
+    /// Stops the worker and waits for it.
+    pub fn shutdown(&mut self) {
+        let _ = self.tx.send(Command::Shutdown);
+        if let Some(j) = self.join.take() {
+            let _ = j.join();
+        }
+    }
+}
+
+impl Drop for SimHandle {
+    fn drop(&mut self) {
+        self.shutdown();
+    }
+}
+
+/// At most this many history entries are kept when the UI does not drain them.
+const HISTORY_CAP: usize = 200_000;
+
+struct Worker<M: RodModel> {
+    model: M,
+    factory: ModelFactory<M>,
+    rx: Receiver<Command>,
+    shared: Arc<Shared>,
+    wake: Box<dyn Fn() + Send>,
+    stats: SimStats,
+    speed: f64,
+    error: Option<String>,
+    record_every: Option<usize>,
+    pending_reset: bool,
+    step_requested: bool,
+    /// Wall-clock start and simulated time at the start of the current running stretch.
+    run_started: Option<(Instant, f64)>,
+    /// The last good snapshot.
+    last: Arc<RodSnapshot>,
+}
+
+enum Flow {
+    Continue,
+    Stop,
+}
+
+impl<M: RodModel> Worker<M> {
+    fn run(mut self) {
+        loop {
+            // Apply everything queued.
+            loop {
+                match self.rx.try_recv() {
+                    Ok(cmd) => {
+                        if let Flow::Stop = self.handle(cmd) {
+                            return;
+                        }
+                    }
+                    Err(mpsc::TryRecvError::Empty) => break,
+                    Err(mpsc::TryRecvError::Disconnected) => return,
+                }
+            }
+            let at_rest = self.model.is_at_rest();
+            if at_rest != self.stats.at_rest {
+                self.stats.at_rest = at_rest;
+                self.publish(None);
+            }
+            let idle = !self.step_requested && (self.stats.paused || at_rest);
+            if idle {
+                self.run_started = None;
+                // Sleep until a command arrives.
+                match self.rx.recv() {
+                    Ok(cmd) => {
+                        if let Flow::Stop = self.handle(cmd) {
+                            return;
+                        }
+                    }
+                    Err(_) => return,
+                }
+                continue;
+            }
+            self.step_once();
+            if let Some(wait) = self.pacing_wait() {
+                match self.rx.recv_timeout(wait) {
+                    Ok(cmd) => {
+                        if let Flow::Stop = self.handle(cmd) {
+                            return;
+                        }
+                    }
+                    Err(RecvTimeoutError::Timeout) => {}
+                    Err(RecvTimeoutError::Disconnected) => return,
+                }
+            }
+        }
+    }
+
+    /// How long to wait before the next step to hold the target speed.
+    fn pacing_wait(&mut self) -> Option<Duration> {
+        if !(self.speed.is_finite() && self.speed > 0.0) || self.stats.paused {
+            return None;
+        }
+        let t = self.last.observables.t;
+        let (start, t0) = *self.run_started.get_or_insert((Instant::now(), t));
+        let due = Duration::from_secs_f64(((t - t0) / self.speed).max(0.0));
+        due.checked_sub(start.elapsed())
+    }
+
+    fn handle(&mut self, cmd: Command) -> Flow {
+        let loading = self.model.loading_mut();
+        match cmd {
+            Command::SetDTarget(d) if d.is_finite() => {
+                loading.d_target = d;
+                loading.queue.clear();
+            }
+            Command::SetTwistTarget(r) if r.is_finite() => loading.twist_target_turns = r,
+            Command::SetCoupling(k) if k.is_finite() => self.model.set_coupling(k),
+            Command::SetRate(v) if v.is_finite() && v > 0.0 => loading.rate_m_per_s = v,
+            Command::Sweep {
+                d_end,
+                return_sweep,
+            } if d_end.is_finite() => {
+                loading.d_target = d_end;
+                loading.queue = if return_sweep { vec![0.0] } else { Vec::new() };
+            }
+            Command::Pause => self.stats.paused = true,
+            Command::Play => {
+                self.stats.paused = false;
+                self.error = None;
+            }
+            Command::Step => self.step_requested = true,
+            Command::SetSpeed(s) => {
+                self.speed = if s > 0.0 { s } else { f64::INFINITY };
+                self.run_started = None;
+            }
+            Command::Reset(scene) => match (self.factory)(&scene) {
+                Ok(model) => {
+                    self.model = model;
+                    self.error = None;
+                    self.restart();
+                    return Flow::Continue;
+                }
+                Err(e) => self.error = Some(format!("reset failed: {e}")),
+            },
+            Command::Record(k) => self.record_every = k.filter(|&k| k > 0),
+            Command::Shutdown => return Flow::Stop,
+            // Non-finite or non-positive values: ignored.
+            _ => return Flow::Continue,
+        }
+        self.run_started = None;
+        self.publish(None);
+        Flow::Continue
+    }
+
+    fn step_once(&mut self) {
+        self.step_requested = false;
+        let t0 = Instant::now();
+        let result = self.model.step();
+        let ms = t0.elapsed().as_secs_f64() * 1e3;
+        self.stats.ms_per_step = if self.stats.steps == 0 {
+            ms
+        } else {
+            0.9 * self.stats.ms_per_step + 0.1 * ms
+        };
+        match result {
+            Ok(_) => {
+                self.stats.steps += 1;
+                self.error = None;
+                let dt = self.model.time_step_s();
+                self.stats.real_time_factor = dt / (self.stats.ms_per_step * 1e-3).max(1e-9);
+                let snap = Arc::new(self.model.snapshot());
+                self.record(&snap);
+                self.publish(Some(snap));
+            }
+            Err(e) => {
+                self.error = Some(e);
+                self.stats.paused = true;
+                self.publish(None);
+            }
+        }
+    }
+
+    fn record(&mut self, snap: &Arc<RodSnapshot>) {
+        let keep = self
+            .record_every
+            .is_some_and(|k| self.stats.steps.is_multiple_of(k as u64));
+        let mut history = lock(&self.shared.history);
+        if history.len() >= HISTORY_CAP {
+            history.drain(..HISTORY_CAP / 2);
+        }
+        history.push(HistoryEntry {
+            observables: snap.observables,
+            direction: snap.direction,
+            snapshot: keep.then(|| snap.clone()),
+            reset: std::mem::take(&mut self.pending_reset),
+        });
+    }
+
+    /// Publishes the model's initial state as a new history trace.
+    fn restart(&mut self) {
+        self.stats.steps = 0;
+        self.run_started = None;
+        self.pending_reset = true;
+        let snap = Arc::new(self.model.snapshot());
+        self.record(&snap);
+        self.publish(Some(snap));
+    }
+
+    fn publish(&mut self, snapshot: Option<Arc<RodSnapshot>>) {
+        if let Some(s) = snapshot {
+            self.last = s;
+        }
+        let frame = SimFrame {
+            snapshot: self.last.clone(),
+            stats: self.stats.clone(),
+            loading: self.model.loading().clone(),
+            error: self.error.clone(),
+        };
+        *lock(&self.shared.latest) = Some(Arc::new(frame));
+        (self.wake)();
+    }
+}

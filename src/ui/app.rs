@@ -1,0 +1,297 @@
+//! The viewer's state and its layout, independent of the window: the worker handle, the
+//! latest frame, the plots, the controls, the export state and (when a GPU is attached) the
+//! 3-D view.
+
+use super::controls::Controls;
+use super::panels::{self, ExportAction, ExportChoice, ViewChoice};
+use super::plots::{self, PlotHistory};
+use super::presets;
+use super::viewport::Viewport3d;
+use crate::observe::{CSV_HEADER, Observables};
+use crate::render::headless::{ViewSettings, snapshot_image};
+use crate::render::png_writer::PngWriter;
+use crate::scenario::Scene;
+use crate::sim_thread::{Command, SimFrame, SimHandle};
+use egui::mutex::RwLock;
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Rows of observables kept for "Save CSV".
+const MAX_ROWS: usize = 2_000_000;
+
+/// An active PNG-sequence recording.
+struct Recording {
+    writer: PngWriter,
+    csv: std::io::BufWriter<std::fs::File>,
+    folder: PathBuf,
+    frames: usize,
+    size: (u32, u32),
+}
+
+/// The viewer without its window.
+pub struct ViewerApp {
+    /// The simulation worker.
+    pub sim: SimHandle,
+    /// The newest frame received.
+    pub frame: Option<Arc<SimFrame>>,
+    /// Plot data.
+    pub history: PlotHistory,
+    /// Every step's observables since the last reset (for "Save CSV").
+    pub rows: Vec<Observables>,
+    /// Live control values.
+    pub controls: Controls,
+    /// The preset picked in the scene panel.
+    pub preset: String,
+    /// 3-D view options.
+    pub view: ViewChoice,
+    /// Export settings.
+    pub export: ExportChoice,
+    /// Last export/screenshot message.
+    pub export_status: String,
+    /// The 3-D view (absent without a GPU, e.g. in window-free tests).
+    pub viewport: Option<Viewport3d>,
+    recording: Option<Recording>,
+    /// Copy the worker's targets into the controls at the next frame (start, reset).
+    sync_controls: bool,
+    screenshot_requested: bool,
+    screenshots: usize,
+}
+
+impl ViewerApp {
+    /// A viewer for `scene` driven by `sim`.
+    pub fn new(scene: &Scene, sim: SimHandle, viewport: Option<Viewport3d>) -> Self {
+        ViewerApp {
+            sim,
+            frame: None,
+            history: PlotHistory::new(),
+            rows: Vec::new(),
+            controls: Controls::from_scene(scene),
+            preset: scene.name.clone(),
+            view: ViewChoice::default(),
+            export: ExportChoice::default(),
+            export_status: String::new(),
+            viewport,
+            recording: None,
+            sync_controls: true,
+            screenshot_requested: false,
+            screenshots: 0,
+        }
+    }
+
+    /// Takes what the worker published since the last call; true when a new frame arrived.
+    pub fn poll(&mut self) -> bool {
+        let entries = self.sim.drain_history();
+        if entries.iter().any(|e| e.reset) {
+            self.rows.clear();
+        }
+        for e in &entries {
+            if self.rows.len() < MAX_ROWS {
+                self.rows.push(e.observables);
+            }
+        }
+        self.history.extend(&entries);
+        if self.recording.is_some() {
+            for snap in entries.iter().filter_map(|e| e.snapshot.as_ref()) {
+                self.record_frame(snap);
+            }
+        }
+        match self.sim.take_latest() {
+            Some(f) => {
+                if self.sync_controls {
+                    self.controls.d_target = f.loading.d_target;
+                    self.controls.twist_target_turns = f.loading.twist_target_turns;
+                    self.controls.rate_m_per_s = f.loading.rate_m_per_s;
+                    self.sync_controls = false;
+                }
+                self.frame = Some(f);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Sends commands to the worker.
+    pub fn send_all(&mut self, cmds: Vec<Command>) {
+        for c in cmds {
+            if !self.sim.send(c) {
+                self.export_status = "the simulation thread has stopped".into();
+            }
+        }
+    }
+
+    /// True once a screenshot was asked for (F12 or the button); clears the request.
+    pub fn take_screenshot_request(&mut self) -> bool {
+        std::mem::take(&mut self.screenshot_requested)
+    }
+
+    /// The path of the next window screenshot.
+    pub fn next_screenshot_path(&mut self) -> PathBuf {
+        self.screenshots += 1;
+        PathBuf::from(&self.export.folder).join(format!("screenshot_{:03}.png", self.screenshots))
+    }
+
+    /// The whole window's layout.
+    pub fn ui(&mut self, ui: &mut egui::Ui, egui_renderer: Option<&RwLock<egui_wgpu::Renderer>>) {
+        if ui.input(|i| i.key_pressed(egui::Key::F12)) {
+            self.screenshot_requested = true;
+        }
+        let mut cmds = Vec::new();
+        egui::Panel::left("controls")
+            .resizable(true)
+            .default_size(300.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    if let Some(name) = panels::scene_ui(ui, &mut self.preset) {
+                        match presets::preset(&name) {
+                            Ok(scene) => {
+                                self.controls = Controls::from_scene(&scene);
+                                self.sync_controls = true;
+                                cmds.push(Command::Reset(Box::new(scene)));
+                                if let Some(v) = self.viewport.as_mut() {
+                                    v.request_fit();
+                                }
+                            }
+                            Err(e) => self.export_status = e,
+                        }
+                    }
+                    ui.separator();
+                    cmds.extend(panels::controls_ui(ui, &mut self.controls));
+                    ui.separator();
+                    if panels::view_ui(ui, &mut self.view)
+                        && let Some(v) = self.viewport.as_mut()
+                    {
+                        v.request_fit();
+                    }
+                    ui.separator();
+                    let status = self.export_status.clone();
+                    if let Some(a) =
+                        panels::export_ui(ui, &mut self.export, self.recording.is_some(), &status)
+                    {
+                        cmds.extend(self.export_action(a));
+                    }
+                });
+            });
+        egui::Panel::right("readouts")
+            .resizable(true)
+            .default_size(380.0)
+            .show(ui, |ui| {
+                panels::readouts_ui(ui, self.frame.as_deref());
+                ui.separator();
+                plots::plots_ui(ui, &self.history);
+            });
+        let error = self.frame.as_ref().and_then(|f| f.error.clone());
+        if let Some(err) = error {
+            egui::Panel::bottom("error").show(ui, |ui| {
+                ui.colored_label(
+                    egui::Color32::from_rgb(255, 90, 90),
+                    format!("solver error (last good state kept; Play retries): {err}"),
+                );
+            });
+        }
+        egui::CentralPanel::default().show(ui, |ui| {
+            match (self.viewport.as_mut(), self.frame.as_ref(), egui_renderer) {
+                (Some(v), Some(f), Some(r)) => v.show(ui, &f.snapshot, &self.view, r),
+                _ => {
+                    ui.label("no 3-D view");
+                }
+            }
+        });
+        self.send_all(cmds);
+    }
+
+    fn export_action(&mut self, a: ExportAction) -> Vec<Command> {
+        match a {
+            ExportAction::StartRecording => match self.start_recording() {
+                Ok(()) => return vec![Command::Record(Some(self.export.every))],
+                Err(e) => self.export_status = format!("cannot record: {e:#}"),
+            },
+            ExportAction::StopRecording => {
+                self.stop_recording();
+                return vec![Command::Record(None)];
+            }
+            ExportAction::SaveCsv => {
+                self.export_status = match self.save_csv() {
+                    Ok(p) => format!("wrote {}", p.display()),
+                    Err(e) => format!("cannot write the CSV: {e:#}"),
+                }
+            }
+            ExportAction::Screenshot => self.screenshot_requested = true,
+        }
+        Vec::new()
+    }
+
+    fn start_recording(&mut self) -> anyhow::Result<()> {
+        let folder = PathBuf::from(&self.export.folder);
+        std::fs::create_dir_all(&folder)?;
+        let mut csv =
+            std::io::BufWriter::new(std::fs::File::create(folder.join("observables.csv"))?);
+        writeln!(csv, "{CSV_HEADER}")?;
+        self.recording = Some(Recording {
+            writer: PngWriter::new(4)?,
+            csv,
+            folder,
+            frames: 0,
+            size: self.export.size,
+        });
+        self.export_status = "recording…".into();
+        Ok(())
+    }
+
+    fn stop_recording(&mut self) {
+        if let Some(mut r) = self.recording.take() {
+            let csv = r.csv.flush();
+            let frames = r.frames;
+            let folder = r.folder.clone();
+            self.export_status = match (r.writer.finish(), csv) {
+                (Ok(_), Ok(())) => format!("wrote {frames} frames to {}", folder.display()),
+                (Err(e), _) => format!("recording failed: {e}"),
+                (_, Err(e)) => format!("recording failed: {e}"),
+            };
+        }
+    }
+
+    fn record_frame(&mut self, snap: &Arc<crate::snapshot::RodSnapshot>) {
+        let (Some(rec), Some(view)) = (self.recording.as_mut(), self.viewport.as_mut()) else {
+            return;
+        };
+        let settings = ViewSettings {
+            camera: Some(view.camera),
+            mesh: view.mesh_options(&self.view),
+            legend: true,
+            stripes: self.view.stripes,
+        };
+        let result = snapshot_image(view.renderer_mut(), snap, rec.size, &settings)
+            .map_err(anyhow::Error::from)
+            .and_then(|img| {
+                let path = rec.folder.join(format!("frame_{:06}.png", rec.frames));
+                anyhow::ensure!(rec.writer.send(path, img), "the PNG writer stopped");
+                writeln!(rec.csv, "{}", snap.observables.csv_row())?;
+                Ok(())
+            });
+        match result {
+            Ok(()) => {
+                rec.frames += 1;
+                self.export_status = format!("recording… {} frames", rec.frames);
+            }
+            Err(e) => {
+                self.export_status = format!("recording stopped: {e:#}");
+                self.stop_recording();
+                self.send_all(vec![Command::Record(None)]);
+            }
+        }
+    }
+
+    fn save_csv(&self) -> anyhow::Result<PathBuf> {
+        let folder = PathBuf::from(&self.export.folder);
+        std::fs::create_dir_all(&folder)?;
+        let path = folder.join("observables_all_steps.csv");
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&path)?);
+        writeln!(w, "{CSV_HEADER}")?;
+        for o in &self.rows {
+            writeln!(w, "{}", o.csv_row())?;
+        }
+        w.flush()?;
+        Ok(path)
+    }
+}

@@ -1,0 +1,52 @@
+//! The interactive viewer: winit window, egui panels, live plots, the 3-D view.
+//!
+//! Layout: the left panel holds the scene picker, the live controls, the view options and
+//! export; the right panel the readouts and the live plots (P vs d over the analytic
+//! elastica, energies vs t); the 3-D view fills the middle.
+//!
+//! **3-D view as a texture, not a paint callback.** The rod renderer draws into its own
+//! offscreen 4× MSAA target with a depth buffer, and egui shows the resolved texture as an
+//! image. This is the very code path the headless renderer and its pixel tests use, so what
+//! the tests check is what the window shows; it keeps MSAA and depth independent of egui's
+//! render pass (single-sampled, no depth buffer by default); and an unchanged view (no new
+//! snapshot, no camera move) is not redrawn at all — egui reuses the texture. A paint
+//! callback would draw inside egui's pass and need its own MSAA/depth handling there.
+//!
+//! Threads: the simulation runs in [`crate::sim_thread`]; the window thread never waits
+//! on a step. Frames are drawn only on input, a new snapshot or an egui request.
+//!
+//! The panels are plain `*_ui(ui: &mut egui::Ui, …)` functions ([`panels`], [`plots`]) over
+//! window-free state ([`app::ViewerApp`], [`controls::Controls`]).
+
+pub mod app;
+pub mod controls;
+pub mod demo;
+pub mod elastica;
+pub mod panels;
+pub mod plots;
+pub mod presets;
+pub mod viewport;
+pub mod window;
+
+use crate::scenario::Scene;
+use std::path::PathBuf;
+
+/// Options of [`run_viewer`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ViewOptions {
+    /// Close the window after this many frames (for scripts and CI).
+    pub exit_after_frames: Option<u64>,
+    /// Save the window's last frame to this PNG at exit (with `exit_after_frames`).
+    pub screenshot: Option<PathBuf>,
+    /// Drive the view with synthetic demo geometry ([`demo::DemoModel`]) instead of the
+    /// solver: for testing the window without the solver. Not a simulation.
+    pub demo: bool,
+}
+
+/// Opens the viewer on `scene` and runs until the window closes (or `exit_after_frames`).
+///
+/// # Errors
+/// No display, no GPU adapter, the scene is refused, or the screenshot cannot be written.
+pub fn run_viewer(scene: Scene, opts: ViewOptions) -> anyhow::Result<()> {
+    window::run(scene, opts)
+}

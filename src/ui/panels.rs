@@ -1,0 +1,280 @@
+//! The side panels: scene, live controls, readouts, view options and export. Each takes the
+//! `Ui` and the state it edits and returns the commands for the worker; none touches the
+//! window or the GPU.
+
+use super::controls::Controls;
+use super::presets;
+use crate::render::ColorBy;
+use crate::sim_thread::{Command, SimFrame};
+
+/// Scene picker: returns the chosen preset's name when "Reset" is pressed.
+pub fn scene_ui(ui: &mut egui::Ui, selected: &mut String) -> Option<String> {
+    ui.heading("Scene");
+    let mut reset = None;
+    ui.horizontal(|ui| {
+        egui::ComboBox::from_id_salt("preset")
+            .selected_text(selected.as_str())
+            .show_ui(ui, |ui| {
+                for name in presets::preset_names() {
+                    if ui
+                        .selectable_value(selected, (*name).to_string(), *name)
+                        .clicked()
+                    {
+                        reset = Some((*name).to_string());
+                    }
+                }
+            });
+        if ui.button("Reset").clicked() {
+            reset = Some(selected.clone());
+        }
+    });
+    reset
+}
+
+/// Live controls; returns the commands their changes call for.
+pub fn controls_ui(ui: &mut egui::Ui, c: &mut Controls) -> Vec<Command> {
+    let old = c.clone();
+    let mut extra = Vec::new();
+    ui.heading("Live controls");
+    ui.add(
+        egui::Slider::new(&mut c.d_target, 0.0..=1.95)
+            .text("d target")
+            .fixed_decimals(3),
+    );
+    ui.add(
+        egui::Slider::new(&mut c.twist_target_turns, -5.0..=5.0)
+            .text("twist R (turns)")
+            .fixed_decimals(2),
+    );
+    ui.add(
+        egui::Slider::new(&mut c.coupling, -0.5..=0.5)
+            .text("coupling k_c")
+            .fixed_decimals(3),
+    );
+    ui.add(
+        egui::Slider::new(&mut c.rate_m_per_s, 1e-4..=0.2)
+            .logarithmic(true)
+            .text("rate |ḋ| (m/s)"),
+    );
+    ui.horizontal(|ui| {
+        ui.add(
+            egui::DragValue::new(&mut c.sweep_d_end)
+                .range(0.0..=1.95)
+                .speed(0.01)
+                .prefix("d_end "),
+        );
+        ui.checkbox(&mut c.sweep_return, "and back");
+        if ui.button("Sweep").clicked() {
+            extra.push(Command::Sweep {
+                d_end: c.sweep_d_end,
+                return_sweep: c.sweep_return,
+            });
+            c.d_target = c.sweep_d_end;
+        }
+    });
+    ui.horizontal(|ui| {
+        let label = if c.paused { "▶ Play" } else { "⏸ Pause" };
+        if ui.button(label).clicked() {
+            c.paused = !c.paused;
+        }
+        if ui.button("Step").clicked() {
+            c.paused = true;
+            extra.push(Command::Step);
+        }
+    });
+    ui.add(
+        egui::Slider::new(&mut c.speed, 0.0..=100.0)
+            .logarithmic(true)
+            .text("speed (× real time, 0 = max)"),
+    );
+    // A sweep sets the target itself; do not also send SetDTarget (it would clear the queue).
+    let mut out = c.commands_since(&old);
+    if !extra.is_empty() {
+        out.retain(|cmd| !matches!(cmd, Command::SetDTarget(_)));
+    }
+    out.extend(extra);
+    out
+}
+
+/// Readouts of the latest frame.
+pub fn readouts_ui(ui: &mut egui::Ui, frame: Option<&SimFrame>) {
+    ui.heading("Readouts");
+    let Some(f) = frame else {
+        ui.label("waiting for the first snapshot…");
+        return;
+    };
+    let o = &f.snapshot.observables;
+    egui::Grid::new("readouts")
+        .num_columns(4)
+        .striped(true)
+        .show(ui, |ui| {
+            let cell = |ui: &mut egui::Ui, name: &str, value: String| {
+                ui.label(name);
+                ui.monospace(value);
+            };
+            cell(ui, "t (s)", format!("{:.2}", o.t));
+            cell(ui, "d", format!("{:.4}", o.d));
+            ui.end_row();
+            cell(ui, "P", format!("{:+.4}", o.end_tension));
+            cell(ui, "T", format!("{:+.4}", o.end_torque));
+            ui.end_row();
+            cell(ui, "U_b", format!("{:.4}", o.bending_energy));
+            cell(ui, "U_t", format!("{:.4}", o.torsion_energy));
+            ui.end_row();
+            cell(ui, "φ (rad)", format!("{:.3}", o.loop_angle));
+            cell(ui, "Tw", format!("{:+.3}", o.twist));
+            ui.end_row();
+            cell(ui, "Wr", format!("{:+.3}", o.writhe));
+            cell(ui, "Lk", format!("{:+.3}", o.link()));
+            ui.end_row();
+            cell(ui, "closure", format!("{:.2e}", o.closure_error));
+            cell(ui, "Newton", format!("{}", o.newton_iters));
+            ui.end_row();
+            cell(ui, "ms/step", format!("{:.2}", f.stats.ms_per_step));
+            cell(
+                ui,
+                "× real time",
+                format!("{:.1}", f.stats.real_time_factor),
+            );
+            ui.end_row();
+        });
+    let state = if f.stats.paused {
+        "paused"
+    } else if f.stats.at_rest {
+        "at rest (solver sleeping)"
+    } else {
+        "running"
+    };
+    ui.label(format!("{state}, {} steps", f.stats.steps));
+}
+
+/// What the 3-D view shows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ViewChoice {
+    /// Colour-by mode.
+    pub color_by: ColorBy,
+    /// Stripes on the tube.
+    pub stripes: bool,
+    /// Ground grid and triad.
+    pub grid: bool,
+    /// Clamp blocks.
+    pub clamps: bool,
+}
+
+impl Default for ViewChoice {
+    fn default() -> Self {
+        ViewChoice {
+            color_by: ColorBy::Plain,
+            stripes: true,
+            grid: true,
+            clamps: true,
+        }
+    }
+}
+
+/// View options; returns true when "Fit view" is pressed.
+pub fn view_ui(ui: &mut egui::Ui, v: &mut ViewChoice) -> bool {
+    ui.heading("View");
+    egui::ComboBox::from_label("colour by")
+        .selected_text(v.color_by.label())
+        .show_ui(ui, |ui| {
+            for mode in ColorBy::ALL {
+                ui.selectable_value(&mut v.color_by, mode, mode.label());
+            }
+        });
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut v.stripes, "stripes");
+        ui.checkbox(&mut v.grid, "grid");
+        ui.checkbox(&mut v.clamps, "clamps");
+    });
+    let fit = ui.button("Fit view (F)").clicked();
+    ui.small("drag: orbit · right/middle drag or shift: pan · wheel: zoom");
+    fit
+}
+
+/// Export settings edited by [`export_ui`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExportChoice {
+    /// Folder of PNG frames, CSV and screenshots.
+    pub folder: String,
+    /// Record every K-th step.
+    pub every: usize,
+    /// Frame size (pixels).
+    pub size: (u32, u32),
+}
+
+impl Default for ExportChoice {
+    fn default() -> Self {
+        ExportChoice {
+            folder: "hockle-export".into(),
+            every: 10,
+            size: (1280, 720),
+        }
+    }
+}
+
+/// What the user asked of the export panel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExportAction {
+    /// Start recording a PNG sequence.
+    StartRecording,
+    /// Stop recording.
+    StopRecording,
+    /// Write the observables CSV of the run so far.
+    SaveCsv,
+    /// Take a screenshot of the window.
+    Screenshot,
+}
+
+/// Export panel; `status` is shown under it.
+pub fn export_ui(
+    ui: &mut egui::Ui,
+    e: &mut ExportChoice,
+    recording: bool,
+    status: &str,
+) -> Option<ExportAction> {
+    ui.heading("Export");
+    let mut action = None;
+    ui.horizontal(|ui| {
+        ui.label("folder");
+        ui.add_enabled(!recording, egui::TextEdit::singleline(&mut e.folder));
+    });
+    ui.add_enabled_ui(!recording, |ui| {
+        ui.horizontal(|ui| {
+            ui.add(
+                egui::DragValue::new(&mut e.every)
+                    .range(1..=10_000)
+                    .prefix("every "),
+            );
+            ui.add(
+                egui::DragValue::new(&mut e.size.0)
+                    .range(16..=8192)
+                    .suffix(" ×"),
+            );
+            ui.add(
+                egui::DragValue::new(&mut e.size.1)
+                    .range(16..=8192)
+                    .suffix(" px"),
+            );
+        });
+    });
+    ui.horizontal(|ui| {
+        if recording {
+            if ui.button("⏹ Stop recording").clicked() {
+                action = Some(ExportAction::StopRecording);
+            }
+        } else if ui.button("⏺ Record PNGs").clicked() {
+            action = Some(ExportAction::StartRecording);
+        }
+        if ui.button("Save CSV").clicked() {
+            action = Some(ExportAction::SaveCsv);
+        }
+        if ui.button("Screenshot (F12)").clicked() {
+            action = Some(ExportAction::Screenshot);
+        }
+    });
+    if !status.is_empty() {
+        ui.small(status);
+    }
+    action
+}

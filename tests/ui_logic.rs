@@ -1,0 +1,240 @@
+//! The command/snapshot layer and the UI logic, without a window: moving the d slider
+//! changes the solver's target, pausing stops time, the worker sleeps at rest, a solver
+//! failure is shown with the last good state kept and the controls still working.
+//!
+//! The demo-model tests run now; the same checks on the real `Simulation` are ignored until
+//! the core solver lands (issue 2).
+
+use hockle::scenario::Scene;
+use hockle::sim_thread::{Command, ModelFactory, RodModel, SimFrame, SimHandle};
+use hockle::simulation::{Loading, StepReport};
+use hockle::snapshot::RodSnapshot;
+use hockle::ui::app::ViewerApp;
+use hockle::ui::controls::Controls;
+use hockle::ui::demo::DemoModel;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+fn demo_handle(scene: &Scene) -> SimHandle {
+    let factory: ModelFactory<DemoModel> = Box::new(|s: &Scene| Ok(DemoModel::new(s)));
+    SimHandle::spawn(scene.clone(), factory, Box::new(|| {})).expect("worker starts")
+}
+
+/// Polls the app until `pred` holds for its newest frame.
+fn wait_app(app: &mut ViewerApp, what: &str, pred: impl Fn(&SimFrame) -> bool) -> Arc<SimFrame> {
+    let t0 = Instant::now();
+    loop {
+        app.poll();
+        if let Some(f) = &app.frame
+            && pred(f)
+        {
+            return f.clone();
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "timed out waiting for {what}"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn move_d_slider_changes_target(mut app: ViewerApp) {
+    let old = app.controls.clone();
+    app.controls.d_target = 0.4;
+    let cmds = app.controls.commands_since(&old);
+    assert_eq!(cmds, vec![Command::SetDTarget(0.4)]);
+    app.send_all(cmds);
+    let f = wait_app(&mut app, "d target 0.4", |f| f.loading.d_target == 0.4);
+    assert!(f.loading.queue.is_empty());
+    // The clamp then moves toward it.
+    wait_app(&mut app, "d increasing", |f| f.snapshot.observables.d > 0.0);
+}
+
+fn pause_stops_time(mut app: ViewerApp) {
+    let old = app.controls.clone();
+    app.controls.d_target = 1.5;
+    app.controls.rate_m_per_s = 1e-3; // slow: still moving when paused
+    let cmds = app.controls.commands_since(&old);
+    app.send_all(cmds);
+    wait_app(&mut app, "time advancing", |f| {
+        f.snapshot.observables.t > 0.0
+    });
+    let old = app.controls.clone();
+    app.controls.paused = true;
+    let cmds = app.controls.commands_since(&old);
+    assert_eq!(cmds, vec![Command::Pause]);
+    app.send_all(cmds);
+    let paused = wait_app(&mut app, "paused", |f| f.stats.paused);
+    // A step already under way may still land; after that, time stands still.
+    std::thread::sleep(Duration::from_millis(100));
+    app.poll();
+    let t_paused = app.frame.as_ref().map(|f| f.snapshot.observables.t);
+    std::thread::sleep(Duration::from_millis(300));
+    app.poll();
+    let t_later = app.frame.as_ref().map(|f| f.snapshot.observables.t);
+    assert_eq!(t_paused, t_later, "time advanced while paused");
+    assert!(t_later >= Some(paused.snapshot.observables.t));
+    // Single step while paused advances exactly one step.
+    let steps = app.frame.as_ref().map_or(0, |f| f.stats.steps);
+    app.send_all(vec![Command::Step]);
+    wait_app(&mut app, "one step", |f| f.stats.steps == steps + 1);
+    std::thread::sleep(Duration::from_millis(200));
+    app.poll();
+    assert_eq!(app.frame.as_ref().map(|f| f.stats.steps), Some(steps + 1));
+}
+
+#[test]
+fn d_slider_changes_the_target_demo_model() {
+    let scene = Scene::default();
+    let app = ViewerApp::new(&scene, demo_handle(&scene), None);
+    move_d_slider_changes_target(app);
+}
+
+#[test]
+fn pausing_stops_time_demo_model() {
+    let scene = Scene::default();
+    let app = ViewerApp::new(&scene, demo_handle(&scene), None);
+    pause_stops_time(app);
+}
+
+#[test]
+#[ignore = "needs the core solver (issue 2)"]
+fn d_slider_changes_the_solver_target() {
+    let scene = Scene::default();
+    let sim = SimHandle::spawn_simulation(scene.clone(), Box::new(|| {})).expect("worker starts");
+    move_d_slider_changes_target(ViewerApp::new(&scene, sim, None));
+}
+
+#[test]
+#[ignore = "needs the core solver (issue 2)"]
+fn pausing_stops_solver_time() {
+    let scene = Scene::default();
+    let sim = SimHandle::spawn_simulation(scene.clone(), Box::new(|| {})).expect("worker starts");
+    pause_stops_time(ViewerApp::new(&scene, sim, None));
+}
+
+#[test]
+fn worker_sleeps_when_the_rod_is_at_rest() {
+    let scene = Scene::default();
+    let mut app = ViewerApp::new(&scene, demo_handle(&scene), None);
+    // Start state: d target 0 = current d: at rest, nothing to do.
+    let f = wait_app(&mut app, "at rest", |f| f.stats.at_rest);
+    std::thread::sleep(Duration::from_millis(300));
+    app.poll();
+    assert_eq!(
+        app.frame.as_ref().map(|f| f.stats.steps),
+        Some(f.stats.steps),
+        "stepped at rest"
+    );
+    // A target change wakes it; reaching the target puts it back to sleep.
+    app.send_all(vec![Command::SetRate(0.5), Command::SetDTarget(0.2)]);
+    let f = wait_app(&mut app, "target reached and resting", |f| {
+        f.stats.at_rest && f.snapshot.observables.d == 0.2
+    });
+    std::thread::sleep(Duration::from_millis(300));
+    app.poll();
+    assert_eq!(
+        app.frame.as_ref().map(|f| f.stats.steps),
+        Some(f.stats.steps)
+    );
+}
+
+/// Demo model that fails at a given step.
+struct Failing {
+    inner: DemoModel,
+    steps: u32,
+    fail_at: u32,
+}
+
+impl RodModel for Failing {
+    fn step(&mut self) -> Result<StepReport, String> {
+        if self.steps + 1 == self.fail_at {
+            return Err("Newton did not converge after 6 halvings".into());
+        }
+        self.steps += 1;
+        self.inner.step()
+    }
+    fn loading(&self) -> &Loading {
+        self.inner.loading()
+    }
+    fn loading_mut(&mut self) -> &mut Loading {
+        self.inner.loading_mut()
+    }
+    fn set_coupling(&mut self, k: f64) {
+        self.inner.set_coupling(k);
+    }
+    fn snapshot(&self) -> RodSnapshot {
+        self.inner.snapshot()
+    }
+    fn is_at_rest(&self) -> bool {
+        self.inner.is_at_rest()
+    }
+    fn time_step_s(&self) -> f64 {
+        self.inner.time_step_s()
+    }
+}
+
+#[test]
+fn solver_failure_keeps_the_last_good_state_and_the_controls() {
+    let scene = Scene::default();
+    let factory: ModelFactory<Failing> = Box::new(|s: &Scene| {
+        Ok(Failing {
+            inner: DemoModel::new(s),
+            steps: 0,
+            fail_at: 5,
+        })
+    });
+    let sim = SimHandle::spawn(scene.clone(), factory, Box::new(|| {})).expect("worker starts");
+    let mut app = ViewerApp::new(&scene, sim, None);
+    app.send_all(vec![Command::SetDTarget(1.0)]);
+    let f = wait_app(&mut app, "the error", |f| f.error.is_some());
+    assert!(f.stats.paused, "an error pauses the run");
+    assert_eq!(f.stats.steps, 4);
+    let dt = scene.numerics.dt_s;
+    assert!(
+        (f.snapshot.observables.t - 4.0 * dt).abs() < 1e-9,
+        "last good state kept"
+    );
+    // Controls still work.
+    app.send_all(vec![Command::SetTwistTarget(2.0)]);
+    wait_app(&mut app, "twist target", |f| {
+        f.loading.twist_target_turns == 2.0
+    });
+    // The panel shows the message (run the layout headlessly).
+    let ctx = egui::Context::default();
+    let _ = ctx.run_ui(egui::RawInput::default(), |ui| app.ui(ui, None));
+}
+
+#[test]
+fn panels_lay_out_headlessly_and_send_nothing_untouched() {
+    let scene = Scene::default();
+    let mut app = ViewerApp::new(&scene, demo_handle(&scene), None);
+    wait_app(&mut app, "first frame", |_| true);
+    let ctx = egui::Context::default();
+    for _ in 0..3 {
+        let mut c = app.controls.clone();
+        let _ = ctx.run_ui(egui::RawInput::default(), |ui| {
+            let cmds = hockle::ui::panels::controls_ui(ui, &mut c);
+            assert!(cmds.is_empty(), "untouched controls sent {cmds:?}");
+            hockle::ui::panels::readouts_ui(ui, app.frame.as_deref());
+            hockle::ui::plots::plots_ui(ui, &app.history);
+        });
+    }
+}
+
+#[test]
+fn reset_to_a_preset_restarts_time() {
+    let scene = Scene::default();
+    let mut app = ViewerApp::new(&scene, demo_handle(&scene), None);
+    app.send_all(vec![Command::SetDTarget(1.0)]);
+    wait_app(&mut app, "time advancing", |f| {
+        f.snapshot.observables.t > 0.5
+    });
+    let fig7 = hockle::ui::presets::preset("fig7").expect("preset");
+    app.controls = Controls::from_scene(&fig7);
+    app.send_all(vec![Command::Pause, Command::Reset(Box::new(fig7))]);
+    let f = wait_app(&mut app, "reset", |f| {
+        f.stats.steps == 0 && f.snapshot.observables.t == 0.0
+    });
+    assert_eq!(f.snapshot.observables.twist, 1.0);
+}
