@@ -202,7 +202,8 @@ fn solver_failure_keeps_the_last_good_state_and_the_controls() {
     });
     // The panel shows the message (run the layout headlessly).
     let ctx = egui::Context::default();
-    let _ = ctx.run_ui(egui::RawInput::default(), |ui| app.ui(ui, None));
+    let mut out = ctx.run_ui(egui::RawInput::default(), |ui| app.ui(ui, None));
+    out.textures_delta.clear(); // no painter here
 }
 
 #[test]
@@ -213,12 +214,13 @@ fn panels_lay_out_headlessly_and_send_nothing_untouched() {
     let ctx = egui::Context::default();
     for _ in 0..3 {
         let mut c = app.controls.clone();
-        let _ = ctx.run_ui(egui::RawInput::default(), |ui| {
+        let mut out = ctx.run_ui(egui::RawInput::default(), |ui| {
             let cmds = hockle::ui::panels::controls_ui(ui, &mut c);
             assert!(cmds.is_empty(), "untouched controls sent {cmds:?}");
             hockle::ui::panels::readouts_ui(ui, app.frame.as_deref());
             hockle::ui::plots::plots_ui(ui, &app.history);
         });
+        out.textures_delta.clear(); // no painter here
     }
 }
 

@@ -24,6 +24,10 @@ pub struct RenderTarget {
     pub resolved: wgpu::Texture,
     /// View of `resolved`.
     pub resolved_view: wgpu::TextureView,
+    /// View of `resolved` that reads the stored sRGB bytes without decoding them
+    /// (`Rgba8Unorm`), for egui, which blends in gamma space; the decoding view where the
+    /// device cannot reinterpret formats.
+    pub display_view: wgpu::TextureView,
 }
 
 impl RenderTarget {
@@ -45,7 +49,17 @@ impl RenderTarget {
             height: size.1,
             depth_or_array_layers: 1,
         };
-        let make = |label, format, samples, usage| {
+        let reinterpret = gpu
+            .adapter
+            .get_downlevel_capabilities()
+            .flags
+            .contains(wgpu::DownlevelFlags::VIEW_FORMATS);
+        let display_formats: &[wgpu::TextureFormat] = if reinterpret {
+            &[wgpu::TextureFormat::Rgba8Unorm]
+        } else {
+            &[]
+        };
+        let make = |label, format, samples, usage, view_formats| {
             gpu.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
                 size: extent,
@@ -54,7 +68,7 @@ impl RenderTarget {
                 dimension: wgpu::TextureDimension::D2,
                 format,
                 usage,
-                view_formats: &[],
+                view_formats,
             })
         };
         let msaa = make(
@@ -62,12 +76,14 @@ impl RenderTarget {
             COLOR_FORMAT,
             SAMPLE_COUNT,
             wgpu::TextureUsages::RENDER_ATTACHMENT,
+            &[],
         );
         let depth = make(
             "depth",
             DEPTH_FORMAT,
             SAMPLE_COUNT,
             wgpu::TextureUsages::RENDER_ATTACHMENT,
+            &[],
         );
         let resolved = make(
             "resolved colour",
@@ -76,12 +92,19 @@ impl RenderTarget {
             wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::COPY_SRC
                 | wgpu::TextureUsages::TEXTURE_BINDING,
+            display_formats,
         );
+        let display_view = resolved.create_view(&wgpu::TextureViewDescriptor {
+            label: Some("resolved colour, sRGB bytes undecoded"),
+            format: display_formats.first().copied(),
+            ..Default::default()
+        });
         Ok(RenderTarget {
             size,
             msaa_view: msaa.create_view(&Default::default()),
             depth_view: depth.create_view(&Default::default()),
             resolved_view: resolved.create_view(&Default::default()),
+            display_view,
             resolved,
         })
     }

@@ -22,12 +22,13 @@ pub struct DemoModel {
 }
 
 impl DemoModel {
-    /// The demo for `scene` (its length, time step and loading protocol).
+    /// The demo for `scene` (its length, time step and loading protocol; the first target
+    /// is at most d = 0.5, where the demo shape is a large arch).
     pub fn new(scene: &Scene) -> Self {
         let l = &scene.loading;
         DemoModel {
             loading: Loading {
-                d_target: l.d_end,
+                d_target: l.d_end.min(0.5),
                 rate_m_per_s: l.rate_m_per_s,
                 twist_target_turns: l.twist_turns,
                 twist_rate_turns_per_s: l.twist_rate_turns_per_s,

@@ -12,10 +12,11 @@ pub fn reference_curve(n: usize) -> Vec<(f64, f64)> {
     placeholder_elastica_curve(n)
 }
 
-/// Complete elliptic integrals K(k), E(k) of modulus k ∈ [0, 1) by the AGM.
-fn elliptic_ke(k: f64) -> (f64, f64) {
+/// Complete elliptic integrals K(k), E(k) of modulus k ∈ [0, 1) by the AGM, given k and
+/// the complementary modulus k' = √(1 − k²) (passed to avoid cancellation near k = 1).
+fn elliptic_ke(k: f64, k_prime: f64) -> (f64, f64) {
     let mut a = 1.0;
-    let mut b = (1.0 - k * k).sqrt();
+    let mut b = k_prime;
     let mut c = k;
     let mut sum = 0.5 * c * c;
     let mut pow2 = 0.5;
@@ -34,15 +35,16 @@ fn elliptic_ke(k: f64) -> (f64, f64) {
     (kk, kk * (1.0 - sum))
 }
 
-/// Placeholder for `analytic::elastica_curve`: n samples of k up to 0.999 (d up to ≈ 1.9).
+/// Placeholder for `analytic::elastica_curve`: n samples with k' = √(1 − k²) from 1 down to
+/// 10⁻⁸ logarithmically (d from 0 up to ≈ 1.9).
 fn placeholder_elastica_curve(n: usize) -> Vec<(f64, f64)> {
     let n = n.max(2);
     (0..n)
         .map(|i| {
-            // Denser near k = 1 where d changes fastest.
             let u = i as f64 / (n - 1) as f64;
-            let k = (u * (PI / 2.0)).sin() * 0.9995;
-            let (kk, ee) = elliptic_ke(k);
+            let k_prime = 10f64.powf(-8.0 * u);
+            let k = (1.0 - k_prime * k_prime).max(0.0).sqrt();
+            let (kk, ee) = elliptic_ke(k, k_prime);
             (2.0 * (1.0 - ee / kk), -4.0 * kk * kk / (PI * PI))
         })
         .collect()

@@ -54,7 +54,7 @@ pub fn controls_ui(ui: &mut egui::Ui, c: &mut Controls) -> Vec<Command> {
     ui.add(
         egui::Slider::new(&mut c.rate_m_per_s, 1e-4..=0.2)
             .logarithmic(true)
-            .text("rate |ḋ| (m/s)"),
+            .text("rate (m/s)"),
     );
     ui.horizontal(|ui| {
         ui.add(
@@ -73,7 +73,7 @@ pub fn controls_ui(ui: &mut egui::Ui, c: &mut Controls) -> Vec<Command> {
         }
     });
     ui.horizontal(|ui| {
-        let label = if c.paused { "▶ Play" } else { "⏸ Pause" };
+        let label = if c.paused { "Play" } else { "Pause" };
         if ui.button(label).clicked() {
             c.paused = !c.paused;
         }
@@ -85,6 +85,7 @@ pub fn controls_ui(ui: &mut egui::Ui, c: &mut Controls) -> Vec<Command> {
     ui.add(
         egui::Slider::new(&mut c.speed, 0.0..=100.0)
             .logarithmic(true)
+            .max_decimals(2)
             .text("speed (× real time, 0 = max)"),
     );
     // A sweep sets the target itself; do not also send SetDTarget (it would clear the queue).
@@ -260,10 +261,10 @@ pub fn export_ui(
     });
     ui.horizontal(|ui| {
         if recording {
-            if ui.button("⏹ Stop recording").clicked() {
+            if ui.button("Stop recording").clicked() {
                 action = Some(ExportAction::StopRecording);
             }
-        } else if ui.button("⏺ Record PNGs").clicked() {
+        } else if ui.button("Record PNGs").clicked() {
             action = Some(ExportAction::StartRecording);
         }
         if ui.button("Save CSV").clicked() {

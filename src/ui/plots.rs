@@ -54,8 +54,11 @@ impl PlotHistory {
     /// An empty history with the reference curve.
     pub fn new() -> Self {
         PlotHistory {
+            // Beyond P ≈ −40 (d ≈ 1.8) the curve plunges toward −∞ at d = 2 and would squash
+            // the trajectory's scale.
             elastica: elastica::reference_curve(200)
                 .into_iter()
+                .filter(|&(_, p)| p >= -40.0)
                 .map(|(d, p)| [d, p])
                 .collect(),
             ..PlotHistory::default()

@@ -129,13 +129,13 @@ impl Viewport3d {
                         None => {
                             self.texture = Some(r.register_native_texture(
                                 device,
-                                &target.resolved_view,
+                                &target.display_view,
                                 wgpu::FilterMode::Linear,
                             ));
                         }
                         Some(id) => r.update_egui_texture_from_wgpu_texture(
                             device,
-                            &target.resolved_view,
+                            &target.display_view,
                             wgpu::FilterMode::Linear,
                             id,
                         ),
