@@ -42,6 +42,8 @@ pub trait RodModel: Send + 'static {
     fn is_at_rest(&self) -> bool;
     /// The time step Δt (s).
     fn time_step_s(&self) -> f64;
+    /// True when the loading protocol (targets and queue) is complete.
+    fn protocol_done(&self) -> bool;
 }
 
 impl RodModel for Simulation {
@@ -65,6 +67,9 @@ impl RodModel for Simulation {
     }
     fn time_step_s(&self) -> f64 {
         self.scene().numerics.dt_s
+    }
+    fn protocol_done(&self) -> bool {
+        Simulation::protocol_done(self)
     }
 }
 

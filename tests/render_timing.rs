@@ -39,3 +39,34 @@ fn frame_times_1280x720() {
         t0.elapsed().as_secs_f64() * 1e3
     );
 }
+
+#[test]
+#[ignore = "timing report, run on demand"]
+fn run_render_fps_1280x720_demo_model() {
+    if render_support::renderer_or_skip("run_render_fps").is_none() {
+        return;
+    }
+    let mut scene = hockle::scenario::Scene::default();
+    scene.loading.rate_m_per_s = 5e-2;
+    let out = render_support::output_dir().join("run_render_fps");
+    let _ = std::fs::remove_dir_all(&out);
+    let n = 40;
+    let t0 = Instant::now();
+    hockle::render::headless::run_render_with(
+        &scene,
+        hockle::render::RenderOptions {
+            out_dir: out,
+            every: 1,
+            size: (1280, 720),
+            quiet: true,
+            max_frames: Some(n),
+        },
+        |s| Ok(hockle::ui::demo::DemoModel::new(s)),
+    )
+    .expect("render");
+    let s = t0.elapsed().as_secs_f64();
+    eprintln!(
+        "run_render (demo model) 1280x720: {n} frames in {s:.2} s = {:.1} fps (incl. device start)",
+        n as f64 / s
+    );
+}

@@ -172,6 +172,9 @@ impl RodModel for Failing {
     fn time_step_s(&self) -> f64 {
         self.inner.time_step_s()
     }
+    fn protocol_done(&self) -> bool {
+        self.inner.protocol_done()
+    }
 }
 
 #[test]

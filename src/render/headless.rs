@@ -10,6 +10,7 @@ use super::png_writer::PngWriter;
 use super::renderer::Renderer;
 use crate::observe::CSV_HEADER;
 use crate::scenario::Scene;
+use crate::sim_thread::RodModel;
 use crate::simulation::Simulation;
 use crate::snapshot::RodSnapshot;
 use anyhow::Context;
@@ -170,12 +171,28 @@ fn estimated_steps(scene: &Scene) -> u64 {
 /// No GPU adapter, an invalid scene, a solver failure (frames so far are kept), or an I/O
 /// failure writing the output.
 pub fn run_render(scene: Scene, opts: RenderOptions) -> anyhow::Result<()> {
+    // Build the simulation only once the output folder and the GPU are known to work.
+    run_render_with(&scene, opts, |s| {
+        Simulation::new(s).context("cannot build the simulation")
+    })
+}
+
+/// [`run_render`] on any [`RodModel`] (tests and demos use synthetic models); `make` builds
+/// it from the scene after the output folder and the GPU are set up.
+///
+/// # Errors
+/// As [`run_render`].
+pub fn run_render_with<M: RodModel>(
+    scene: &Scene,
+    opts: RenderOptions,
+    make: impl FnOnce(&Scene) -> anyhow::Result<M>,
+) -> anyhow::Result<()> {
     let every = opts.every.max(1);
     std::fs::create_dir_all(&opts.out_dir)
         .with_context(|| format!("cannot create {}", opts.out_dir.display()))?;
     let gpu = GpuContext::new_headless()?;
     let mut renderer = Renderer::new(gpu);
-    let mut sim = Simulation::new(&scene).context("cannot build the simulation")?;
+    let mut sim = make(scene)?;
     let csv_path = opts.out_dir.join("observables.csv");
     let mut csv = std::io::BufWriter::new(
         std::fs::File::create(&csv_path)
@@ -185,7 +202,7 @@ pub fn run_render(scene: Scene, opts: RenderOptions) -> anyhow::Result<()> {
 
     let total_frames = opts
         .max_frames
-        .map_or(estimated_steps(&scene) / every as u64 + 1, |m| m as u64);
+        .map_or(estimated_steps(scene) / every as u64 + 1, |m| m as u64);
     let bar = if opts.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -225,8 +242,9 @@ pub fn run_render(scene: Scene, opts: RenderOptions) -> anyhow::Result<()> {
             if sim.protocol_done() {
                 return Ok(frames);
             }
-            sim.step()
-                .with_context(|| format!("the solver failed at t = {:.4} s", snap.observables.t))?;
+            sim.step().map_err(|e| {
+                anyhow::anyhow!("the solver failed at t = {:.4} s: {e}", snap.observables.t)
+            })?;
             step += 1;
             snap = sim.snapshot();
         }

@@ -125,4 +125,7 @@ impl RodModel for DemoModel {
     fn time_step_s(&self) -> f64 {
         self.dt_s
     }
+    fn protocol_done(&self) -> bool {
+        self.loading.queue.is_empty() && self.d == self.loading.d_target.clamp(0.0, 1.95)
+    }
 }
