@@ -119,7 +119,8 @@ pub struct SimStats {
     pub steps: u64,
     /// Wall-clock time per step, exponentially averaged (ms).
     pub ms_per_step: f64,
-    /// Simulated time per wall-clock time while running (–).
+    /// Simulated time per wall-clock time while running, pacing and UI included,
+    /// exponentially averaged over recent steps (–).
     pub real_time_factor: f64,
     /// Paused (by the user or by an error).
     pub paused: bool,
@@ -224,6 +225,7 @@ impl SimHandle {
             step_requested: false,
             run_started: None,
             last,
+            last_step_end: None,
         };
         worker.restart();
         let join = std::thread::Builder::new()
@@ -290,6 +292,8 @@ struct Worker<M: RodModel> {
     run_started: Option<(Instant, f64)>,
     /// The last good snapshot.
     last: Arc<RodSnapshot>,
+    /// End of the previous step while running (for the real-time factor).
+    last_step_end: Option<Instant>,
 }
 
 enum Flow {
@@ -320,6 +324,7 @@ impl<M: RodModel> Worker<M> {
             let idle = !self.step_requested && (self.stats.paused || at_rest);
             if idle {
                 self.run_started = None;
+                self.last_step_end = None;
                 // Sleep until a command arrives.
                 match self.rx.recv() {
                     Ok(cmd) => {
@@ -418,7 +423,17 @@ impl<M: RodModel> Worker<M> {
                 self.stats.steps += 1;
                 self.error = None;
                 let dt = self.model.time_step_s();
-                self.stats.real_time_factor = dt / (self.stats.ms_per_step * 1e-3).max(1e-9);
+                let now = Instant::now();
+                if let Some(prev) = self.last_step_end {
+                    let wall = now.duration_since(prev).as_secs_f64().max(1e-9);
+                    let rtf = dt / wall;
+                    self.stats.real_time_factor = if self.stats.real_time_factor > 0.0 {
+                        0.9 * self.stats.real_time_factor + 0.1 * rtf
+                    } else {
+                        rtf
+                    };
+                }
+                self.last_step_end = Some(now);
                 let snap = Arc::new(self.model.snapshot());
                 self.record(&snap);
                 self.publish(Some(snap));

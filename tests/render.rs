@@ -289,3 +289,33 @@ fn every_color_mode_renders_a_legend() {
         );
     }
 }
+
+#[test]
+fn the_twisting_clamp_visibly_turns() {
+    let Some(mut renderer) = renderer_or_skip("clamp_turns") else {
+        return;
+    };
+    let view = ViewSettings {
+        mesh: MeshOptions {
+            clamps: true,
+            grid: false,
+            ..MeshOptions::default()
+        },
+        ..side_view()
+    };
+    // The clamp's a1 face is marked blue; seen from −y it faces away at R = 0 (a1 = +y at
+    // the end) and toward the camera after half a turn (a1 = −y).
+    let blue = |turns: f64, renderer: &mut hockle::render::Renderer| {
+        let snap = synthetic::straight(1.0, 100, turns);
+        let img = snapshot_image(renderer, &snap, (640, 360), &view).expect("render");
+        img.pixels()
+            .filter(|p| p[2] > 150 && i32::from(p[2]) > i32::from(p[0]) + 80 && p[1] > 80)
+            .count()
+    };
+    let (b0, b_half) = (blue(0.0, &mut renderer), blue(0.5, &mut renderer));
+    assert!(b0 < 20, "marked face hidden at R = 0 ({b0} px)");
+    assert!(
+        b_half > 200,
+        "marked face turned toward the camera at R = 1/2 ({b_half} px)"
+    );
+}

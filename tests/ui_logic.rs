@@ -5,6 +5,8 @@
 //! The demo-model tests run now; the same checks on the real `Simulation` are ignored until
 //! the core solver lands (issue 2).
 
+mod render_support;
+
 use hockle::scenario::Scene;
 use hockle::sim_thread::{Command, ModelFactory, RodModel, SimFrame, SimHandle};
 use hockle::simulation::{Loading, StepReport};
@@ -242,4 +244,57 @@ fn reset_to_a_preset_restarts_time() {
         f.stats.steps == 0 && f.snapshot.observables.t == 0.0
     });
     assert_eq!(f.snapshot.observables.twist, 1.0);
+}
+
+#[test]
+fn recording_writes_every_kth_step_as_png_with_matching_csv_rows() {
+    let Some(renderer) = render_support::renderer_or_skip("recording") else {
+        return;
+    };
+    let scene = Scene::default();
+    let viewport = hockle::ui::viewport::Viewport3d::new(renderer);
+    let mut app = ViewerApp::new(&scene, demo_handle(&scene), Some(viewport));
+    let out = render_support::output_dir().join("recording");
+    let _ = std::fs::remove_dir_all(&out);
+    app.export.folder = out.display().to_string();
+    app.export.every = 5;
+    app.export.size = (160, 120);
+    app.send_all(vec![Command::SetSpeed(20.0), Command::SetDTarget(1.0)]);
+    let cmds = app.export_action(hockle::ui::panels::ExportAction::StartRecording);
+    assert_eq!(cmds, vec![Command::Record(Some(5))]);
+    app.send_all(cmds);
+    let t0 = Instant::now();
+    while !app.export_status.contains("6 frames") {
+        app.poll();
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "status: {}",
+            app.export_status
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let cmds = app.export_action(hockle::ui::panels::ExportAction::StopRecording);
+    app.send_all(cmds);
+    assert!(
+        app.export_status.starts_with("wrote 6 frames"),
+        "{}",
+        app.export_status
+    );
+    let csv = std::fs::read_to_string(out.join("observables.csv")).expect("csv");
+    let t: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().and_then(|x| x.parse().ok()).expect("t"))
+        .collect();
+    assert_eq!(t.len(), 6, "one row per frame");
+    for w in t.windows(2) {
+        assert!(
+            (w[1] - w[0] - 5.0 * scene.numerics.dt_s).abs() < 1e-9,
+            "{t:?}"
+        );
+    }
+    for i in 0..6 {
+        let img = image::open(out.join(format!("frame_{i:06}.png"))).expect("frame");
+        assert_eq!((img.width(), img.height()), (160, 120));
+    }
 }

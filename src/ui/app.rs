@@ -200,7 +200,8 @@ impl ViewerApp {
         self.send_all(cmds);
     }
 
-    fn export_action(&mut self, a: ExportAction) -> Vec<Command> {
+    /// Carries out an export-panel action; returns the commands it needs sent.
+    pub fn export_action(&mut self, a: ExportAction) -> Vec<Command> {
         match a {
             ExportAction::StartRecording => match self.start_recording() {
                 Ok(()) => return vec![Command::Record(Some(self.export.every))],
