@@ -68,11 +68,16 @@ fn child(demo: bool) {
         return; // run by the parent test only
     }
     let shot = PathBuf::from(std::env::var_os("HOCKLE_VIEW_SHOT").expect("HOCKLE_VIEW_SHOT"));
+    // HOCKLE_VIEW_FRAMES=0 keeps the window open (manual checks, e.g. idle CPU).
+    let frames = std::env::var("HOCKLE_VIEW_FRAMES")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok())
+        .unwrap_or(30);
     let t0 = std::time::Instant::now();
     hockle::ui::run_viewer(
         hockle::scenario::Scene::default(),
         hockle::ui::ViewOptions {
-            exit_after_frames: Some(30),
+            exit_after_frames: (frames > 0).then_some(frames),
             screenshot: Some(shot),
             demo,
         },

@@ -127,25 +127,23 @@ pub fn render_snapshot_to_image(
     snapshot_image(&mut renderer, snap, size, settings)
 }
 
-/// A fixed camera and ground for a whole run: frames the sphere of radius 0.6 L about the
-/// initial midpoint of the clamps (every point of the rod stays within about L of it, and
-/// mostly far closer), so the view does not jump from frame to frame.
+/// A fixed camera and ground for a whole run: frames the sphere of radius 0.55 L about the
+/// initial midpoint of the clamps (the straight rod just fits; loops of the compressed rod
+/// mostly stay inside it), so the view does not jump from frame to frame.
 pub fn run_view(first: &RodSnapshot, size: (u32, u32)) -> ViewSettings {
     let p0 = Vec3::from(first.fixed_clamp.position.map(|x| x as f32));
     let p1 = Vec3::from(first.moving_clamp.position.map(|x| x as f32));
     let center = 0.5 * (p0 + p1);
-    let r = 0.6 * first.length_m as f32;
+    let r = 0.55 * first.length_m as f32;
     let mut cam = OrbitCamera::default();
-    cam.fit(
-        center - Vec3::splat(r),
-        center + Vec3::splat(r),
-        size.0 as f32 / size.1.max(1) as f32,
-    );
-    cam.distance_m *= 0.6;
+    // `fit` frames the bounding sphere of the box: a cube of half-side r/√3 has radius r.
+    let half = Vec3::splat(r / 3f32.sqrt());
+    let aspect = size.0 as f32 / size.1.max(1) as f32;
+    cam.fit(center - half, center + half, aspect);
     ViewSettings {
         camera: Some(cam),
         mesh: MeshOptions {
-            ground_z_m: Some(center.z - r),
+            ground_z_m: Some(center.z - 0.3 * first.length_m as f32),
             ..MeshOptions::default()
         },
         ..ViewSettings::default()

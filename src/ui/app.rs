@@ -158,7 +158,8 @@ impl ViewerApp {
                     ui.separator();
                     cmds.extend(panels::controls_ui(ui, &mut self.controls));
                     ui.separator();
-                    if panels::view_ui(ui, &mut self.view)
+                    let scale = self.viewport.as_ref().and_then(Viewport3d::scale);
+                    if panels::view_ui(ui, &mut self.view, scale)
                         && let Some(v) = self.viewport.as_mut()
                     {
                         v.request_fit();

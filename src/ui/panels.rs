@@ -4,7 +4,8 @@
 
 use super::controls::Controls;
 use super::presets;
-use crate::render::ColorBy;
+use crate::render::color::ColorScale;
+use crate::render::{ColorBy, ColorRange};
 use crate::sim_thread::{Command, SimFrame};
 
 /// Scene picker: returns the chosen preset's name when "Reset" is pressed.
@@ -160,6 +161,8 @@ pub struct ViewChoice {
     pub grid: bool,
     /// Clamp blocks.
     pub clamps: bool,
+    /// Colour range: automatic per frame, or locked.
+    pub range: ColorRange,
 }
 
 impl Default for ViewChoice {
@@ -169,13 +172,16 @@ impl Default for ViewChoice {
             stripes: true,
             grid: true,
             clamps: true,
+            range: ColorRange::Auto,
         }
     }
 }
 
-/// View options; returns true when "Fit view" is pressed.
-pub fn view_ui(ui: &mut egui::Ui, v: &mut ViewChoice) -> bool {
+/// View options; `current` is the colour scale on screen (locked by "lock range"). Returns
+/// true when "Fit view" is pressed.
+pub fn view_ui(ui: &mut egui::Ui, v: &mut ViewChoice, current: Option<ColorScale>) -> bool {
     ui.heading("View");
+    let before = v.color_by;
     egui::ComboBox::from_label("colour by")
         .selected_text(v.color_by.label())
         .show_ui(ui, |ui| {
@@ -183,6 +189,22 @@ pub fn view_ui(ui: &mut egui::Ui, v: &mut ViewChoice) -> bool {
                 ui.selectable_value(&mut v.color_by, mode, mode.label());
             }
         });
+    if v.color_by != before {
+        v.range = ColorRange::Auto;
+    }
+    if v.color_by != ColorBy::Plain {
+        let mut locked = matches!(v.range, ColorRange::Fixed(..));
+        if ui
+            .checkbox(&mut locked, "lock colour range")
+            .on_hover_text("keep the current range instead of rescaling every frame")
+            .changed()
+        {
+            v.range = match (locked, current) {
+                (true, Some(s)) => ColorRange::Fixed(s.min, s.max),
+                _ => ColorRange::Auto,
+            };
+        }
+    }
     ui.horizontal(|ui| {
         ui.checkbox(&mut v.stripes, "stripes");
         ui.checkbox(&mut v.grid, "grid");

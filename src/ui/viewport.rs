@@ -58,6 +58,11 @@ impl Viewport3d {
         self.ground_z_m = None;
     }
 
+    /// The colour scale of the frame on screen.
+    pub fn scale(&self) -> Option<ColorScale> {
+        self.scale
+    }
+
     /// The renderer (for offscreen export frames on the same device).
     pub fn renderer_mut(&mut self) -> &mut Renderer {
         &mut self.renderer
@@ -70,6 +75,7 @@ impl Viewport3d {
             grid: view.grid,
             clamps: view.clamps,
             ground_z_m: self.ground_z_m,
+            color_range: view.range,
             ..MeshOptions::default()
         }
     }
