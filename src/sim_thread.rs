@@ -4,7 +4,8 @@
 //! - The UI never waits on a step: [`SimHandle::send`] only queues a command, and
 //!   [`SimHandle::latest`] takes whatever frame is newest (older ones are dropped).
 //! - The worker never waits on a frame: it overwrites the slot and calls the wake-up
-//!   callback (the viewer's repaint request / event-loop proxy).
+//!   callback (the viewer's repaint request / event-loop proxy), once per frame taken: wake-ups
+//!   are coalesced until the UI takes the frame.
 //! - When paused, or when the rod is at rest and no target changes, the worker blocks in
 //!   `recv` (no busy loop); with a finite speed it paces itself with `recv_timeout`, so
 //!   commands still take effect at once.
@@ -18,6 +19,7 @@ use crate::observe::Observables;
 use crate::scenario::Scene;
 use crate::simulation::{Loading, Simulation, StepReport};
 use crate::snapshot::{RodSnapshot, SweepDirection};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
@@ -158,6 +160,9 @@ pub struct HistoryEntry {
 struct Shared {
     latest: Mutex<Option<Arc<SimFrame>>>,
     history: Mutex<Vec<HistoryEntry>>,
+    /// A wake-up was sent and the UI has not taken the frame yet: wake-ups are coalesced, so
+    /// a fast solver does not flood the event loop.
+    wake_pending: AtomicBool,
 }
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -245,6 +250,7 @@ impl SimHandle {
 
     /// Takes the newest frame published since the last call, if any.
     pub fn take_latest(&self) -> Option<Arc<SimFrame>> {
+        self.shared.wake_pending.store(false, Ordering::Release);
         lock(&self.shared.latest).take()
     }
 
@@ -483,6 +489,8 @@ impl<M: RodModel> Worker<M> {
             error: self.error.clone(),
         };
         *lock(&self.shared.latest) = Some(Arc::new(frame));
-        (self.wake)();
+        if !self.shared.wake_pending.swap(true, Ordering::AcqRel) {
+            (self.wake)();
+        }
     }
 }
