@@ -56,8 +56,9 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     let dist_b = abs(in.around - 0.5);
     let on = in.striped * globals.params.y;
     var base = in.color;
+    // The light stripe is slightly translucent so the colour-by value still shows under it.
     base = mix(base, vec3<f32>(0.012, 0.012, 0.015), band(dist_a, hw, aa) * on);
-    base = mix(base, vec3<f32>(0.92, 0.92, 0.88), band(dist_b, hw, aa) * on);
+    base = mix(base, vec3<f32>(0.92, 0.92, 0.88), 0.65 * band(dist_b, hw, aa) * on);
 
     var n = normalize(in.normal);
     if (!front) {

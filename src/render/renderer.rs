@@ -18,7 +18,7 @@ struct Globals {
 }
 
 /// Half-width of each stripe, as a fraction of a turn around the tube.
-pub const STRIPE_HALF_WIDTH: f32 = 0.085;
+pub const STRIPE_HALF_WIDTH: f32 = 0.065;
 
 /// Background colour (linear RGB).
 pub const BACKGROUND: wgpu::Color = wgpu::Color {
