@@ -145,3 +145,18 @@ fn viewer_window_shows_panels_and_rod() {
         assert_screenshot(&shot);
     }
 }
+
+#[test]
+#[ignore = "needs the core solver (issue 2)"]
+fn viewer_window_with_solver_shows_panels_and_rod() {
+    if std::env::var_os("HOCKLE_VIEW_CHILD").is_some() {
+        return;
+    }
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-output");
+    std::fs::create_dir_all(&dir).expect("output dir");
+    let shot = dir.join("viewer_window_solver.png");
+    let _ = std::fs::remove_file(&shot);
+    if run_child("viewer_child_with_solver", &shot) {
+        assert_screenshot(&shot);
+    }
+}

@@ -45,6 +45,21 @@ impl Default for RenderOptions {
     }
 }
 
+/// Parses a frame size `WxH` (also `W×H`), e.g. for `--size 1280x720`.
+///
+/// # Errors
+/// A message naming the expected form when `s` is not two positive integers.
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("invalid size {s:?}: expected WIDTHxHEIGHT in pixels, e.g. 1280x720");
+    let (w, h) = s.split_once(['x', 'X', '×']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    if w == 0 || h == 0 {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
 /// How a snapshot is looked at and coloured.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ViewSettings {
@@ -262,4 +277,18 @@ pub fn run_render_with<M: RodModel>(
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse() {
+        assert_eq!(parse_size("1280x720"), Ok((1280, 720)));
+        assert_eq!(parse_size("333×217"), Ok((333, 217)));
+        assert!(parse_size("0x5").is_err());
+        assert!(parse_size("1280").is_err());
+        assert!(parse_size("axb").is_err());
+    }
 }
