@@ -1,6 +1,7 @@
 //! Headless render tests on whatever adapter exists (lavapipe in CI): placement, stripe
 //! winding measured from pixels, buckled vs straight, odd sizes (row padding), colour-by
-//! modes and reference images.
+//! modes and reference images (tests/reference/README.md: tolerance; regenerate with
+//! `HOCKLE_UPDATE_REFERENCES=1 cargo test --test render`).
 
 mod render_support;
 
