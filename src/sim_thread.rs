@@ -2,7 +2,7 @@
 //! channel and publishes immutable snapshots through a single-slot latest-value handoff.
 //!
 //! - The UI never waits on a step: [`SimHandle::send`] only queues a command, and
-//!   [`SimHandle::latest`] takes whatever frame is newest (older ones are dropped).
+//!   [`SimHandle::take_latest`] takes whatever frame is newest (older ones are dropped).
 //! - The worker never waits on a frame: it overwrites the slot and calls the wake-up
 //!   callback (the viewer's repaint request / event-loop proxy), once per frame taken: wake-ups
 //!   are coalesced until the UI takes the frame.

@@ -71,7 +71,8 @@ pub fn helix(
 }
 
 /// A snapshot from centerline points: parallel-transported frame from a1 = +y (projected),
-/// turned by `twist_turns`·2π s/L about the tangent; `tension_n` as f3 everywhere.
+/// turned by `twist_turns`·2π s/L about the tangent; `tension_n` as f3 everywhere. No points
+/// give a one-node rod at the origin.
 pub fn from_centerline(
     pts: Vec<DVec3>,
     length_m: f64,
@@ -79,6 +80,11 @@ pub fn from_centerline(
     d: f64,
     tension_n: f64,
 ) -> RodSnapshot {
+    let pts = if pts.is_empty() {
+        vec![DVec3::ZERO]
+    } else {
+        pts
+    };
     let n = pts.len();
     let tangent = |i: usize| {
         let (a, b) = if i == 0 {

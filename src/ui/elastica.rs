@@ -1,7 +1,7 @@
 //! The analytic reference curve of the P–d plot.
 //!
 //! PLACEHOLDER, TO BE REPLACED by `hockle::analytic::elastica_curve(n)` (analytic branch):
-//! switch [`reference_curve`] to call it and delete [`placeholder_elastica_curve`]. The
+//! switch [`reference_curve`] to call it and delete `placeholder_elastica_curve`. The
 //! placeholder evaluates the same parametric clamped elastica (DESIGN.md §2): P = −4K(k)²/π²,
 //! d = 2(1 − E(k)/K(k)), with K and E by the arithmetic–geometric mean.
 

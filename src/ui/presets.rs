@@ -2,7 +2,7 @@
 //!
 //! TO SWITCH when `hockle::scenario::{Scene::preset, PRESET_NAMES}` land (scenario branch):
 //! replace the bodies of [`preset_names`] and [`preset`] by `scenario::PRESET_NAMES` and
-//! `Scene::preset(name).map_err(|e| e.to_string())`, and delete [`LOCAL_PRESETS`]. Until then a
+//! `Scene::preset(name).map_err(|e| e.to_string())`, and delete `LOCAL_PRESETS`. Until then a
 //! local list builds the paper's cases (DESIGN.md §5) from the Table-1 defaults.
 
 use crate::rod::DisturbanceKind;
