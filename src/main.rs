@@ -1,10 +1,36 @@
 //! The `hockle` command: viewer, headless simulation and rendering (DESIGN.md §5).
 
+use hockle::render::RenderOptions;
+use hockle::ui::ViewOptions;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
     hockle::cli::main_entry(
-        |_args, _scene| anyhow::bail!("the viewer is not part of this build yet"),
-        |_args, _scene| anyhow::bail!("the headless renderer is not part of this build yet"),
+        |args, scene| {
+            hockle::ui::run_viewer(
+                scene,
+                ViewOptions {
+                    exit_after_frames: args.exit_after_frames,
+                    screenshot: args.screenshot.clone(),
+                    demo: false,
+                },
+            )
+        },
+        |args, scene| {
+            let max_frames = match args.max_frames {
+                Some(n) => Some(usize::try_from(n)?),
+                None => None,
+            };
+            hockle::render::run_render(
+                scene,
+                RenderOptions {
+                    out_dir: args.out.clone(),
+                    every: args.every,
+                    size: (args.size.width, args.size.height),
+                    quiet: args.scene.quiet,
+                    max_frames,
+                },
+            )
+        },
     )
 }

@@ -67,7 +67,6 @@ fn render_on_the_demo_model_writes_every_kth_frame_and_matching_rows() {
 }
 
 #[test]
-#[ignore = "needs the core solver (issue 2)"]
 fn render_writes_frames_and_matching_csv_rows() {
     if render_support::renderer_or_skip("run_render").is_none() {
         return;

@@ -100,7 +100,6 @@ fn pausing_stops_time_demo_model() {
 }
 
 #[test]
-#[ignore = "needs the core solver (issue 2)"]
 fn d_slider_changes_the_solver_target() {
     let scene = Scene::default();
     let sim = SimHandle::spawn_simulation(scene.clone(), Box::new(|| {})).expect("worker starts");
@@ -108,7 +107,6 @@ fn d_slider_changes_the_solver_target() {
 }
 
 #[test]
-#[ignore = "needs the core solver (issue 2)"]
 fn pausing_stops_solver_time() {
     let scene = Scene::default();
     let sim = SimHandle::spawn_simulation(scene.clone(), Box::new(|| {})).expect("worker starts");

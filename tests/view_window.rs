@@ -93,7 +93,7 @@ fn viewer_child() {
 }
 
 #[test]
-#[ignore = "needs the core solver (issue 2)"]
+#[ignore = "run by viewer_window_with_solver_shows_panels_and_rod under xvfb-run"]
 fn viewer_child_with_solver() {
     child(false);
 }
@@ -147,7 +147,6 @@ fn viewer_window_shows_panels_and_rod() {
 }
 
 #[test]
-#[ignore = "needs the core solver (issue 2)"]
 fn viewer_window_with_solver_shows_panels_and_rod() {
     if std::env::var_os("HOCKLE_VIEW_CHILD").is_some() {
         return;

@@ -37,6 +37,7 @@ impl DemoModel {
                 } else {
                     Vec::new()
                 },
+                d_min: 0.0,
             },
             t_s: 0.0,
             d: 0.0,
