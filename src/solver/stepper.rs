@@ -80,19 +80,94 @@ struct NewtonWork {
     res: Vec<f64>,
     res_trial: Vec<f64>,
     jac: Option<BandedMatrix>,
+    /// The step length `jac` holds valid LU factors for (from an earlier iteration or step).
+    factored_for: Option<f64>,
 }
 
-/// Damped Newton on `problem` from the unknowns in `w.x`; returns the iterations used.
+/// Chord iterations tried with kept factors before a fresh Jacobian is formed.
+const CHORD_ITERATIONS: u32 = 8;
+/// Largest contraction ratio |δ_k|/|δ_{k−1}| accepted from chord iterations.
+const CHORD_CONTRACTION: f64 = 0.3;
+
+/// Chord (simplified Newton) iterations with the factors kept in `w.jac` from an earlier
+/// Jacobian of the same step length. Returns `Some(iterations)` when converged, `None` when
+/// they contract too slowly (then `w.x` is left at the last, still improving, iterate).
+fn chord(
+    problem: &StepProblem<'_>,
+    w: &mut NewtonWork,
+    tol: f64,
+    iterations: &mut u32,
+) -> Option<u32> {
+    let jac = w.jac.as_ref()?;
+    let mut previous = f64::INFINITY;
+    for _ in 0..CHORD_ITERATIONS {
+        problem.residual(&w.x, &mut w.res);
+        for (d, r) in w.dx.iter_mut().zip(&w.res) {
+            *d = -r;
+        }
+        jac.solve(&mut w.dx);
+        let step_norm = inf_norm(&w.dx);
+        if !step_norm.is_finite() || step_norm > CHORD_CONTRACTION * previous {
+            return None;
+        }
+        for (i, (x, d)) in w.x.iter_mut().zip(&w.dx).enumerate() {
+            *x += d * problem.scales.column(i % NODE_DOF);
+        }
+        *iterations += 1;
+        // Error estimate of a linearly converging iteration: θ/(1−θ)·|δ|.
+        let theta = if previous.is_finite() {
+            step_norm / previous
+        } else {
+            0.5
+        };
+        if step_norm < tol || theta / (1.0 - theta) * step_norm < tol {
+            return Some(*iterations);
+        }
+        previous = step_norm;
+    }
+    None
+}
+
+/// Solves the step from the unknowns in `w.x`: first chord iterations with the factors kept
+/// from earlier (if they belong to the same step length `h`), then, if those do not
+/// contract fast enough, damped Newton with fresh Jacobians. Returns the iterations used.
 fn newton(
     problem: &StepProblem<'_>,
     w: &mut NewtonWork,
     tol: f64,
     max_iters: u32,
 ) -> Result<u32, StepFailure> {
+    let mut iterations = 0u32;
+    if w.factored_for == Some(problem.h) {
+        w.x_trial.copy_from_slice(&w.x);
+        if let Some(done) = chord(problem, w, tol, &mut iterations) {
+            return Ok(done);
+        }
+        // Full Newton goes on from the chord iterate unless that went bad.
+        if !w.x.iter().all(|x| x.is_finite()) {
+            w.x.copy_from_slice(&w.x_trial);
+        }
+    }
+    w.factored_for = None;
+    let result = full_newton(problem, w, tol, max_iters, &mut iterations);
+    if result.is_ok() {
+        w.factored_for = Some(problem.h);
+    }
+    result
+}
+
+/// Damped Newton with a fresh Jacobian at every iteration.
+fn full_newton(
+    problem: &StepProblem<'_>,
+    w: &mut NewtonWork,
+    tol: f64,
+    max_iters: u32,
+    iterations: &mut u32,
+) -> Result<u32, StepFailure> {
     let Some(jac) = w.jac.as_mut() else {
         return Err(StepFailure::NonFinite);
     };
-    let mut iterations = 0u32;
+    let start = *iterations;
     problem.residual_and_jacobian(&w.x, &mut w.res, jac);
     let mut rnorm = two_norm(&w.res);
     if !rnorm.is_finite() {
@@ -100,9 +175,9 @@ fn newton(
     }
     let mut previous_step = f64::INFINITY;
     loop {
-        if iterations >= max_iters {
+        if *iterations - start >= max_iters {
             return Err(StepFailure::NotConverged {
-                iterations,
+                iterations: *iterations,
                 residual: rnorm,
             });
         }
@@ -137,12 +212,12 @@ fn newton(
             }
         }
         std::mem::swap(&mut w.x, &mut w.x_trial);
-        iterations += 1;
+        *iterations += 1;
         // Converged: a full update below the tolerance, or updates that have stopped
         // shrinking within 1000× of it (round-off of an ill-conditioned matrix).
         let stagnant = step_norm < 1e3 * tol && step_norm > 0.5 * previous_step;
         if lambda == 1.0 && (step_norm < tol || stagnant) {
-            return Ok(iterations);
+            return Ok(*iterations);
         }
         previous_step = step_norm;
         problem.residual_and_jacobian(&w.x, &mut w.res, jac);
@@ -201,6 +276,7 @@ impl RodSolver {
                 res: vec![0.0; n],
                 res_trial: vec![0.0; n],
                 jac: Some(BandedMatrix::new(n, BANDWIDTH, BANDWIDTH)),
+                factored_for: None,
             },
         }
     }
@@ -291,6 +367,21 @@ impl RodSolver {
         jac
     }
 
+    /// Scaled residual and Jacobian of a step at `x` into caller-owned storage (for
+    /// benchmarks: no allocation). `jac` must have order `x.len()` and bandwidths
+    /// [`BANDWIDTH`].
+    pub fn assemble_into(
+        &mut self,
+        h: f64,
+        clamp: &ClampMotion,
+        x: &[f64],
+        out: &mut [f64],
+        jac: &mut BandedMatrix,
+    ) {
+        self.load_old_level();
+        self.problem(h, clamp).residual_and_jacobian(x, out, jac);
+    }
+
     /// Scale of unknown `i` of the global vector (SI units per scaled unit).
     pub fn unknown_scale(&self, i: usize) -> f64 {
         self.scales.column(i % NODE_DOF)
@@ -311,7 +402,10 @@ impl RodSolver {
         let mut work = std::mem::take(&mut self.work);
         for j in 0..self.state.nodes.len() {
             let x = &mut work.x[NODE_DOF * j..NODE_DOF * (j + 1)];
-            x[0..9].copy_from_slice(&self.y0[j]);
+            // Predictor: the old level advanced with the old rates.
+            for (c, xc) in x[0..9].iter_mut().enumerate() {
+                *xc = self.y0[j][c] + h * self.rates[j][c];
+            }
             x[9..12].copy_from_slice(self.f_alpha[j].as_slice());
         }
         let result = newton(

@@ -1,0 +1,104 @@
+//! Cost of the solver's pieces against the grid size N: one time step, the residual and
+//! Jacobian assembly, the banded factorization and solve, and the frame reconstruction.
+//! `cargo bench --bench solver` (add `-- --quick` for a fast pass).
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use hockle::geometry::Centerline;
+use hockle::scenario::Scene;
+use hockle::simulation::Simulation;
+use hockle::solver::ClampMotion;
+use hockle::solver::banded::BandedMatrix;
+use hockle::solver::discretization::BANDWIDTH;
+use nalgebra::{Matrix3, Vector3};
+use std::hint::black_box;
+
+const SIZES: [usize; 4] = [50, 100, 200, 400];
+
+/// The Table-1 scene (R = 1, spatial disturbance) with N intervals, advanced to a buckled
+/// state at d ≈ 0.1, where quasi-static steps take their typical 3 Newton iterations.
+fn buckled(intervals: usize) -> Simulation {
+    let mut scene = Scene::default();
+    scene.rod.intervals = intervals;
+    scene.loading.twist_turns = 1.0;
+    let mut sim = Simulation::new(&scene).expect("scene");
+    while sim.end_shortening() < 0.1 {
+        sim.step().expect("step");
+    }
+    sim
+}
+
+fn step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("step");
+    for n in SIZES {
+        let mut sim = buckled(n);
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| sim.step().expect("step"))
+        });
+    }
+    group.finish();
+}
+
+fn assembly_and_linear_solve(c: &mut Criterion) {
+    let mut factors = Vec::new();
+    let mut asm = c.benchmark_group("residual_jacobian");
+    for n in SIZES {
+        let sim = buckled(n);
+        let mut solver = hockle::solver::RodSolver::new(
+            &sim.scene().rod,
+            sim.scene().fluid.clone(),
+            &sim.scene().numerics,
+            sim.solver().state().clone(),
+        );
+        let x = solver.current_unknowns();
+        let mut res = vec![0.0; x.len()];
+        let mut jac = BandedMatrix::new(x.len(), BANDWIDTH, BANDWIDTH);
+        let clamp = ClampMotion::default();
+        asm.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| solver.assemble_into(0.1, &clamp, black_box(&x), &mut res, &mut jac))
+        });
+        factors.push((n, jac, res));
+    }
+    asm.finish();
+    let mut lin = c.benchmark_group("banded_factor_solve");
+    for (n, jac, res) in factors {
+        let mut lu = jac.clone();
+        let mut rhs = res.clone();
+        lin.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| {
+                lu.clone_from(&jac);
+                lu.factor().expect("factor");
+                rhs.copy_from_slice(&res);
+                lu.solve(&mut rhs);
+            })
+        });
+    }
+    lin.finish();
+}
+
+fn reconstruction(c: &mut Criterion) {
+    let mut group = c.benchmark_group("reconstruct");
+    for n in SIZES {
+        let sim = buckled(n);
+        let kappa: Vec<Vector3<f64>> = sim.solver().state().nodes.iter().map(|n| n.k).collect();
+        let mut line = Centerline::with_nodes(n + 1);
+        let ds = sim.solver().ds();
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| {
+                line.reconstruct(
+                    kappa.iter().copied(),
+                    ds,
+                    &Matrix3::identity(),
+                    &Vector3::zeros(),
+                )
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(2));
+    targets = step, assembly_and_linear_solve, reconstruction
+}
+criterion_main!(benches);
