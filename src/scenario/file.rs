@@ -67,6 +67,7 @@ struct NumericsSection {
     max_halvings: Option<i64>,
     closure_gain: Option<f64>,
     imperfection: Option<f64>,
+    reuse_factors: Option<bool>,
 }
 
 /// Turns a serde error on one section into a [`SceneError`] naming the key path.
@@ -358,6 +359,9 @@ fn apply_numerics(
     if let Some(v) = n.imperfection {
         numerics.imperfection_m = v;
     }
+    if let Some(v) = n.reuse_factors {
+        numerics.reuse_factors = v;
+    }
     Ok(())
 }
 
@@ -474,6 +478,7 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     numerics.insert("max_halvings".into(), Value::Integer(n.max_halvings.into()));
     numerics.insert("closure_gain".into(), n.closure_gain.into());
     numerics.insert("imperfection".into(), n.imperfection_m.into());
+    numerics.insert("reuse_factors".into(), n.reuse_factors.into());
 
     let mut top = Table::new();
     top.insert("name".into(), scene.name.clone().into());

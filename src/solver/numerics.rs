@@ -19,6 +19,9 @@ pub struct Numerics {
     pub closure_gain: f64,
     /// Amplitude of the initial in-plane imperfection of the straight rod (m).
     pub imperfection_m: f64,
+    /// Keep the LU factors between Newton iterations and steps (chord iterations); `false`
+    /// forms a fresh Jacobian at every iteration (the reference for speed comparisons).
+    pub reuse_factors: bool,
 }
 
 impl Default for Numerics {
@@ -31,6 +34,7 @@ impl Default for Numerics {
             max_halvings: 6,
             closure_gain: 0.2,
             imperfection_m: 1e-3,
+            reuse_factors: true,
         }
     }
 }

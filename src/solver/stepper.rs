@@ -136,9 +136,10 @@ fn newton(
     w: &mut NewtonWork,
     tol: f64,
     max_iters: u32,
+    reuse: bool,
 ) -> Result<u32, StepFailure> {
     let mut iterations = 0u32;
-    if w.factored_for == Some(problem.h) {
+    if reuse && w.factored_for == Some(problem.h) {
         w.x_trial.copy_from_slice(&w.x);
         if let Some(done) = chord(problem, w, tol, &mut iterations) {
             return Ok(done);
@@ -413,6 +414,7 @@ impl RodSolver {
             &mut work,
             self.numerics.newton_tol,
             self.numerics.max_newton_iters,
+            self.numerics.reuse_factors,
         );
         if result.is_ok() {
             self.commit(h, &work.x);
