@@ -344,6 +344,19 @@ pub fn clamped_beam_frequency(a: f64, m: f64, l: f64, rotary_inertia: Option<f64
     }
 }
 
+/// Curvature w''(s) (1/m) of the first clamped–clamped bending mode of a rod of length `l`
+/// (m), scaled to unit midspan deflection: w = φ(s/L)/φ(½) with φ as in
+/// [`clamped_beam_frequency`]. Unlike the Euler mode 1 − cos 2πs/L its fourth derivative
+/// vanishes at the ends, so a rod released from rest in this shape accelerates from zero
+/// at the clamps (initial data compatible with the clamped ends).
+pub fn clamped_beam_mode_curvature(s: f64, l: f64) -> f64 {
+    let b = CLAMPED_BETA1_L;
+    let sigma = (b.cosh() - b.cos()) / (b.sinh() - b.sin());
+    let phi = |y: f64| y.cosh() - y.cos() - sigma * (y.sinh() - y.sin());
+    let y = b * s / l;
+    (b / l).powi(2) * (y.cosh() + y.cos() - sigma * (y.sinh() + y.sin())) / phi(0.5 * b)
+}
+
 /// ∫₀¹ φ'² dx / ∫₀¹ φ² dx for the first clamped–clamped mode on the unit interval,
 /// φ(x) = cosh βx − cos βx − σ (sinh βx − sin βx), σ = (cosh β − cos β)/(sinh β − sin β),
 /// β = β₁L. Simpson's rule.
@@ -386,6 +399,29 @@ pub fn torsion_frequency(c: f64, i3: f64, l: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn clamped_mode_curvature_integrates_to_a_clamped_shape() {
+        // w = ∬ w'' by the trapezoidal rule: w(0) = w'(0) = 0 by construction; the mode
+        // gives w'(L) = w(L) = 0, unit midspan deflection and a symmetric curvature.
+        let (l, n) = (2.0, 20000);
+        let h = l / n as f64;
+        let k = |s: f64| clamped_beam_mode_curvature(s, l);
+        let (mut slope, mut w, mut w_mid) = (0.0, 0.0, 0.0);
+        for j in 0..n {
+            let s = j as f64 * h;
+            let slope_next = slope + 0.5 * h * (k(s) + k(s + h));
+            w += 0.5 * h * (slope + slope_next);
+            slope = slope_next;
+            if j + 1 == n / 2 {
+                w_mid = w;
+            }
+        }
+        assert!(slope.abs() < 1e-6, "w'(L) = {slope}");
+        assert!(w.abs() < 1e-6, "w(L) = {w}");
+        assert!((w_mid - 1.0).abs() < 1e-6, "w(L/2) = {w_mid}");
+        assert!((k(0.3) - k(l - 0.3)).abs() < 1e-9);
+    }
 
     #[test]
     fn series_and_closed_forms_agree_near_zero() {

@@ -135,7 +135,35 @@ impl Simulation {
             .rod
             .validate()
             .map_err(|e| SimError::Scene(e.to_string()))?;
-        let state = initial_state(scene);
+        Self::from_state(scene, initial_state(scene))
+    }
+
+    /// Builds `scene` with the rod at rest in the shape of the nodal curvature `kappa`
+    /// (body components, 1/m, one per node from the fixed clamp) instead of the scene's
+    /// imperfection; the moving clamp starts at the reconstructed far end. For a release out
+    /// of equilibrium to have a smooth solution the shape must be compatible with the
+    /// clamps (e.g. a clamped–clamped beam mode, whose initial acceleration vanishes at the
+    /// ends where the clamps hold the velocity at zero).
+    pub fn with_initial_curvature(scene: &Scene, kappa: &[Vector3<f64>]) -> Result<Self, SimError> {
+        scene
+            .rod
+            .validate()
+            .map_err(|e| SimError::Scene(e.to_string()))?;
+        if kappa.len() != scene.rod.intervals + 1 {
+            return Err(SimError::Scene(format!(
+                "{} initial curvatures for {} nodes",
+                kappa.len(),
+                scene.rod.intervals + 1
+            )));
+        }
+        let mut state = RodState::straight(scene.rod.intervals, 0.0);
+        for (node, k) in state.nodes.iter_mut().zip(kappa) {
+            node.k = *k;
+        }
+        Self::from_state(scene, state)
+    }
+
+    fn from_state(scene: &Scene, state: RodState) -> Result<Self, SimError> {
         if !state.is_finite() {
             return Err(SimError::Scene("the initial state is not finite".into()));
         }

@@ -12,6 +12,32 @@ use hockle::simulation::Simulation;
 /// slide along the axis (otherwise that shape is the Euler-load equilibrium): a free
 /// vibration of the clamped–sliding beam, whose bending modes are the clamped–clamped ones.
 fn free_vibration(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -> Simulation {
+    let scene = vibration_scene(amplitude_m, intervals, dt_s, rho_inf);
+    release(Simulation::new(&scene).expect("scene"))
+}
+
+/// The same free vibration released from the first clamped–clamped mode shape of midspan
+/// deflection `amplitude_m` (in the x–z plane). The Euler shape above is not compatible
+/// with the clamps: its initial acceleration −(A/m) w'''' is (A/m)(a/2)(2π/L)⁴ ≠ 0 at
+/// s = 0 and s = L, where the clamps hold the velocity at zero, so its solution has a
+/// corner singularity at t = 0 that radiates dispersive waves of all wavelengths (at a fixed
+/// Δt, boundary layers of width (A Δt²/m)^¼ ≈ 2 cm at Δt = 1 ms); convergence orders
+/// measured on it are pre-asymptotic (≈ 1 in Δs on 20/40/80 intervals, 1.8 then 1.1 in Δt).
+/// The mode shape has w'''' = 0 at the ends, and the motion is smooth.
+fn mode_vibration(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -> Simulation {
+    let scene = vibration_scene(amplitude_m, intervals, dt_s, rho_inf);
+    let rod = &scene.rod;
+    let kappa: Vec<_> = (0..=intervals)
+        .map(|i| {
+            let s = rod.s_node(i);
+            let bend = amplitude_m * analytic::clamped_beam_mode_curvature(s, rod.length_m);
+            nalgebra::Vector3::new(0.0, bend, 0.0)
+        })
+        .collect();
+    release(Simulation::with_initial_curvature(&scene, &kappa).expect("scene"))
+}
+
+fn vibration_scene(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -> Scene {
     let mut scene = Scene {
         fluid: None,
         ..Scene::default()
@@ -24,7 +50,10 @@ fn free_vibration(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -
     scene.numerics.newton_tol = 1e-12;
     // The closure correction is a Baumgarte-type, non-conservative velocity: off here.
     scene.numerics.closure_gain = 0.0;
-    let mut sim = Simulation::new(&scene).expect("scene");
+    scene
+}
+
+fn release(mut sim: Simulation) -> Simulation {
     sim.hold_clamp();
     sim.set_axial_free(true).expect("release");
     sim
@@ -164,38 +193,67 @@ fn first_torsional_frequency_matches_theory() {
     assert!(rel < 2e-3, "relative error {rel}");
 }
 
-/// Midspan position of the free vibration (amplitude 2 cm) at t = 0.4 s.
-fn midspan_at(intervals: usize, dt: f64) -> nalgebra::Vector3<f64> {
-    let mut sim = free_vibration(0.02, intervals, dt, 0.5);
+/// Positions at the nodes of the 20-interval grid (every `intervals/20`-th node) of the
+/// free vibration from the clamped–clamped mode (midspan deflection 2 cm) at t = 0.4 s,
+/// ≈ 0.4 of the first period.
+fn positions_at(intervals: usize, dt: f64) -> Vec<nalgebra::Vector3<f64>> {
+    let mut sim = mode_vibration(0.02, intervals, dt, 0.5);
     let steps = (0.4 / dt).round() as usize;
     for _ in 0..steps {
         sim.step().expect("step");
     }
-    sim.centerline().positions[intervals / 2]
+    let stride = intervals / 20;
+    (0..=20)
+        .map(|i| sim.centerline().positions[i * stride])
+        .collect()
+}
+
+type Positions = Vec<nalgebra::Vector3<f64>>;
+
+/// Observed orders from three runs (coarse to fine): at the midspan node and in the
+/// max-norm over the common nodes; with the four differences.
+fn orders(x: &[Positions]) -> (f64, f64, [f64; 4]) {
+    let mid = |a: &Positions, b: &Positions| (a[10] - b[10]).norm();
+    let max = |a: &Positions, b: &Positions| {
+        a.iter()
+            .zip(b)
+            .map(|(p, q)| (p - q).norm())
+            .fold(0.0, f64::max)
+    };
+    let e = [
+        mid(&x[0], &x[1]),
+        mid(&x[1], &x[2]),
+        max(&x[0], &x[1]),
+        max(&x[1], &x[2]),
+    ];
+    ((e[0] / e[1]).log2(), (e[2] / e[3]).log2(), e)
 }
 
 #[test]
-#[ignore = "measured order 1.0 in Δs on this free vibration (2.0 on the quasi-static elastica); under investigation, see issue 2 notes"]
 fn convergence_is_second_order_in_space() {
     // Self-convergence against finer grids at one fixed Δt (its error is common to all).
     let dt = 0.001;
-    let x: Vec<_> = [20, 40, 80].iter().map(|&n| midspan_at(n, dt)).collect();
-    let e1 = (x[0] - x[1]).norm();
-    let e2 = (x[1] - x[2]).norm();
-    let order = (e1 / e2).log2();
-    println!("Δs: differences {e1:.3e}, {e2:.3e}, observed order {order:.3}");
-    assert!((1.8..2.2).contains(&order), "order in Δs {order}");
+    let x: Vec<_> = [20, 40, 80].iter().map(|&n| positions_at(n, dt)).collect();
+    let (mid, max, e) = orders(&x);
+    println!(
+        "Δs: midspan differences {:.3e}, {:.3e}, order {mid:.3}; max-norm {:.3e}, {:.3e}, order {max:.3}",
+        e[0], e[1], e[2], e[3]
+    );
+    assert!((1.8..2.2).contains(&mid), "order in Δs at midspan {mid}");
+    assert!((1.8..2.2).contains(&max), "order in Δs, max-norm {max}");
 }
 
 #[test]
 fn convergence_is_second_order_in_time() {
     let x: Vec<_> = [0.02, 0.01, 0.005]
         .iter()
-        .map(|&dt| midspan_at(40, dt))
+        .map(|&dt| positions_at(40, dt))
         .collect();
-    let e1 = (x[0] - x[1]).norm();
-    let e2 = (x[1] - x[2]).norm();
-    let order = (e1 / e2).log2();
-    println!("Δt: differences {e1:.3e}, {e2:.3e}, observed order {order:.3}");
-    assert!((1.8..2.2).contains(&order), "order in Δt {order}");
+    let (mid, max, e) = orders(&x);
+    println!(
+        "Δt: midspan differences {:.3e}, {:.3e}, order {mid:.3}; max-norm {:.3e}, {:.3e}, order {max:.3}",
+        e[0], e[1], e[2], e[3]
+    );
+    assert!((1.8..2.2).contains(&mid), "order in Δt at midspan {mid}");
+    assert!((1.8..2.2).contains(&max), "order in Δt, max-norm {max}");
 }
