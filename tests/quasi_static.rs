@@ -182,3 +182,23 @@ fn closure_error_stays_bounded_over_ten_thousand_steps() {
         "closure error grows: {second_half} > {first_half}"
     );
 }
+
+#[test]
+fn writhe_follows_the_gauss_integral_and_link_is_the_imposed_rotation() {
+    // R = 1 compressed to d = 0.3: a spatial (helical) buckled rod with writhe ≈ 0.25.
+    let sc = scene(1.0, DisturbanceKind::Spatial, 0.3, 100);
+    let (sim, _) = sweep(&sc);
+    let o = sim.observables();
+    let gauss = hockle::observe::writhe_gauss(&sim.centerline().positions, &nalgebra::Vector3::z());
+    println!(
+        "Wr incremental {:.6}, Gauss {gauss:.6}; Tw {:.6}, Lk {:.6}",
+        o.writhe,
+        o.twist,
+        o.link()
+    );
+    assert!(o.writhe > 0.1, "the rod has writhed: {}", o.writhe);
+    // Both are second-order discretizations of the same integral (polyline vs nodal
+    // tangents): they agree to O(Δs²); measured 2.4e-4 at N = 100.
+    assert!((o.writhe - gauss).abs() < 1e-3, "{} vs {gauss}", o.writhe);
+    assert!((o.link() - 1.0).abs() < 1e-3, "Lk = {}", o.link());
+}
