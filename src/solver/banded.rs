@@ -159,9 +159,12 @@ impl BandedMatrix {
             let x = b[j] / self.data[col];
             b[j] = x;
             if x != 0.0 {
+                // Column j of U above the diagonal, rows top..j, is stored contiguously
+                // just before the diagonal entry.
                 let top = j.saturating_sub(kv);
-                for (i, bi) in b.iter_mut().enumerate().take(j).skip(top) {
-                    *bi -= self.data[col - (j - i)] * x;
+                let u = &self.data[col - (j - top)..col];
+                for (bi, uij) in b[top..j].iter_mut().zip(u) {
+                    *bi -= uij * x;
                 }
             }
         }

@@ -10,4 +10,4 @@ pub mod stepper;
 
 pub use generalized_alpha::GeneralizedAlpha;
 pub use numerics::Numerics;
-pub use stepper::{ClampMotion, RodSolver, StepFailure};
+pub use stepper::{ClampMotion, RodSolver, SolverStats, StepFailure};

@@ -82,6 +82,19 @@ struct NewtonWork {
     jac: Option<BandedMatrix>,
     /// The step length `jac` holds valid LU factors for (from an earlier iteration or step).
     factored_for: Option<f64>,
+    /// Work counters.
+    stats: SolverStats,
+}
+
+/// Work counters of the Newton iteration since the solver was built.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SolverStats {
+    /// Jacobians formed and factored.
+    pub factorizations: u64,
+    /// Newton and chord iterations (each one linear solve).
+    pub iterations: u64,
+    /// Steps whose chord iterations with kept factors did not converge fast enough.
+    pub chord_fallbacks: u64,
 }
 
 /// Chord iterations tried with kept factors before a fresh Jacobian is formed.
@@ -142,15 +155,20 @@ fn newton(
     if reuse && w.factored_for == Some(problem.h) {
         w.x_trial.copy_from_slice(&w.x);
         if let Some(done) = chord(problem, w, tol, &mut iterations) {
+            w.stats.iterations += u64::from(done);
             return Ok(done);
         }
+        w.stats.chord_fallbacks += 1;
         // Full Newton goes on from the chord iterate unless that went bad.
         if !w.x.iter().all(|x| x.is_finite()) {
             w.x.copy_from_slice(&w.x_trial);
         }
     }
     w.factored_for = None;
+    let before = iterations;
     let result = full_newton(problem, w, tol, max_iters, &mut iterations);
+    w.stats.iterations += u64::from(iterations);
+    w.stats.factorizations += u64::from(iterations - before);
     if result.is_ok() {
         w.factored_for = Some(problem.h);
     }
@@ -278,6 +296,7 @@ impl RodSolver {
                 res_trial: vec![0.0; n],
                 jac: Some(BandedMatrix::new(n, BANDWIDTH, BANDWIDTH)),
                 factored_for: None,
+                stats: SolverStats::default(),
             },
         }
     }
@@ -486,6 +505,11 @@ impl RodSolver {
         }
         self.f_alpha_time = Some(tau);
         self.time_s = t_new;
+    }
+
+    /// Work counters of the Newton iteration so far.
+    pub fn stats(&self) -> SolverStats {
+        self.work.stats
     }
 
     /// Grid spacing Δs (m).
