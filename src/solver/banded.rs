@@ -119,14 +119,16 @@ impl BandedMatrix {
             for r in 1..=km {
                 self.data[col + r] *= inv;
             }
-            // Rank-one update of the trailing block.
+            // Rank-one update of the trailing block. Column c's entries lie after column
+            // j's multipliers in storage, so the two slices never overlap.
             for c in (j + 1)..=ju {
                 let base = c * ld + kv + j - c;
-                let u = self.data[base];
+                let (head, tail) = self.data.split_at_mut(base);
+                let u = tail[0];
                 if u != 0.0 {
-                    for r in 1..=km {
-                        let l = self.data[col + r];
-                        self.data[base + r] -= l * u;
+                    let l = &head[col + 1..=col + km];
+                    for (a, lij) in tail[1..=km].iter_mut().zip(l) {
+                        *a -= lij * u;
                     }
                 }
             }
@@ -148,8 +150,9 @@ impl BandedMatrix {
             let bj = b[j];
             if bj != 0.0 {
                 let col = j * ld + kv;
-                for r in 1..=km {
-                    b[j + r] -= self.data[col + r] * bj;
+                let l = &self.data[col + 1..=col + km];
+                for (bi, lij) in b[j + 1..=j + km].iter_mut().zip(l) {
+                    *bi -= lij * bj;
                 }
             }
         }
