@@ -14,6 +14,12 @@
 //! A panic, a NaN or any other outcome fails the test. Reported failures are allowed (they
 //! are the solver's honest "cannot"), counted and listed: they are findings, not hidden.
 //!
+//! Known findings (seed above, 600 cases): no panic, NaN or lost state; reported failures
+//! mostly at step 1 for clamp rates ≳ 0.07 m/s at Δt = 0.1 s (the near-straight start with
+//! the 1 mm imperfection cannot follow the clamp's acceleration; 1 cm starts every rate);
+//! closure errors above the bound, unreported, at the snap into a loop of |R| ≳ 2 rods,
+//! shrinking with Δt — hence the strict test is ignored until the step is error-controlled.
+//!
 //! `cargo test --profile test --test stress -- --nocapture` prints the summary table and
 //! every failing configuration. `HOCKLE_STRESS_CASES=N` runs N cases instead of the CI
 //! count; `HOCKLE_STRESS_SEED=S` changes the seed; `HOCKLE_STRESS_BUDGET=B` the work budget
@@ -630,8 +636,9 @@ fn random_scenes_never_panic_nan_or_lose_the_state() {
 /// The whole requirement of issue 5 item 4: every run completes with bounded closure error
 /// and energy or ends in the solver's report.
 #[test]
-#[ignore = "the solver accepts steps whose closure error grows to 0.2–0.6 without reporting \
-            a failure (fast clamp, |R| ≳ 2, large Δt); run with --ignored to list them"]
+#[ignore = "the solver accepts steps whose closure error reaches 0.1–4 during the dynamic loop \
+            formation of |R| ≳ 2 rods (Table-1 R = 2 scene: 0.49 at Δt = 0.1 s) without a report; \
+            run with --ignored --nocapture to list them"]
 fn random_scenes_complete_in_bounds_or_fail_cleanly() {
     let results = sweep();
     let bad = list(&results, |r| match (&r.outcome, &r.out_of_bounds) {
