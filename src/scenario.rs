@@ -263,6 +263,12 @@ pub fn validate_numerics(n: &Numerics) -> Result<(), InvalidField> {
             format!("{} must lie in [0, 1]", n.closure_gain),
         ));
     }
+    if !(n.max_closure.is_finite() && n.max_closure > 0.0) {
+        return Err(bad(
+            "numerics.max_closure",
+            format!("{} must be a positive closure error", n.max_closure),
+        ));
+    }
     if !(n.imperfection_m.is_finite() && n.imperfection_m >= 0.0) {
         return Err(bad(
             "numerics.imperfection",

@@ -12,7 +12,7 @@ use crate::observe::{self, Normalization, Observables};
 use crate::rod::{DisturbanceKind, NodeState, RodState};
 use crate::scenario::Scene;
 use crate::snapshot::{Pose, RodSnapshot, SweepDirection};
-use crate::solver::{ClampMotion, RodSolver};
+use crate::solver::{ClampMotion, RodSolver, StepFailure};
 use nalgebra::{Matrix3, Vector3};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -64,6 +64,8 @@ pub struct Simulation {
     scene: Scene,
     solver: RodSolver,
     centerline: Centerline,
+    /// Reconstruction of a converged substep, checked before it is accepted.
+    trial_centerline: Centerline,
     loading: Loading,
     norm: Normalization,
     /// Moving clamp: initial position and frame, and the axis it travels along.
@@ -204,6 +206,7 @@ impl Simulation {
         let mut sim = Simulation {
             scene: scene.clone(),
             solver,
+            trial_centerline: centerline.clone(),
             centerline,
             loading,
             norm,
@@ -373,12 +376,33 @@ impl Simulation {
             h = h.min(remaining);
             let (d1, speed1, r1, motion) = self.plan_clamp(h);
             self.draw_flow(h);
-            match self.solver.advance(h, &motion) {
+            self.solver.save_level();
+            let outcome = self.solver.advance(h, &motion).and_then(|it| {
+                self.trial_centerline.reconstruct(
+                    self.solver.state().nodes.iter().map(|n| n.k),
+                    self.solver.ds(),
+                    &Matrix3::identity(),
+                    &Vector3::zeros(),
+                );
+                let before = self.closure_error();
+                let after = self.closure_of(&self.trial_centerline, d1, r1);
+                if after > self.scene.numerics.max_closure && after > before {
+                    self.solver.restore_level();
+                    Err(StepFailure::ClosureGrowth {
+                        closure: after,
+                        limit: self.scene.numerics.max_closure,
+                    })
+                } else {
+                    Ok(it)
+                }
+            });
+            match outcome {
                 Ok(it) => {
                     iters += it;
                     substeps += 1;
                     remaining -= h;
                     self.clamp_speed = speed1;
+                    std::mem::swap(&mut self.centerline, &mut self.trial_centerline);
                     self.after_substep(d1, r1);
                 }
                 Err(failure) => {
@@ -423,12 +447,6 @@ impl Simulation {
         if self.d == self.effective_target() && !self.loading.queue.is_empty() {
             self.loading.d_target = self.loading.queue.remove(0);
         }
-        self.centerline.reconstruct(
-            self.solver.state().nodes.iter().map(|n| n.k),
-            self.solver.ds(),
-            &Matrix3::identity(),
-            &Vector3::zeros(),
-        );
         self.fill_tangents(true);
         self.writhe += observe::writhe_change(
             &self.tangents,
@@ -508,10 +526,15 @@ impl Simulation {
     /// Closure error: |R(L) − clamp position|/L plus the rotation angle between the
     /// reconstructed end frame and the clamp frame (rad).
     pub fn closure_error(&self) -> f64 {
-        let last = self.centerline.positions.len() - 1;
-        let (p, frame) = self.clamp_pose(self.d, self.rotation_turns);
-        (p - self.centerline.positions[last]).norm() / self.scene.rod.length_m
-            + rotation_angle(&(frame * self.centerline.frames[last].transpose()))
+        self.closure_of(&self.centerline, self.d, self.rotation_turns)
+    }
+
+    /// Closure error of `line` against the clamp at end shortening `d` and rotation `turns`.
+    fn closure_of(&self, line: &Centerline, d: f64, turns: f64) -> f64 {
+        let last = line.positions.len() - 1;
+        let (p, frame) = self.clamp_pose(d, turns);
+        (p - line.positions[last]).norm() / self.scene.rod.length_m
+            + rotation_angle(&(frame * line.frames[last].transpose()))
     }
 
     /// Observables of the current state.

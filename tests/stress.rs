@@ -17,8 +17,10 @@
 //! Known findings (seed above, 600 cases): no panic, NaN or lost state; reported failures
 //! mostly at step 1 for clamp rates ≳ 0.07 m/s at Δt = 0.1 s (the near-straight start with
 //! the 1 mm imperfection cannot follow the clamp's acceleration; 1 cm starts every rate);
-//! closure errors above the bound, unreported, at the snap into a loop of |R| ≳ 2 rods,
-//! shrinking with Δt — hence the strict test is ignored until the step is error-controlled.
+//! closure errors at the snap into a loop of |R| ≳ 2 rods (0.49 at Δt = 0.1 s for R = 2)
+//! were accepted silently until the solver rejected and halved substeps that leave a
+//! growing closure error above `numerics.max_closure`; such runs now either resolve the
+//! snap with substeps or end in a reported failure.
 //!
 //! `cargo test --profile test --test stress -- --nocapture` prints the summary table and
 //! every failing configuration. `HOCKLE_STRESS_CASES=N` runs N cases instead of the CI
@@ -614,31 +616,10 @@ fn list(results: &[CaseResult], pick: impl Fn(&CaseResult) -> Option<String>) ->
         .collect()
 }
 
-/// CI: no panic, no NaN, every failure reported by the solver with the step named and the
-/// last good state kept. Closure and energy bounds are measured and listed, not asserted
-/// here (see the strict test below).
+/// The whole requirement of issue 5 item 4: no panic, no NaN, and every run completes with
+/// bounded closure error and energy or ends in the solver's report with the step named and
+/// the last good state kept.
 #[test]
-fn random_scenes_never_panic_nan_or_lose_the_state() {
-    let results = sweep();
-    let bad = list(&results, |r| match &r.outcome {
-        Outcome::Violation(v) => Some(v.clone()),
-        _ => None,
-    });
-    assert!(
-        bad.is_empty(),
-        "{} of {} stress cases panicked, went non-finite or failed without a clean report:\n{}",
-        bad.len(),
-        results.len(),
-        bad.join("\n")
-    );
-}
-
-/// The whole requirement of issue 5 item 4: every run completes with bounded closure error
-/// and energy or ends in the solver's report.
-#[test]
-#[ignore = "the solver accepts steps whose closure error reaches 0.1–4 during the dynamic loop \
-            formation of |R| ≳ 2 rods (Table-1 R = 2 scene: 0.49 at Δt = 0.1 s) without a report; \
-            run with --ignored --nocapture to list them"]
 fn random_scenes_complete_in_bounds_or_fail_cleanly() {
     let results = sweep();
     let bad = list(&results, |r| match (&r.outcome, &r.out_of_bounds) {

@@ -68,6 +68,7 @@ struct NumericsSection {
     closure_gain: Option<f64>,
     imperfection: Option<f64>,
     reuse_factors: Option<bool>,
+    max_closure: Option<f64>,
 }
 
 /// Turns a serde error on one section into a [`SceneError`] naming the key path.
@@ -362,6 +363,9 @@ fn apply_numerics(
     if let Some(v) = n.reuse_factors {
         numerics.reuse_factors = v;
     }
+    if let Some(v) = n.max_closure {
+        numerics.max_closure = v;
+    }
     Ok(())
 }
 
@@ -479,6 +483,7 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     numerics.insert("closure_gain".into(), n.closure_gain.into());
     numerics.insert("imperfection".into(), n.imperfection_m.into());
     numerics.insert("reuse_factors".into(), n.reuse_factors.into());
+    numerics.insert("max_closure".into(), n.max_closure.into());
 
     let mut top = Table::new();
     top.insert("name".into(), scene.name.clone().into());

@@ -17,6 +17,9 @@ pub struct Numerics {
     pub max_halvings: u32,
     /// Fraction of the closure error removed per step by the end-clamp correction (–).
     pub closure_gain: f64,
+    /// Largest closure error a (sub)step may leave when it made the error grow (–): a
+    /// converged step beyond it is too coarse for the motion and is halved.
+    pub max_closure: f64,
     /// Amplitude of the initial in-plane imperfection of the straight rod (m).
     pub imperfection_m: f64,
     /// Keep the LU factors between Newton iterations and steps (chord iterations); `false`
@@ -33,6 +36,7 @@ impl Default for Numerics {
             max_newton_iters: 25,
             max_halvings: 6,
             closure_gain: 0.2,
+            max_closure: 1e-2,
             imperfection_m: 1e-3,
             reuse_factors: true,
         }

@@ -32,6 +32,15 @@ pub enum StepFailure {
     /// A number became NaN or infinite.
     #[error("the solution became non-finite")]
     NonFinite,
+    /// The step converged but left the rod's far end off its clamp by more than allowed
+    /// (the step is too long for the motion).
+    #[error("the step left a closure error of {closure:.3e} (limit {limit:.1e})")]
+    ClosureGrowth {
+        /// Closure error after the step (–).
+        closure: f64,
+        /// The allowed closure error, `numerics.max_closure` (–).
+        limit: f64,
+    },
 }
 
 /// Prescribed motion of the moving clamp over one step, body components of its frame.
@@ -65,10 +74,22 @@ pub struct RodSolver {
     f_alpha_time: Option<f64>,
     /// Current time (s).
     time_s: f64,
+    /// A saved level to return to when a converged step is rejected by the caller.
+    backup: SavedLevel,
     // Work storage.
     y0: Vec<[f64; 9]>,
     flow_body: Vec<Vector3<f64>>,
     work: NewtonWork,
+}
+
+/// A copy of the solver's level (state, history, force history, time).
+#[derive(Clone, Debug, Default)]
+struct SavedLevel {
+    state: Vec<NodeState>,
+    rates: Vec<[f64; 9]>,
+    f_alpha: Vec<Vector3<f64>>,
+    f_alpha_time: Option<f64>,
+    time_s: f64,
 }
 
 /// Work vectors of the Newton iteration.
@@ -283,6 +304,13 @@ impl RodSolver {
             scales,
             state,
             rates: vec![[0.0; 9]; nodes],
+            backup: SavedLevel {
+                state: vec![NodeState::default(); nodes],
+                rates: vec![[0.0; 9]; nodes],
+                f_alpha: vec![Vector3::zeros(); nodes],
+                f_alpha_time: None,
+                time_s: 0.0,
+            },
             f_alpha,
             f_alpha_time: None,
             time_s: 0.0,
@@ -505,6 +533,27 @@ impl RodSolver {
         }
         self.f_alpha_time = Some(tau);
         self.time_s = t_new;
+    }
+
+    /// Saves the current level (no allocation), to come back to with
+    /// [`RodSolver::restore_level`].
+    pub fn save_level(&mut self) {
+        let b = &mut self.backup;
+        b.state.copy_from_slice(&self.state.nodes);
+        b.rates.copy_from_slice(&self.rates);
+        b.f_alpha.copy_from_slice(&self.f_alpha);
+        b.f_alpha_time = self.f_alpha_time;
+        b.time_s = self.time_s;
+    }
+
+    /// Returns to the level saved by [`RodSolver::save_level`] (undoes accepted steps).
+    pub fn restore_level(&mut self) {
+        let b = &self.backup;
+        self.state.nodes.copy_from_slice(&b.state);
+        self.rates.copy_from_slice(&b.rates);
+        self.f_alpha.copy_from_slice(&b.f_alpha);
+        self.f_alpha_time = b.f_alpha_time;
+        self.time_s = b.time_s;
     }
 
     /// Work counters of the Newton iteration so far.
