@@ -71,6 +71,8 @@ pub struct RodSolver {
     rates: Vec<[f64; 9]>,
     /// Force at the last step's α level, and the time it belongs to.
     f_alpha: Vec<Vector3<f64>>,
+    /// Rate of change of the α-level force over the last step (N/s), for the predictor.
+    f_alpha_rate: Vec<Vector3<f64>>,
     f_alpha_time: Option<f64>,
     /// Current time (s).
     time_s: f64,
@@ -88,6 +90,7 @@ struct SavedLevel {
     state: Vec<NodeState>,
     rates: Vec<[f64; 9]>,
     f_alpha: Vec<Vector3<f64>>,
+    f_alpha_rate: Vec<Vector3<f64>>,
     f_alpha_time: Option<f64>,
     time_s: f64,
 }
@@ -308,10 +311,12 @@ impl RodSolver {
                 state: vec![NodeState::default(); nodes],
                 rates: vec![[0.0; 9]; nodes],
                 f_alpha: vec![Vector3::zeros(); nodes],
+                f_alpha_rate: vec![Vector3::zeros(); nodes],
                 f_alpha_time: None,
                 time_s: 0.0,
             },
             f_alpha,
+            f_alpha_rate: vec![Vector3::zeros(); nodes],
             f_alpha_time: None,
             time_s: 0.0,
             y0: vec![[0.0; 9]; nodes],
@@ -454,7 +459,8 @@ impl RodSolver {
             for (c, xc) in x[0..9].iter_mut().enumerate() {
                 *xc = self.y0[j][c] + h * self.rates[j][c];
             }
-            x[9..12].copy_from_slice(self.f_alpha[j].as_slice());
+            let f_guess = self.f_alpha[j] + self.f_alpha_rate[j] * h;
+            x[9..12].copy_from_slice(f_guess.as_slice());
         }
         let result = newton(
             &self.problem(h, clamp),
@@ -494,6 +500,7 @@ impl RodSolver {
                 node.f = *f;
             }
             self.f_alpha = forces;
+            self.f_alpha_rate.fill(Vector3::zeros());
             self.f_alpha_time = None;
             self.time_s = 0.0;
         } else {
@@ -517,12 +524,14 @@ impl RodSolver {
             let f_new = Vector3::new(x[9], x[10], x[11]);
             // The force lives at the α level; extrapolate linearly to the new level from the
             // previous step's α-level force (second order; no error is fed back).
-            let f_at_new = match self.f_alpha_time {
+            let rate = match self.f_alpha_time {
                 Some(tau_prev) if tau - tau_prev > 0.0 => {
-                    f_new + (f_new - self.f_alpha[j]) * ((t_new - tau) / (tau - tau_prev))
+                    (f_new - self.f_alpha[j]) / (tau - tau_prev)
                 }
-                _ => f_new,
+                _ => Vector3::zeros(),
             };
+            self.f_alpha_rate[j] = rate;
+            let f_at_new = f_new + rate * (t_new - tau);
             self.f_alpha[j] = f_new;
             self.state.nodes[j] = NodeState {
                 v: Vector3::new(x[0], x[1], x[2]),
@@ -542,6 +551,7 @@ impl RodSolver {
         b.state.copy_from_slice(&self.state.nodes);
         b.rates.copy_from_slice(&self.rates);
         b.f_alpha.copy_from_slice(&self.f_alpha);
+        b.f_alpha_rate.copy_from_slice(&self.f_alpha_rate);
         b.f_alpha_time = self.f_alpha_time;
         b.time_s = self.time_s;
     }
@@ -552,6 +562,7 @@ impl RodSolver {
         self.state.nodes.copy_from_slice(&b.state);
         self.rates.copy_from_slice(&b.rates);
         self.f_alpha.copy_from_slice(&b.f_alpha);
+        self.f_alpha_rate.copy_from_slice(&b.f_alpha_rate);
         self.f_alpha_time = b.f_alpha_time;
         self.time_s = b.time_s;
     }
