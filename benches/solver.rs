@@ -12,7 +12,7 @@ use hockle::solver::discretization::BANDWIDTH;
 use nalgebra::{Matrix3, Vector3};
 use std::hint::black_box;
 
-const SIZES: [usize; 4] = [50, 100, 200, 400];
+const SIZES: [usize; 5] = [50, 100, 200, 400, 800];
 
 /// The Table-1 scene (R = 1, spatial disturbance) with N intervals, advanced to a buckled
 /// state at d ≈ 0.1, where quasi-static steps take their typical 3 Newton iterations.
