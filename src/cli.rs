@@ -1,4 +1,5 @@
-//! The command line (DESIGN.md §5): `hockle [view|sim|render] [SCENE.toml] [overrides]`.
+//! The command line (DESIGN.md §5): `hockle [view|sim|render] [SCENE.toml] [overrides]` and
+//! `hockle bench [--quick] [--out DIR]`.
 //!
 //! This module parses the command line (clap derive), resolves the scene (file or preset,
 //! then the overrides, re-validated so that an error names the flag), and runs the headless
@@ -69,6 +70,8 @@ pub enum Command {
     Sim(SimArgs),
     /// Offscreen PNG frames DIR/frame_000000.png … plus DIR/observables.csv.
     Render(RenderArgs),
+    /// Work–precision study: error vs run time of the solver, to a table, CSV and PNGs.
+    Bench(BenchArgs),
 }
 
 /// Which scene to use and the overrides every command accepts.
@@ -298,6 +301,32 @@ pub struct RenderArgs {
     pub max_frames: Option<u64>,
 }
 
+/// `hockle bench`: the work–precision study ([`crate::bench`]).
+#[derive(Clone, Debug, Args)]
+pub struct BenchArgs {
+    /// The short study (under a minute, for CI): fewer refinements, 10⁴-step long runs and
+    /// no Fig. 7 protocol.
+    #[arg(long)]
+    pub quick: bool,
+    /// Output directory for work_precision.csv and work_precision_<problem>.png.
+    #[arg(long, value_name = "DIR", default_value = "bench-out")]
+    pub out: PathBuf,
+    /// No progress bar or summary on stderr (the table still goes to stdout).
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// `hockle bench`: runs the study and writes its outputs to `args.out`.
+pub fn run_bench(args: &BenchArgs) -> anyhow::Result<()> {
+    crate::bench::run(&crate::bench::BenchOptions {
+        quick: args.quick,
+        out: args.out.clone(),
+        quiet: args.quiet,
+    })
+    .map(|_| ())
+    .context("the work-precision study failed")
+}
+
 /// Parses the process's command line and runs it: `sim` here, `view` and `render` through
 /// the given closures, which receive their arguments and the resolved scene. Prints errors
 /// (with their context chain) to stderr and returns a failing exit status; clap's own
@@ -331,6 +360,7 @@ where
 {
     match command {
         Command::Sim(args) => run_sim(&args),
+        Command::Bench(args) => run_bench(&args),
         Command::View(args) => {
             let scene = args.scene.resolve()?;
             view(&args, scene)

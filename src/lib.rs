@@ -4,6 +4,7 @@
 //! windows or GPUs; `render`, `ui` and `sim_thread` build the viewer on top of it.
 
 pub mod analytic;
+pub mod bench;
 pub mod cli;
 pub mod geometry;
 pub mod observe;
