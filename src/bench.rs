@@ -8,7 +8,9 @@
 //!   swept in Δs (N = 25…200), Δt and ρ∞ ∈ {0, 0.5, 1}.
 //! - **onset** — the R = 1 buckling load: P at d → 0+ from a quadratic fit of the settled
 //!   branch on d ∈ [0.05, 0.2] against eq. 14, [`analytic::critical_tension_twisted`] with
-//!   T = (C/A)·R; swept in Δs.
+//!   T = (C/A)·R; swept in Δs. The rows `ds-self` give |P(0+; N) − P(0+; 2N)|, the
+//!   discretization error alone (the distance from eq. 14 levels off at the bias of the
+//!   extrapolation from a dynamic sweep).
 //! - **dynamic** — the free vibration released from the first clamped–clamped mode
 //!   (midspan deflection 2 cm, no fluid, axially free clamp): the midspan position at
 //!   t = 0.4 s against a much finer run (Δt/64 at the same N for the Δt sweeps, at each
@@ -118,6 +120,9 @@ pub struct Record {
     pub error_kind: &'static str,
     /// Extra information (no commas), e.g. the late-run maximum of a long run.
     pub note: String,
+    /// The measured quantity, where the error is its distance from an exact value (the
+    /// onset load P(0+)), for self-convergence.
+    pub value: Option<f64>,
 }
 
 impl Record {
@@ -135,6 +140,7 @@ pub const CSV_HEADER: &str = "problem,sweep,intervals,ds_m,dt_s,rho_inf,reuse_fa
 
 const ELASTICA_KIND: &str = "max |P - P_elastica(d)| on d in [0.05 0.95] (normalized)";
 const ONSET_KIND: &str = "|P(0+) - P_eq14| (normalized)";
+const ONSET_SELF_KIND: &str = "|P(0+; N) - P(0+; 2N)| (normalized)";
 const DYNAMIC_KIND: &str = "|x_mid - x_mid_ref| at t = 0.4 s (m)";
 const ENERGY_KIND: &str = "max |E - E0|/E0";
 const CLOSURE_KIND: &str = "max closure error (|dR|/L + angle rad)";
@@ -181,6 +187,7 @@ fn record(problem: &'static str, sweep: &str, scene: &Scene, error_kind: &'stati
         order: None,
         error_kind,
         note: String::new(),
+        value: None,
     }
 }
 
@@ -299,6 +306,7 @@ fn onset(sweep: &str, intervals: usize, dt: f64, reuse: bool) -> Result<Record, 
     rec.steps = steps;
     rec.wall_s = wall;
     rec.error = (p0 - expected).abs();
+    rec.value = Some(p0);
     rec.note = format!("P0 {p0:.6} vs eq14 {expected:.6}");
     Ok(rec)
 }
@@ -676,7 +684,17 @@ pub fn plot(path: &Path, problem: &str, records: &[Record]) -> Result<(), BenchE
         };
         let (x0, x1) = span(&mut rows.iter().map(|r| r.wall_s));
         let (y0, y1) = span(&mut rows.iter().map(|r| r.error));
-        let kind = rows.first().map_or("error", |r| r.error_kind);
+        let mut kinds: Vec<&str> = Vec::new();
+        for r in &rows {
+            if !kinds.contains(&r.error_kind) {
+                kinds.push(r.error_kind);
+            }
+        }
+        let kind = if kinds.is_empty() {
+            "error".to_owned()
+        } else {
+            kinds.join(" ; ")
+        };
         let mut chart = ChartBuilder::on(&root)
             .caption(
                 format!("hockle work-precision: {problem}"),
@@ -690,7 +708,7 @@ pub fn plot(path: &Path, problem: &str, records: &[Record]) -> Result<(), BenchE
         chart
             .configure_mesh()
             .x_desc("wall time (s)")
-            .y_desc(kind)
+            .y_desc(kind.as_str())
             .label_style(("sans-serif", 15))
             .x_label_formatter(&log_label)
             .y_label_formatter(&log_label)
@@ -877,6 +895,25 @@ pub fn run(options: &BenchOptions) -> anyhow::Result<Vec<Record>> {
         if n == 100 {
             runs.start("onset N=100 reuse_factors=false");
             runs.push(onset("reuse", n, table1_dt, false)?);
+        }
+    }
+
+    // The discretization error of the onset alone: |P0(N) − P0(2N)| (the distance from
+    // eq. 14 also holds the bias of the d → 0+ extrapolation of a dynamic sweep).
+    let onsets: Vec<Record> = runs
+        .records
+        .iter()
+        .filter(|r| r.problem == "onset" && r.sweep == "ds")
+        .cloned()
+        .collect();
+    for pair in onsets.windows(2) {
+        if let (Some(a), Some(b)) = (pair[0].value, pair[1].value) {
+            let mut r = pair[0].clone();
+            r.sweep = "ds-self".into();
+            r.error = (a - b).abs();
+            r.error_kind = ONSET_SELF_KIND;
+            r.note = format!("against N={}", pair[1].intervals);
+            runs.records.push(r);
         }
     }
 
