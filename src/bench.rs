@@ -1,7 +1,8 @@
 //! `hockle bench`: a work–precision study of the solver (issue 5, item 1).
 //!
 //! Every run is timed with [`std::time::Instant`] (set-up and stepping; the error is
-//! evaluated after the clock stops) and compared with an exact answer or a much finer run:
+//! evaluated after the clock stops; in full mode the least of 3 identical runs, 2 for the
+//! Fig. 7 protocols, 1 for the 10⁵-step runs) and compared with an exact answer or a much finer run:
 //!
 //! - **elastica** — the planar elastica (R = 0, planar disturbance, quasi-static 5e-3 m/s):
 //!   max |P − P_elastica(d)| over d ∈ [0.05, 0.95] against [`analytic::elastica_tension_at`];
@@ -110,8 +111,10 @@ pub struct Record {
     pub reuse_factors: bool,
     /// Time steps taken.
     pub steps: u64,
-    /// Wall time of set-up and stepping (s).
+    /// Wall time of set-up and stepping (s): the least over `repeats` identical runs.
     pub wall_s: f64,
+    /// How many times the run was repeated for its wall time.
+    pub repeats: u32,
     /// The error measure of the problem (see [`Record::error_kind`]).
     pub error: f64,
     /// Observed order against the previous run of the same sweep, if it is a refinement.
@@ -136,7 +139,7 @@ impl Record {
 }
 
 /// The header of `work_precision.csv`.
-pub const CSV_HEADER: &str = "problem,sweep,intervals,ds_m,dt_s,rho_inf,reuse_factors,steps,wall_s,us_per_step,error,order,error_kind,note";
+pub const CSV_HEADER: &str = "problem,sweep,intervals,ds_m,dt_s,rho_inf,reuse_factors,steps,wall_s,repeats,us_per_step,error,order,error_kind,note";
 
 const ELASTICA_KIND: &str = "max |P - P_elastica(d)| on d in [0.05 0.95] (normalized)";
 const ONSET_KIND: &str = "|P(0+) - P_eq14| (normalized)";
@@ -183,6 +186,7 @@ fn record(problem: &'static str, sweep: &str, scene: &Scene, error_kind: &'stati
         reuse_factors: scene.numerics.reuse_factors,
         steps: 0,
         wall_s: 0.0,
+        repeats: 1,
         error: f64::NAN,
         order: None,
         error_kind,
@@ -406,20 +410,22 @@ fn energy(sweep: &str, intervals: usize, dt: f64, steps: u64) -> Result<Record, 
     let started = Instant::now();
     let mut sim = mode_vibration(&scene).map_err(run_error("energy", &scene))?;
     let e0 = box_energy(&sim);
-    let (mut worst, mut late) = (0.0_f64, 0.0_f64);
+    let (mut worst, mut early, mut late) = (0.0_f64, 0.0_f64, 0.0_f64);
     for i in 0..steps {
         sim.step().map_err(run_error("energy", &scene))?;
         let drift = (box_energy(&sim) - e0).abs() / e0;
         worst = worst.max(drift);
         if i >= steps / 2 {
             late = late.max(drift);
+        } else {
+            early = early.max(drift);
         }
     }
     rec.wall_s = started.elapsed().as_secs_f64();
     rec.steps = steps;
     rec.error = worst;
     rec.note = format!(
-        "t_end {:.0} s; max in the second half {late:.3e}; E_end/E0 - 1 {:.3e}",
+        "t_end {:.0} s; max in the first half {early:.3e}; in the second half {late:.3e}; E_end/E0 - 1 {:.3e}",
         steps as f64 * dt,
         box_energy(&sim) / e0 - 1.0
     );
@@ -593,7 +599,7 @@ fn write_csv(path: &Path, records: &[Record]) -> anyhow::Result<()> {
         let order = r.order.map_or_else(String::new, |o| format!("{o}"));
         let _ = writeln!(
             text,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.problem,
             r.sweep,
             r.intervals,
@@ -603,6 +609,7 @@ fn write_csv(path: &Path, records: &[Record]) -> anyhow::Result<()> {
             r.reuse_factors,
             r.steps,
             r.wall_s,
+            r.repeats,
             per_step_us(r),
             r.error,
             order,
@@ -769,6 +776,23 @@ pub fn plot(path: &Path, problem: &str, records: &[Record]) -> Result<(), BenchE
         .map_err(|e| plot_error(e.to_string()))
 }
 
+/// Runs `run` `repeats` times (≥ 1) and keeps the fastest: the runs are deterministic, so
+/// only the wall time differs, and its minimum is the least disturbed by other load.
+fn best_of(
+    repeats: u32,
+    mut run: impl FnMut() -> Result<Record, BenchError>,
+) -> Result<Record, BenchError> {
+    let mut best = run()?;
+    for _ in 1..repeats {
+        let r = run()?;
+        if r.wall_s < best.wall_s {
+            best = r;
+        }
+    }
+    best.repeats = repeats.max(1);
+    Ok(best)
+}
+
 /// The runs done so far and the progress bar over them.
 struct Runs {
     bar: ProgressBar,
@@ -846,6 +870,10 @@ pub fn run(options: &BenchOptions) -> anyhow::Result<Vec<Record>> {
     let dyn_n = 40;
     let dyn_dt_space = 0.001;
     let long_steps: u64 = if quick { 10_000 } else { 100_000 };
+    // Wall times are the least of a few identical runs (the machine may be shared); the
+    // 10⁵-step runs once, the Fig. 7 protocols twice.
+    let repeats = if quick { 1 } else { 3 };
+    let long_repeats = if quick { 1 } else { 2 };
 
     // Runs in order, for the progress bar.
     let total = grids.len() + 2 + 2 // elastica: Δs, Δt 0.2 and 0.05, ρ∞ 0 and 1
@@ -859,10 +887,14 @@ pub fn run(options: &BenchOptions) -> anyhow::Result<Vec<Record>> {
     // (a) the planar elastica.
     for &n in grids {
         runs.start(&format!("elastica N={n}"));
-        runs.push(elastica("ds", n, table1_dt, 0.5, true)?);
+        runs.push(best_of(repeats, || {
+            elastica("ds", n, table1_dt, 0.5, true)
+        })?);
         if n == 100 {
             runs.start("elastica N=100 reuse_factors=false");
-            runs.push(elastica("reuse", n, table1_dt, 0.5, false)?);
+            runs.push(best_of(repeats, || {
+                elastica("reuse", n, table1_dt, 0.5, false)
+            })?);
         }
     }
     for dt in [0.2, table1_dt, 0.05] {
@@ -881,20 +913,24 @@ pub fn run(options: &BenchOptions) -> anyhow::Result<Vec<Record>> {
             continue;
         }
         runs.start(&format!("elastica dt={dt}"));
-        runs.push(elastica("dt-check", 100, dt, 0.5, true)?);
+        runs.push(best_of(repeats, || {
+            elastica("dt-check", 100, dt, 0.5, true)
+        })?);
     }
     for rho in [0.0, 1.0] {
         runs.start(&format!("elastica rho={rho}"));
-        runs.push(elastica("rho", 100, table1_dt, rho, true)?);
+        runs.push(best_of(repeats, || {
+            elastica("rho", 100, table1_dt, rho, true)
+        })?);
     }
 
     // (b) the R = 1 onset.
     for &n in grids {
         runs.start(&format!("onset N={n}"));
-        runs.push(onset("ds", n, table1_dt, true)?);
+        runs.push(best_of(repeats, || onset("ds", n, table1_dt, true))?);
         if n == 100 {
             runs.start("onset N=100 reuse_factors=false");
-            runs.push(onset("reuse", n, table1_dt, false)?);
+            runs.push(best_of(repeats, || onset("reuse", n, table1_dt, false))?);
         }
     }
 
@@ -927,7 +963,9 @@ pub fn run(options: &BenchOptions) -> anyhow::Result<Vec<Record>> {
         for &dt in dyn_dts {
             runs.start(&format!("dynamic dt={dt} rho={rho}"));
             let sweep = format!("dt rho={rho}");
-            runs.push(dynamic(&sweep, dyn_n, dt, rho, &reference, &note)?);
+            runs.push(best_of(repeats, || {
+                dynamic(&sweep, dyn_n, dt, rho, &reference, &note)
+            })?);
         }
     }
     let n_ref = dyn_grids[dyn_grids.len() - 1] * 4;
@@ -937,14 +975,9 @@ pub fn run(options: &BenchOptions) -> anyhow::Result<Vec<Record>> {
     let note = format!("reference N={n_ref} dt={dyn_dt_space} rho=0.5 ({ref_wall:.2} s)");
     for &n in dyn_grids {
         runs.start(&format!("dynamic N={n}"));
-        runs.push(dynamic(
-            "ds dt=0.001",
-            n,
-            dyn_dt_space,
-            0.5,
-            &reference,
-            &note,
-        )?);
+        runs.push(best_of(repeats, || {
+            dynamic("ds dt=0.001", n, dyn_dt_space, 0.5, &reference, &note)
+        })?);
     }
 
     // (d) long-run invariants; the energy also at 2 Δt over the same time, for the order.
@@ -958,9 +991,9 @@ pub fn run(options: &BenchOptions) -> anyhow::Result<Vec<Record>> {
     // The full Fig. 7 protocol with and without the kept factors.
     if !quick {
         runs.start("fig7 reuse_factors=false");
-        runs.push(fig7(false)?);
+        runs.push(best_of(long_repeats, || fig7(false))?);
         runs.start("fig7 reuse_factors=true");
-        runs.push(fig7(true)?);
+        runs.push(best_of(long_repeats, || fig7(true))?);
     }
     runs.bar.finish_and_clear();
     let mut records = runs.records;
