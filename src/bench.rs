@@ -32,6 +32,7 @@
 //! `DIR/work_precision_<problem>.png`.
 
 use crate::analytic;
+use crate::observe;
 use crate::rod::DisturbanceKind;
 use crate::scenario::{Scene, SceneError};
 use crate::simulation::{SimError, Simulation};
@@ -350,26 +351,10 @@ fn mode_vibration(scene: &Scene) -> Result<Simulation, SimError> {
     Ok(sim)
 }
 
-/// Total energy in the box scheme's own quadrature (J): kinetic plus strain energy of the
-/// interval means, as in tests/dynamics.rs.
+/// Total energy in the box scheme's own quadrature (J), [`observe::box_energy`].
 pub fn box_energy(sim: &Simulation) -> f64 {
     let s = sim.solver();
-    let law = s.constitutive();
-    let nodes = &s.state().nodes;
-    let mut e = 0.0;
-    for j in 0..nodes.len() - 1 {
-        let (a, b) = (&nodes[j], &nodes[j + 1]);
-        let v = (a.v + b.v) * 0.5;
-        let w = (a.w + b.w) * 0.5;
-        let k = (a.k + b.k) * 0.5;
-        let inertia = (law.inertia[j] + law.inertia[j + 1]) * 0.5;
-        let stiffness = (law.stiffness[j] + law.stiffness[j + 1]) * 0.5;
-        let m = 0.5 * (law.mass[j] + law.mass[j + 1]);
-        e += 0.5 * m * v.norm_squared()
-            + 0.5 * w.dot(&inertia.component_mul(&w))
-            + 0.5 * k.dot(&stiffness.component_mul(&k));
-    }
-    e * s.ds()
+    observe::box_energy(s.state(), s.constitutive(), s.ds())
 }
 
 /// Midspan position (m) of the mode vibration at t = 0.4 s, the steps and the wall time.

@@ -237,3 +237,26 @@ fn segment_pair_writhe(
     let sign = (p4 - p3).cross(&(p2 - p1)).dot(&r13);
     omega * sign.signum()
 }
+
+/// Total mechanical energy (kinetic + strain, J) in the box scheme's own quadrature: the
+/// energy of the interval means, `Σ Δs [½m̄|v̄|² + ½ω̄ᵀĪω̄ + ½(κ̄ − κ̄0)ᵀB̄(κ̄ − κ̄0)]`, which
+/// is what the scheme conserves at ρ∞ = 1 without drag (the trapezoidal sums of
+/// [`strain_energies`] and [`kinetic_energy`] differ from it by O(Δs²)). Coupling is not
+/// included.
+pub fn box_energy(state: &RodState, law: &Constitutive, ds: f64) -> f64 {
+    let nodes = &state.nodes;
+    let mut e = 0.0;
+    for j in 0..nodes.len().saturating_sub(1) {
+        let (a, b) = (&nodes[j], &nodes[j + 1]);
+        let v = (a.v + b.v) * 0.5;
+        let w = (a.w + b.w) * 0.5;
+        let k = (a.k + b.k - law.kappa0[j] - law.kappa0[j + 1]) * 0.5;
+        let inertia = (law.inertia[j] + law.inertia[j + 1]) * 0.5;
+        let stiffness = (law.stiffness[j] + law.stiffness[j + 1]) * 0.5;
+        let m = 0.5 * (law.mass[j] + law.mass[j + 1]);
+        e += 0.5 * m * v.norm_squared()
+            + 0.5 * w.dot(&inertia.component_mul(&w))
+            + 0.5 * k.dot(&stiffness.component_mul(&k));
+    }
+    e * ds
+}
