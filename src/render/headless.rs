@@ -142,14 +142,21 @@ pub fn render_snapshot_to_image(
     snapshot_image(&mut renderer, snap, size, settings)
 }
 
-/// A fixed camera and ground for a whole run: frames the sphere of radius 0.55 L about the
-/// initial midpoint of the clamps (the straight rod just fits; loops of the compressed rod
-/// mostly stay inside it), so the view does not jump from frame to frame.
-pub fn run_view(first: &RodSnapshot, size: (u32, u32)) -> ViewSettings {
+/// A fixed camera and ground for a whole run, so the view does not jump from frame to frame:
+/// frames a sphere about the axis between the fixed clamp and the farthest the moving
+/// clamp travels (end shortening up to `d_max`): centred midway, with radius half that span
+/// plus 0.15 L for the loops to the side (at least 0.55 L, where the straight rod just fits).
+pub fn run_view(first: &RodSnapshot, size: (u32, u32), d_max: f64) -> ViewSettings {
     let p0 = Vec3::from(first.fixed_clamp.position.map(|x| x as f32));
     let p1 = Vec3::from(first.moving_clamp.position.map(|x| x as f32));
-    let center = 0.5 * (p0 + p1);
-    let r = 0.55 * first.length_m as f32;
+    let l = first.length_m as f32;
+    let axis = (p1 - p0).normalize_or(Vec3::Z);
+    let start = first.observables.d as f32;
+    // The moving clamp travels along the axis by (d − d0)·L toward (and past) the fixed one.
+    let far = p1 - axis * ((d_max as f32).max(start) - start) * l;
+    let (lo, hi) = (p0.min(p1).min(far), p0.max(p1).max(far));
+    let center = 0.5 * (lo + hi);
+    let r = (0.5 * (hi - lo).length() + 0.15 * l).max(0.55 * l);
     let mut cam = OrbitCamera::default();
     // `fit` frames the bounding sphere of the box: a cube of half-side r/√3 has radius r.
     let half = Vec3::splat(r / 3f32.sqrt());
@@ -158,7 +165,7 @@ pub fn run_view(first: &RodSnapshot, size: (u32, u32)) -> ViewSettings {
     ViewSettings {
         camera: Some(cam),
         mesh: MeshOptions {
-            ground_z_m: Some(center.z - 0.3 * first.length_m as f32),
+            ground_z_m: Some(lo.z.min(center.z - 0.3 * l) - 0.05 * l),
             ..MeshOptions::default()
         },
         ..ViewSettings::default()
@@ -231,7 +238,7 @@ pub fn run_render_with<M: RodModel>(
     let writer = PngWriter::new(4)?;
 
     let first = sim.snapshot();
-    let view = run_view(&first, opts.size);
+    let view = run_view(&first, opts.size, scene.loading.d_end);
     let result = (|| -> anyhow::Result<usize> {
         let mut frames = 0usize;
         let mut step = 0usize;
