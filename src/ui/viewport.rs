@@ -28,6 +28,9 @@ pub struct Viewport3d {
     texture: Option<egui::TextureId>,
     drawn: Option<Drawn>,
     fit_pending: bool,
+    /// Rod bounds (m) when the view was last fitted: when the rod grows out of them (a
+    /// sweep past d = 1 moves the clamp below the fixed one) the view is fitted again.
+    fitted_bounds: Option<(glam::Vec3, glam::Vec3)>,
     ground_z_m: Option<f32>,
     scale: Option<ColorScale>,
     /// Number of 3-D frames drawn (for tests and the status line).
@@ -45,6 +48,7 @@ impl Viewport3d {
             texture: None,
             drawn: None,
             fit_pending: true,
+            fitted_bounds: None,
             ground_z_m: None,
             scale: None,
             frames_drawn: 0,
@@ -108,6 +112,7 @@ impl Viewport3d {
             self.camera.fit(m.bounds.0, m.bounds.1, aspect);
             self.ground_z_m = Some(m.bounds.0.z - 0.1 * snap.length_m as f32);
             self.fit_pending = false;
+            self.fitted_bounds = Some(m.bounds);
         }
         let now = Drawn {
             snapshot: Arc::as_ptr(snap),
@@ -119,6 +124,14 @@ impl Viewport3d {
             let t0 = std::time::Instant::now();
             let opts = self.mesh_options(view);
             let m = mesh::build(snap, &opts);
+            // Follow a rod that has grown out of the fitted view: refit at the next draw.
+            let margin = glam::Vec3::splat(0.1 * snap.length_m as f32);
+            if let Some((lo, hi)) = self.fitted_bounds
+                && (m.bounds.0.cmplt(lo - margin).any() || m.bounds.1.cmpgt(hi + margin).any())
+            {
+                self.fit_pending = true;
+                ui.ctx().request_repaint();
+            }
             // Lower the ground if the rod goes below it; never jump up.
             let lowest = m.bounds.0.z - 0.05 * snap.length_m as f32;
             if self.ground_z_m.is_some_and(|g| lowest < g) {
