@@ -607,7 +607,7 @@ fn write_csv(path: &Path, records: &[Record]) -> anyhow::Result<()> {
 
 /// Registers the label font once (plotters' `ab_glyph` backend needs one; this is the
 /// Ubuntu Light face that egui ships, so no system font library is involved).
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         let _ = plotters::style::register_font(
@@ -619,7 +619,7 @@ fn register_font() {
 }
 
 /// Dark, distinguishable series colours.
-const SERIES_COLORS: [plotters::style::RGBColor; 6] = [
+pub(crate) const SERIES_COLORS: [plotters::style::RGBColor; 6] = [
     plotters::style::RGBColor(0, 90, 181),
     plotters::style::RGBColor(220, 50, 32),
     plotters::style::RGBColor(0, 140, 70),

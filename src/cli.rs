@@ -72,6 +72,8 @@ pub enum Command {
     Render(RenderArgs),
     /// Work–precision study: error vs run time of the solver, to a table, CSV and PNGs.
     Bench(BenchArgs),
+    /// Regenerate one of the paper's figures as PNG plus the CSV behind it.
+    Figure(FigureArgs),
 }
 
 /// Which scene to use and the overrides every command accepts.
@@ -316,6 +318,29 @@ pub struct BenchArgs {
     pub quiet: bool,
 }
 
+/// `hockle figure N`: one of the paper's figures ([`crate::figure`]).
+#[derive(Clone, Debug, Args)]
+pub struct FigureArgs {
+    /// The figure number (available: 9).
+    #[arg(value_name = "N")]
+    pub number: u32,
+    /// Output directory for figN.png and figN.csv.
+    #[arg(long, value_name = "DIR", default_value = "figures")]
+    pub out: PathBuf,
+    /// Samples along the figure's horizontal axis.
+    #[arg(long, default_value_t = 201, value_parser = positive_count())]
+    pub samples: usize,
+}
+
+/// `hockle figure N`: writes the figure and its CSV, printing their paths.
+pub fn run_figure(args: &FigureArgs) -> anyhow::Result<()> {
+    let rod = crate::rod::RodParams::default();
+    let c_over_a = rod.reference_torsional_stiffness() / rod.reference_bending_stiffness();
+    let (png, csv) = crate::figure::make(args.number, &args.out, c_over_a, args.samples)?;
+    println!("{}\n{}", png.display(), csv.display());
+    Ok(())
+}
+
 /// `hockle bench`: runs the study and writes its outputs to `args.out`.
 pub fn run_bench(args: &BenchArgs) -> anyhow::Result<()> {
     crate::bench::run(&crate::bench::BenchOptions {
@@ -361,6 +386,7 @@ where
     match command {
         Command::Sim(args) => run_sim(&args),
         Command::Bench(args) => run_bench(&args),
+        Command::Figure(args) => run_figure(&args),
         Command::View(args) => {
             let scene = args.scene.resolve()?;
             view(&args, scene)

@@ -6,6 +6,7 @@
 pub mod analytic;
 pub mod bench;
 pub mod cli;
+pub mod figure;
 pub mod geometry;
 pub mod observe;
 pub mod render;
