@@ -1,13 +1,6 @@
 // Unlit lines: ground grid and axis triad. Output is linear (sRGB target).
 
-struct Globals {
-    clip_from_world: mat4x4<f32>,
-    eye: vec4<f32>,
-    light_dir: vec4<f32>,
-    params: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> globals: Globals;
+// (struct Globals and its binding come from globals.wgsl)
 
 struct VertexIn {
     @location(0) position: vec3<f32>,

@@ -1,16 +1,7 @@
 // Lit surfaces of the rod scene: the tube (with material-frame stripes), its caps and the
 // clamp blocks. Blinn–Phong with a hemisphere ambient; output is linear (sRGB target).
 
-struct Globals {
-    clip_from_world: mat4x4<f32>,
-    eye: vec4<f32>,
-    // xyz: direction toward the key light (unit).
-    light_dir: vec4<f32>,
-    // x: stripe half-width (fraction of a turn), y: stripes on (1) / off (0).
-    params: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> globals: Globals;
+// (struct Globals and its binding come from globals.wgsl)
 
 struct VertexIn {
     @location(0) position: vec3<f32>,

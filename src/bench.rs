@@ -316,39 +316,14 @@ fn onset(sweep: &str, intervals: usize, dt: f64, reuse: bool) -> Result<Record, 
     Ok(rec)
 }
 
-/// The free-vibration scene of tests/dynamics.rs: no fluid, no disturbance, no closure
-/// correction (it is not conservative), Newton tolerance 1e-12.
+/// The free-vibration scene ([`Scene::free_vibration`]) of the mode release.
 fn vibration_scene(intervals: usize, dt: f64, rho: f64) -> Scene {
-    let mut scene = Scene {
-        fluid: None,
-        ..Scene::default()
-    };
-    scene.name = "free vibration".into();
-    scene.disturbance.kind = DisturbanceKind::None;
-    scene.rod.intervals = intervals;
-    scene.numerics.dt_s = dt;
-    scene.numerics.rho_inf = rho;
-    scene.numerics.imperfection_m = MODE_AMPLITUDE_M;
-    scene.numerics.newton_tol = 1e-12;
-    scene.numerics.closure_gain = 0.0;
-    scene
+    Scene::free_vibration(MODE_AMPLITUDE_M, intervals, dt, rho)
 }
 
-/// The rod released from rest in the first clamped–clamped mode, the moving clamp held
-/// but free to slide along the axis.
+/// The rod released from rest in the first clamped–clamped mode.
 fn mode_vibration(scene: &Scene) -> Result<Simulation, SimError> {
-    let rod = &scene.rod;
-    let kappa: Vec<_> = (0..=rod.intervals)
-        .map(|i| {
-            let bend = MODE_AMPLITUDE_M
-                * analytic::clamped_beam_mode_curvature(rod.s_node(i), rod.length_m);
-            Vector3::new(0.0, bend, 0.0)
-        })
-        .collect();
-    let mut sim = Simulation::with_initial_curvature(scene, &kappa)?;
-    sim.hold_clamp();
-    sim.set_axial_free(true)?;
-    Ok(sim)
+    Simulation::released_in_first_mode(scene, MODE_AMPLITUDE_M)
 }
 
 /// Total energy in the box scheme's own quadrature (J), [`observe::box_energy`].

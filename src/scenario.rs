@@ -391,3 +391,27 @@ fn text_has_top_level_name(text: &str) -> bool {
         .map(|t| t.contains_key("name"))
         .unwrap_or(false)
 }
+
+impl Scene {
+    /// The free-vibration test scene: Table-1 rod with `intervals` grid intervals, no fluid
+    /// and no disturbance, Δt = `dt_s`, dissipation `rho_inf`, a Newton tolerance of 1e-12
+    /// and the closure correction off (a Baumgarte-type velocity is not conservative). The
+    /// initial in-plane imperfection has amplitude `amplitude_m` (m). Release it with
+    /// [`crate::simulation::Simulation::release`] (or from the first clamped mode with
+    /// [`crate::simulation::Simulation::released_in_first_mode`]).
+    pub fn free_vibration(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -> Self {
+        let mut scene = Scene {
+            name: "free vibration".into(),
+            fluid: None,
+            ..Scene::default()
+        };
+        scene.disturbance.kind = crate::rod::DisturbanceKind::None;
+        scene.rod.intervals = intervals;
+        scene.numerics.dt_s = dt_s;
+        scene.numerics.rho_inf = rho_inf;
+        scene.numerics.imperfection_m = amplitude_m;
+        scene.numerics.newton_tol = 1e-12;
+        scene.numerics.closure_gain = 0.0;
+        scene
+    }
+}

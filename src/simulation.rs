@@ -7,6 +7,7 @@
 //! a Baumgarte-type correction toward the clamp pose that keeps the closure error bounded
 //! (DESIGN.md §3 item 4, docs/numerics.md).
 
+use crate::analytic;
 use crate::geometry::{Centerline, exp_so3, log_so3, rotation_angle};
 use crate::observe::{self, Normalization, Observables};
 use crate::rod::{DisturbanceKind, NodeState, RodState};
@@ -482,6 +483,32 @@ impl Simulation {
             })?;
         }
         Ok(())
+    }
+
+    /// Holds the moving clamp where it is and lets it slide freely along its axis, before
+    /// the first step: the rod is released into a free vibration of the clamped–sliding
+    /// beam (whose bending modes are the clamped–clamped ones).
+    pub fn release(&mut self) -> Result<(), SimError> {
+        self.hold_clamp();
+        self.set_axial_free(true)
+    }
+
+    /// `scene`'s rod at rest in the first clamped–clamped mode shape of midspan deflection
+    /// `amplitude_m` (m, in the x–z plane), released ([`Simulation::release`]). Unlike the
+    /// default imperfection, this shape fits the clamps (w'''' = 0 at the ends), so the
+    /// motion is smooth from t = 0 (docs/numerics.md §7).
+    pub fn released_in_first_mode(scene: &Scene, amplitude_m: f64) -> Result<Self, SimError> {
+        let rod = &scene.rod;
+        let kappa: Vec<Vector3<f64>> = (0..=rod.intervals)
+            .map(|i| {
+                let bend = amplitude_m
+                    * analytic::clamped_beam_mode_curvature(rod.s_node(i), rod.length_m);
+                Vector3::new(0.0, bend, 0.0)
+            })
+            .collect();
+        let mut sim = Simulation::with_initial_curvature(scene, &kappa)?;
+        sim.release()?;
+        Ok(sim)
     }
 
     /// Holds the moving clamp where it is from now on (no sweep, no twist change).

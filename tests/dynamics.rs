@@ -3,7 +3,6 @@
 
 use hockle::analytic;
 use hockle::observe;
-use hockle::rod::DisturbanceKind;
 use hockle::scenario::Scene;
 use hockle::simulation::Simulation;
 
@@ -12,8 +11,10 @@ use hockle::simulation::Simulation;
 /// slide along the axis (otherwise that shape is the Euler-load equilibrium): a free
 /// vibration of the clamped–sliding beam, whose bending modes are the clamped–clamped ones.
 fn free_vibration(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -> Simulation {
-    let scene = vibration_scene(amplitude_m, intervals, dt_s, rho_inf);
-    release(Simulation::new(&scene).expect("scene"))
+    let scene = Scene::free_vibration(amplitude_m, intervals, dt_s, rho_inf);
+    let mut sim = Simulation::new(&scene).expect("scene");
+    sim.release().expect("release");
+    sim
 }
 
 /// The same free vibration released from the first clamped–clamped mode shape of midspan
@@ -25,38 +26,8 @@ fn free_vibration(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -
 /// measured on it are pre-asymptotic (≈ 1 in Δs on 20/40/80 intervals, 1.8 then 1.1 in Δt).
 /// The mode shape has w'''' = 0 at the ends, and the motion is smooth.
 fn mode_vibration(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -> Simulation {
-    let scene = vibration_scene(amplitude_m, intervals, dt_s, rho_inf);
-    let rod = &scene.rod;
-    let kappa: Vec<_> = (0..=intervals)
-        .map(|i| {
-            let s = rod.s_node(i);
-            let bend = amplitude_m * analytic::clamped_beam_mode_curvature(s, rod.length_m);
-            nalgebra::Vector3::new(0.0, bend, 0.0)
-        })
-        .collect();
-    release(Simulation::with_initial_curvature(&scene, &kappa).expect("scene"))
-}
-
-fn vibration_scene(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -> Scene {
-    let mut scene = Scene {
-        fluid: None,
-        ..Scene::default()
-    };
-    scene.disturbance.kind = DisturbanceKind::None;
-    scene.rod.intervals = intervals;
-    scene.numerics.dt_s = dt_s;
-    scene.numerics.rho_inf = rho_inf;
-    scene.numerics.imperfection_m = amplitude_m;
-    scene.numerics.newton_tol = 1e-12;
-    // The closure correction is a Baumgarte-type, non-conservative velocity: off here.
-    scene.numerics.closure_gain = 0.0;
-    scene
-}
-
-fn release(mut sim: Simulation) -> Simulation {
-    sim.hold_clamp();
-    sim.set_axial_free(true).expect("release");
-    sim
+    let scene = Scene::free_vibration(amplitude_m, intervals, dt_s, rho_inf);
+    Simulation::released_in_first_mode(&scene, amplitude_m).expect("scene")
 }
 
 /// Total energy in the box scheme's own quadrature (what the scheme conserves).

@@ -130,11 +130,23 @@ impl Renderer {
         });
         let rod_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("rod.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/rod.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(
+                concat!(
+                    include_str!("../../shaders/globals.wgsl"),
+                    include_str!("../../shaders/rod.wgsl")
+                )
+                .into(),
+            ),
         });
         let line_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("lines.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/lines.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(
+                concat!(
+                    include_str!("../../shaders/globals.wgsl"),
+                    include_str!("../../shaders/lines.wgsl")
+                )
+                .into(),
+            ),
         });
         let surface_attrs = wgpu::vertex_attr_array![
             0 => Float32x3, 1 => Float32x3, 2 => Float32x3, 3 => Float32, 4 => Float32
