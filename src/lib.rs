@@ -5,6 +5,7 @@
 
 pub mod analytic;
 pub mod bench;
+pub mod equilibrium;
 pub mod cli;
 pub mod figure;
 pub mod geometry;
