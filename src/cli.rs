@@ -74,6 +74,8 @@ pub enum Command {
     Bench(BenchArgs),
     /// Regenerate one of the paper's figures as PNG plus the CSV behind it.
     Figure(FigureArgs),
+    /// Equilibrium branches of the scene's rod over the end shortening, to CSV.
+    Equilibrium(crate::equilibrium_cli::EquilibriumArgs),
 }
 
 /// Which scene to use and the overrides every command accepts.
@@ -387,6 +389,7 @@ where
         Command::Sim(args) => run_sim(&args),
         Command::Bench(args) => run_bench(&args),
         Command::Figure(args) => run_figure(&args),
+        Command::Equilibrium(args) => crate::equilibrium_cli::run(&args),
         Command::View(args) => {
             let scene = args.scene.resolve()?;
             view(&args, scene)

@@ -5,8 +5,9 @@
 
 pub mod analytic;
 pub mod bench;
-pub mod equilibrium;
 pub mod cli;
+pub mod equilibrium;
+pub mod equilibrium_cli;
 pub mod figure;
 pub mod geometry;
 pub mod observe;

@@ -73,3 +73,279 @@ pub struct BranchSet {
     /// Bifurcations and folds.
     pub special: Vec<SpecialPoint>,
 }
+
+mod continuation;
+mod onset;
+mod shooting;
+
+pub use continuation::{BranchEnd, ContinuationOptions, loop_angle};
+pub use onset::{Onset, P_SCAN};
+pub use shooting::{Detail, EndClamp, ShapeNode, Shot, StaticRod, right_jacobian_inverse};
+
+use crate::rod::{RodError, RodParams};
+use continuation::{Located, Solved, Traced, Tracer, Unknowns};
+
+/// Why the equilibria could not be traced.
+#[derive(Debug, thiserror::Error)]
+pub enum EquilibriumError {
+    /// The rod parameters are invalid.
+    #[error(transparent)]
+    Rod(#[from] RodError),
+    /// The branches start from the straight rod, which intrinsic bending rules out.
+    #[error(
+        "rod.intrinsic_curvature: the equilibrium branches start from the straight rod, which \
+         is not an equilibrium when κ0 has bending components (κ01 or κ02 ≠ 0)"
+    )]
+    IntrinsicBending,
+    /// An option is out of range.
+    #[error("equilibrium option {field}: {reason}")]
+    Option {
+        /// The option's name.
+        field: &'static str,
+        /// Why it was refused.
+        reason: String,
+    },
+    /// The straight rod does not buckle in the scanned range of tension.
+    #[error("the straight rod has no buckling load for P in [{lo}, {hi}] (twist {twist} turns)")]
+    NoOnset {
+        /// Lowest tension scanned.
+        lo: f64,
+        /// Highest tension scanned.
+        hi: f64,
+        /// The twist R.
+        twist: f64,
+    },
+}
+
+/// What [`trace_with`] reports for every equilibrium it visits: the branch index (in the
+/// order branches are traced, before duplicates are dropped), the point and its shape.
+pub type Visit<'a> = dyn FnMut(usize, &BranchPoint, &[ShapeNode]) + 'a;
+
+/// How each traced branch ended, in [`BranchSet::branches`] order.
+#[derive(Clone, Debug, Default)]
+pub struct TraceReport {
+    /// One entry per branch.
+    pub ends: Vec<BranchEnd>,
+    /// The buckling loads of the straight rod the primary branches start from.
+    pub onsets: Vec<f64>,
+}
+
+/// Traces the equilibria of the clamped rod `rod` with `twist_turns` imposed turns: the
+/// first `opts.modes` buckled branches of the straight rod, and the branches met at the
+/// bifurcations found on them (up to `opts.max_branches` in all).
+///
+/// # Errors
+/// Invalid rod or options, intrinsic bending, or no buckling load in the scanned range.
+pub fn trace(
+    rod: &RodParams,
+    twist_turns: f64,
+    opts: &ContinuationOptions,
+) -> Result<(BranchSet, TraceReport), EquilibriumError> {
+    trace_with(rod, twist_turns, opts, &mut |_, _, _| {})
+}
+
+fn check_options(opts: &ContinuationOptions) -> Result<(), EquilibriumError> {
+    let bad = |field, reason: &str| {
+        Err(EquilibriumError::Option {
+            field,
+            reason: reason.to_string(),
+        })
+    };
+    if opts.steps < 20 {
+        return bad("steps", "at least 20 integration steps are needed");
+    }
+    if !(opts.min_step > 0.0
+        && opts.min_step <= opts.initial_step
+        && opts.initial_step <= opts.max_step)
+    {
+        return bad("step", "need 0 < min_step ≤ initial_step ≤ max_step");
+    }
+    if !(opts.d_max > 0.0 && opts.d_max < 2.0) {
+        return bad("d_max", "must lie in (0, 2)");
+    }
+    if opts.modes == 0 || opts.max_branches == 0 {
+        return bad("modes", "at least one mode and one branch");
+    }
+    Ok(())
+}
+
+/// [`trace`], calling `visit` for every equilibrium found (with its shape).
+///
+/// # Errors
+/// As [`trace`].
+pub fn trace_with(
+    rod: &RodParams,
+    twist_turns: f64,
+    opts: &ContinuationOptions,
+    visit: &mut Visit<'_>,
+) -> Result<(BranchSet, TraceReport), EquilibriumError> {
+    rod.validate()?;
+    check_options(opts)?;
+    if !twist_turns.is_finite() {
+        return Err(EquilibriumError::Option {
+            field: "twist",
+            reason: format!("{twist_turns} is not a finite number of turns"),
+        });
+    }
+    let srod = StaticRod::new(rod, opts.steps);
+    if srod.has_intrinsic_bending() {
+        return Err(EquilibriumError::IntrinsicBending);
+    }
+    let tracer = Tracer {
+        rod: &srod,
+        clamp: EndClamp { twist_turns },
+        opts,
+    };
+    let onsets = onset::onsets(&srod, &tracer.clamp, opts.modes);
+    if onsets.is_empty() {
+        return Err(EquilibriumError::NoOnset {
+            lo: P_SCAN.1,
+            hi: P_SCAN.0,
+            twist: twist_turns,
+        });
+    }
+    let mut pieces: Vec<(Vec<Solved>, Vec<Located>, BranchEnd, bool)> = Vec::new();
+    // Primary branches from the straight rod.
+    for o in &onsets {
+        let straight = tracer.measure(&o.straight, o.direction, 0.0);
+        let index = pieces.len();
+        let mut on_point = |s: &Solved| visit(index, &s.point, &s.nodes);
+        on_point(&straight);
+        let Some(traced) = start_along(&tracer, &straight, &o.direction, &mut on_point) else {
+            continue;
+        };
+        let mut points = vec![straight];
+        points.extend(traced.points);
+        pieces.push((points, traced.special, traced.end, true));
+        if pieces.len() >= opts.max_branches {
+            break;
+        }
+    }
+    // Branches met at bifurcations of the first branch and of those switched to from it.
+    let mut queue: Vec<Located> = pieces
+        .first()
+        .map(|p| p.1.clone())
+        .unwrap_or_default()
+        .into_iter()
+        .filter(|l| l.kind == SpecialKind::Bifurcation)
+        .collect();
+    let mut used: Vec<Unknowns> = Vec::new();
+    while let Some(bif) = queue.pop() {
+        if pieces.len() >= opts.max_branches {
+            break;
+        }
+        let Some(dir) = bif.other else { continue };
+        if used.iter().any(|u| (u - bif.at.x).norm() < 1e-3) {
+            continue;
+        }
+        used.push(bif.at.x);
+        let index = pieces.len();
+        let mut on_point = |s: &Solved| visit(index, &s.point, &s.nodes);
+        on_point(&bif.at);
+        let plus = first_point(&tracer, &bif.at, &dir);
+        let minus = first_point(&tracer, &bif.at, &(-dir));
+        // At a pitchfork both directions lead to mirror images of one branch: keep one.
+        let mirrored = match (&plus, &minus) {
+            (Some(a), Some(b)) => {
+                (a.point.d - b.point.d).abs() < 1e-6 && (a.point.p - b.point.p).abs() < 1e-6
+            }
+            _ => false,
+        };
+        let plus = plus.map(|f| tracer.trace(f, &mut on_point));
+        let minus = if mirrored {
+            None
+        } else {
+            minus.map(|f| tracer.trace(f, &mut on_point))
+        };
+        let merged = match (plus, minus) {
+            (Some(p), Some(m)) => {
+                let mut points: Vec<Solved> = m.points.into_iter().rev().collect();
+                points.push(bif.at.clone());
+                points.extend(p.points);
+                let mut special = m.special;
+                special.extend(p.special);
+                Traced {
+                    points,
+                    special,
+                    end: p.end,
+                }
+            }
+            (Some(p), None) | (None, Some(p)) => with_start(&bif.at, p),
+            (None, None) => continue,
+        };
+        for l in &merged.special {
+            if l.kind == SpecialKind::Bifurcation {
+                queue.push(l.clone());
+            }
+        }
+        pieces.push((merged.points, merged.special, merged.end, false));
+    }
+    // Labels: planar branches numbered, spatial ones "O".
+    let mut set = BranchSet::default();
+    let mut report = TraceReport {
+        onsets: onsets.iter().map(|o| o.tension).collect(),
+        ..TraceReport::default()
+    };
+    let (mut planar_count, mut spatial_count) = (0, 0);
+    for (index, (points, special, end, _primary)) in pieces.into_iter().enumerate() {
+        // Planar when nearly all points are (the ends of a branch switched to at a
+        // bifurcation may sit a hair off the plane).
+        let planar_points = points.iter().filter(|s| s.planar).count();
+        let planar = planar_points * 20 >= points.len() * 19;
+        let label = if planar {
+            planar_count += 1;
+            planar_count.to_string()
+        } else {
+            spatial_count += 1;
+            if spatial_count == 1 {
+                "O".to_string()
+            } else {
+                format!("O{spatial_count}")
+            }
+        };
+        for l in special {
+            set.special.push(SpecialPoint {
+                kind: l.kind,
+                branch: index,
+                point: l.at.point,
+            });
+        }
+        set.branches.push(Branch {
+            label,
+            points: points.into_iter().map(|s| s.point).collect(),
+        });
+        report.ends.push(end);
+    }
+    Ok((set, report))
+}
+
+/// The first point of a branch leaving the converged `at` in the direction `dir`.
+fn first_point(tracer: &Tracer<'_>, at: &Solved, dir: &Unknowns) -> Option<Solved> {
+    let eps = tracer.opts.initial_step;
+    let pred = at.x + dir * eps;
+    let (x, _, _) = tracer.correct(&pred, dir).ok()?;
+    let tangent = tracer.tangent(&x, dir);
+    let mut first = tracer.measure(&x, tangent, 0.0);
+    first.point.wr = tracer.writhe_from(at, &first.nodes);
+    Some(first)
+}
+
+/// Starts a branch at the converged `at` in the direction `dir` and traces it.
+fn start_along(
+    tracer: &Tracer<'_>,
+    at: &Solved,
+    dir: &Unknowns,
+    on_point: &mut dyn FnMut(&Solved),
+) -> Option<Traced> {
+    first_point(tracer, at, dir).map(|first| tracer.trace(first, on_point))
+}
+
+fn with_start(at: &Solved, t: Traced) -> Traced {
+    let mut points = vec![at.clone()];
+    points.extend(t.points);
+    Traced {
+        points,
+        special: t.special,
+        end: t.end,
+    }
+}

@@ -1,0 +1,532 @@
+//! Pseudo-arclength continuation of the shooting equations in X = (x, d) ∈ R⁷ (Keller):
+//! the six end-pose equations G(x, d) = 0 plus τᵀ(X − X_pred) = 0 along the tangent τ, so
+//! folds in d pass without special care. For an axisymmetric rod every non-straight
+//! equilibrium comes in a circle of copies turned about the clamp axis; a phase condition
+//! ξᵀ(X − X_pred) = 0, with ξ the generator of that rotation, picks one, and the (then
+//! consistent, overdetermined) system is solved by least squares.
+//!
+//! After each step the number of unstable directions (conjugate points) and the direction of
+//! d are compared with the previous point: a change of the index with a turn in d is a fold,
+//! a change without one, or a turn in d without a change of index (a pitchfork met along
+//! its bifurcating branch), is a bifurcation. Either is located by bisection on the step,
+//! and at a bifurcation the second null vector of the Jacobian gives the direction of the
+//! other branch.
+
+use super::shooting::{Detail, EndClamp, ShapeNode, Shot, StaticRod};
+use super::{BranchPoint, SpecialKind};
+use crate::observe::writhe_change;
+use nalgebra::{DMatrix, DVector, SVector, Vector3};
+
+/// Largest condition number of the corrector's linear system a branch is followed to.
+const MAX_CONDITION: f64 = 1e6;
+
+/// A point in the continuation space: x (scaled M0, F) and d.
+pub type Unknowns = SVector<f64, 7>;
+
+/// Settings of the continuation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContinuationOptions {
+    /// RK4 steps along the rod (the static discretization; error O(h⁴)).
+    pub steps: usize,
+    /// First arclength step in the scaled unknowns (T, P and d are all of order one).
+    pub initial_step: f64,
+    /// Largest arclength step.
+    pub max_step: f64,
+    /// Largest change of d between neighbouring points (sets how finely branches are
+    /// sampled in d).
+    pub d_resolution: f64,
+    /// Largest change of P between neighbouring points.
+    pub p_resolution: f64,
+    /// Smallest arclength step before a branch is given up.
+    pub min_step: f64,
+    /// Branches end when d leaves [0, d_max].
+    pub d_max: f64,
+    /// Branches end when |P| exceeds this.
+    pub max_abs_tension: f64,
+    /// Most points per branch.
+    pub max_points: usize,
+    /// Number of buckling modes of the straight rod to start branches from.
+    pub modes: usize,
+    /// Most branches in all (the primary ones plus those switched to at bifurcations).
+    pub max_branches: usize,
+    /// Newton tolerance on the end-pose mismatch (fraction of L and radians).
+    pub newton_tol: f64,
+}
+
+impl Default for ContinuationOptions {
+    fn default() -> Self {
+        ContinuationOptions {
+            steps: 400,
+            initial_step: 0.01,
+            max_step: 0.06,
+            d_resolution: 0.01,
+            p_resolution: 0.05,
+            min_step: 1e-4,
+            d_max: 1.98,
+            max_abs_tension: 12.0,
+            max_points: 1500,
+            modes: 2,
+            max_branches: 5,
+            newton_tol: 1e-9,
+        }
+    }
+}
+
+impl ContinuationOptions {
+    /// Coarser settings for quick previews and CI (≈ 4× fewer points, half the RK4 steps).
+    pub fn reduced() -> Self {
+        ContinuationOptions {
+            steps: 200,
+            initial_step: 0.02,
+            d_resolution: 0.04,
+            p_resolution: 0.2,
+            ..ContinuationOptions::default()
+        }
+    }
+}
+
+/// Why a corrector failed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum CorrectorFailure {
+    Diverged,
+    NotConverged,
+}
+
+/// A converged point with what the next steps need.
+#[derive(Clone, Debug)]
+pub(crate) struct Solved {
+    pub x: Unknowns,
+    pub tangent: Unknowns,
+    pub point: BranchPoint,
+    pub nodes: Vec<ShapeNode>,
+    pub planar: bool,
+}
+
+/// A special point with the data to start the other branch there.
+#[derive(Clone, Debug)]
+pub(crate) struct Located {
+    pub kind: SpecialKind,
+    pub at: Solved,
+    /// Null direction of the other branch (bifurcations only).
+    pub other: Option<Unknowns>,
+}
+
+/// How a traced branch ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BranchEnd {
+    /// d left [0, d_max].
+    DOutOfRange,
+    /// |P| exceeded the limit.
+    TensionLimit,
+    /// The point limit was reached.
+    PointLimit,
+    /// The branch closed on itself.
+    Closed,
+    /// The shooting equations became too ill-conditioned to solve reliably (condition number
+    /// above 1e6; single shooting loses digits as the ends' curvature grows near d = 2).
+    IllConditioned {
+        /// End shortening there.
+        d: f64,
+    },
+    /// The branch ran into the branch it bifurcated from (a pitchfork met along its
+    /// bifurcating branch: beyond it lies the mirror image of the same branch).
+    MetParent {
+        /// End shortening there.
+        d: f64,
+    },
+    /// The step fell below the minimum (the corrector kept failing here).
+    StepTooSmall {
+        /// End shortening where it stopped.
+        d: f64,
+    },
+}
+
+/// One traced piece: its points, the special points on it and how it ended.
+#[derive(Clone, Debug)]
+pub(crate) struct Traced {
+    pub points: Vec<Solved>,
+    pub special: Vec<Located>,
+    pub end: BranchEnd,
+}
+
+/// The continuation machinery for one rod and one end clamp.
+pub(crate) struct Tracer<'a> {
+    pub rod: &'a StaticRod,
+    pub clamp: EndClamp,
+    pub opts: &'a ContinuationOptions,
+}
+
+fn x6(x: &Unknowns) -> [f64; 6] {
+    [x[0], x[1], x[2], x[3], x[4], x[5]]
+}
+
+impl Tracer<'_> {
+    /// Generator of the rotation about the clamp axis at `x`, or `None` (not axisymmetric,
+    /// or a straight state the rotation leaves fixed).
+    fn phase(&self, x: &Unknowns) -> Option<Unknowns> {
+        if !self.rod.axisymmetric {
+            return None;
+        }
+        let z = Vector3::z();
+        let m = Vector3::new(x[0], x[1], x[2]);
+        let f = Vector3::new(x[3], x[4], x[5]);
+        let (gm, gf) = (z.cross(&m), z.cross(&f));
+        let g = Unknowns::from_column_slice(&[gm.x, gm.y, gm.z, gf.x, gf.y, gf.z, 0.0]);
+        let n = g.norm();
+        (n > 1e-9).then(|| g / n)
+    }
+
+    /// The 6×7 Jacobian [∂G/∂x, ∂G/∂d] and the residual G at `x`.
+    fn linearize(&self, x: &Unknowns) -> (DMatrix<f64>, [f64; 6]) {
+        let shot = self.rod.shoot(&x6(x), Detail::Jacobian);
+        let g = self.clamp.residual(&shot, self.rod.length_m, x[6]);
+        let jx = self.clamp.jacobian(&shot);
+        let mut j = DMatrix::zeros(6, 7);
+        j.view_mut((0, 0), (6, 6)).copy_from(&jx);
+        j[(2, 6)] = 1.0;
+        (j, g)
+    }
+
+    /// Newton (Gauss–Newton where the phase row makes it overdetermined) from `pred` on
+    /// G = 0, τᵀ(X − pred) = 0 (and the phase condition); returns the point and the
+    /// iterations it took.
+    pub fn correct(
+        &self,
+        pred: &Unknowns,
+        tangent: &Unknowns,
+    ) -> Result<(Unknowns, usize, f64), CorrectorFailure> {
+        let phase = self.phase(pred);
+        let mut x = *pred;
+        let mut cond = 1.0;
+        for it in 0..12 {
+            let (j, g) = self.linearize(&x);
+            let rows = 7 + usize::from(phase.is_some());
+            let mut a = DMatrix::zeros(rows, 7);
+            let mut b = DVector::zeros(rows);
+            a.view_mut((0, 0), (6, 7)).copy_from(&j);
+            for i in 0..6 {
+                b[i] = g[i];
+            }
+            a.row_mut(6).copy_from(&tangent.transpose());
+            b[6] = tangent.dot(&(x - pred));
+            if let Some(p) = &phase {
+                a.row_mut(7).copy_from(&p.transpose());
+                b[7] = p.dot(&(x - pred));
+            }
+            if b.amax() < self.opts.newton_tol {
+                return Ok((x, it, cond));
+            }
+            let svd = a.svd(true, true);
+            let eps = 1e-13 * svd.singular_values.max();
+            cond = svd.singular_values.max() / svd.singular_values.min().max(1e-300);
+            let Ok(dx) = svd.solve(&b, eps) else {
+                return Err(CorrectorFailure::Diverged);
+            };
+            if !dx.iter().all(|v| v.is_finite()) || dx.norm() > 0.5 {
+                return Err(CorrectorFailure::Diverged);
+            }
+            for i in 0..7 {
+                x[i] -= dx[i];
+            }
+            // Least squares stalls at the rounding floor of the overdetermined system.
+            if dx.norm() < 1e-10 && b.amax() < 1e2 * self.opts.newton_tol {
+                return Ok((x, it + 1, cond));
+            }
+        }
+        Err(CorrectorFailure::NotConverged)
+    }
+
+    /// Unit tangent at a converged `x`, oriented along `prev`.
+    pub fn tangent(&self, x: &Unknowns, prev: &Unknowns) -> Unknowns {
+        let (j, _) = self.linearize(x);
+        let phase = self.phase(x);
+        let rows = 7 + usize::from(phase.is_some());
+        let mut a = DMatrix::zeros(rows, 7);
+        let mut b = DVector::zeros(rows);
+        a.view_mut((0, 0), (6, 7)).copy_from(&j);
+        a.row_mut(6).copy_from(&prev.transpose());
+        b[6] = 1.0;
+        if let Some(p) = &phase {
+            a.row_mut(7).copy_from(&p.transpose());
+        }
+        let svd = a.svd(true, true);
+        let eps = 1e-13 * svd.singular_values.max();
+        let t = svd
+            .solve(&b, eps)
+            .map(|t| Unknowns::from_iterator(t.iter().copied()))
+            .unwrap_or(*prev);
+        let n = t.norm();
+        if n > 0.0 && n.is_finite() {
+            let t = t / n;
+            if t.dot(prev) < 0.0 { -t } else { t }
+        } else {
+            *prev
+        }
+    }
+
+    /// The null direction at a bifurcation `x` besides the branch tangent `tangent`.
+    pub fn other_direction(&self, x: &Unknowns, tangent: &Unknowns) -> Option<Unknowns> {
+        let (j, _) = self.linearize(x);
+        let phase = self.phase(x);
+        let rows = 7 + usize::from(phase.is_some());
+        let mut a = DMatrix::zeros(rows.max(7), 7);
+        a.view_mut((0, 0), (6, 7)).copy_from(&j);
+        if let Some(p) = &phase {
+            a.row_mut(6).copy_from(&p.transpose());
+        }
+        let svd = a.svd(false, true);
+        let vt = svd.v_t?;
+        let sv = &svd.singular_values;
+        let mut order: Vec<usize> = (0..sv.len()).collect();
+        order.sort_by(|&i, &k| sv[i].total_cmp(&sv[k]));
+        // Of the two smallest right singular vectors, take the one least along the tangent
+        // and remove its tangent part.
+        let mut best: Option<Unknowns> = None;
+        for &i in order.iter().take(2) {
+            let v = Unknowns::from_iterator(vt.row(i).iter().copied());
+            let w = v - tangent * tangent.dot(&v);
+            if best.is_none_or(|b| w.norm() > b.norm()) {
+                best = Some(w);
+            }
+        }
+        best.and_then(|w| {
+            let n = w.norm();
+            (n > 0.3).then(|| w / n)
+        })
+    }
+
+    /// Full measurement of a converged point.
+    pub fn measure(&self, x: &Unknowns, tangent: Unknowns, wr: f64) -> Solved {
+        let shot = self.rod.shoot(&x6(x), Detail::Full);
+        let point = point_of(&shot, x, wr, self.rod.length_m);
+        let planar = is_planar(&shot.nodes, self.rod.length_m);
+        Solved {
+            x: *x,
+            tangent,
+            point,
+            nodes: shot.nodes,
+            planar,
+        }
+    }
+
+    /// Writhe of `b` continued from `a` by Fuller's formula.
+    pub fn writhe_from(&self, a: &Solved, b_nodes: &[ShapeNode]) -> f64 {
+        let t0: Vec<_> = a.nodes.iter().map(ShapeNode::tangent).collect();
+        let d0: Vec<_> = a.nodes.iter().map(ShapeNode::tangent_derivative).collect();
+        let t1: Vec<_> = b_nodes.iter().map(ShapeNode::tangent).collect();
+        let d1: Vec<_> = b_nodes.iter().map(ShapeNode::tangent_derivative).collect();
+        let h = self.rod.length_m / self.rod.steps as f64;
+        a.point.wr + writhe_change(&t0, &d0, &t1, &d1, h)
+    }
+
+    /// Solves from `a` a step `h` along its tangent and measures it.
+    fn step_from(&self, a: &Solved, h: f64) -> Result<(Solved, usize, f64), CorrectorFailure> {
+        let pred = a.x + a.tangent * h;
+        let (x, iters, cond) = self.correct(&pred, &a.tangent)?;
+        let tangent = self.tangent(&x, &a.tangent);
+        let mut s = self.measure(&x, tangent, 0.0);
+        s.point.wr = self.writhe_from(a, &s.nodes);
+        Ok((s, iters, cond))
+    }
+
+    /// Traces a branch from `start` (converged, with its tangent) until an end condition.
+    /// `on_point` sees every point (with its shape) as it is accepted; only the last
+    /// point's shape is kept afterwards.
+    pub fn trace(&self, start: Solved, on_point: &mut dyn FnMut(&Solved)) -> Traced {
+        let o = self.opts;
+        on_point(&start);
+        let mut points = vec![start];
+        let mut special = Vec::new();
+        let mut h = o.initial_step;
+        let end = loop {
+            let a = points.last().expect("a branch has its start");
+            if points.len() >= o.max_points {
+                break BranchEnd::PointLimit;
+            }
+            // Sample the branch finely enough in d and P.
+            let resolution = (o.d_resolution / a.tangent[6].abs().max(1e-12))
+                .min(o.p_resolution / a.tangent[5].abs().max(1e-12));
+            let mut step = h.min(resolution);
+            // Step over d = 1, where the static problem is singular unless the loop is a
+            // circle: land 0.012 beyond it.
+            let (d_a, td) = (a.x[6], a.tangent[6]);
+            let d_pred = d_a + td * step;
+            if td.abs() > 0.05 && (d_a - 1.0).abs() > 0.012 && (d_pred - 1.0).abs() < 0.012 {
+                step = (1.0 + 0.012 * td.signum() - d_a) / td;
+            }
+            match self.step_from(a, step) {
+                Ok((b, iters, cond)) => {
+                    if iters <= 3 {
+                        h = (h * 1.4).min(o.max_step);
+                    } else if iters >= 6 {
+                        h *= 0.6;
+                    }
+                    let mut met = None;
+                    if let Some(found) = self.detect(a, &b, step) {
+                        let duplicate = special.iter().any(|l: &Located| {
+                            (l.at.point.d - found.at.point.d).abs() < 1e-6
+                                && (l.at.point.p - found.at.point.p).abs() < 1e-6
+                        });
+                        if found.kind == SpecialKind::Bifurcation
+                            && found.at.point.unstable_modes == a.point.unstable_modes
+                            && b.point.unstable_modes == a.point.unstable_modes
+                        {
+                            met = Some(found.at.point.d);
+                        }
+                        if !duplicate {
+                            special.push(found);
+                        }
+                    }
+                    if let Some(d) = met {
+                        on_point(&b);
+                        points.push(b);
+                        break BranchEnd::MetParent { d };
+                    }
+                    let (d, p) = (b.point.d, b.point.p);
+                    if cond > MAX_CONDITION {
+                        on_point(&b);
+                        points.push(b);
+                        break BranchEnd::IllConditioned { d };
+                    }
+                    let closed = points.len() > 10 && (b.x - points[0].x).norm() < 0.5 * step;
+                    on_point(&b);
+                    if let Some(last) = points.last_mut() {
+                        last.nodes = Vec::new();
+                    }
+                    points.push(b);
+                    if !(0.0..=o.d_max).contains(&d) {
+                        break BranchEnd::DOutOfRange;
+                    }
+                    if p.abs() > o.max_abs_tension {
+                        break BranchEnd::TensionLimit;
+                    }
+                    if closed {
+                        break BranchEnd::Closed;
+                    }
+                }
+                Err(_) => {
+                    h = step * 0.5;
+                    if h < o.min_step {
+                        break BranchEnd::StepTooSmall { d: a.x[6] };
+                    }
+                }
+            }
+        };
+        Traced {
+            points,
+            special,
+            end,
+        }
+    }
+
+    /// Compares consecutive points `a` → `b` (a step `h` apart) and locates a fold or a
+    /// bifurcation between them.
+    fn detect(&self, a: &Solved, b: &Solved, h: f64) -> Option<Located> {
+        // Near d = 1 the index changes through the singular figure-eight, not a bifurcation.
+        if (a.x[6] - 1.0).abs() < 0.03 || (b.x[6] - 1.0).abs() < 0.03 {
+            return None;
+        }
+        let key = |s: &Solved| (s.point.unstable_modes, s.tangent[6] > 0.0);
+        let (ka, kb) = (key(a), key(b));
+        if ka == kb {
+            return None;
+        }
+        let kind = if ka.0 != kb.0 && ka.1 != kb.1 {
+            SpecialKind::Fold
+        } else {
+            SpecialKind::Bifurcation
+        };
+        // Bisection on the arclength from a: the last point on a's side.
+        let (mut lo, mut hi) = (0.0, h);
+        let mut at = a.clone();
+        for _ in 0..30 {
+            let mid = 0.5 * (lo + hi);
+            match self.step_from(a, mid) {
+                Ok((m, _, _)) => {
+                    if key(&m) == ka {
+                        lo = mid;
+                        at = m;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                Err(_) => break,
+            }
+            if hi - lo < 1e-9 {
+                break;
+            }
+        }
+        let other = match kind {
+            SpecialKind::Bifurcation => self.other_direction(&at.x, &at.tangent),
+            SpecialKind::Fold => None,
+        };
+        Some(Located { kind, at, other })
+    }
+}
+
+/// The normalized observables of a shot at unknowns `x`.
+pub(crate) fn point_of(shot: &Shot, x: &Unknowns, wr: f64, length_m: f64) -> BranchPoint {
+    BranchPoint {
+        d: x[6],
+        p: x[5],
+        t: x[2],
+        u: shot.bending_energy + shot.torsion_energy,
+        u_b: shot.bending_energy,
+        u_t: shot.torsion_energy,
+        phi: loop_angle(&shot.nodes, length_m),
+        tw: shot.twist_turns,
+        wr,
+        unstable_modes: shot.conjugate_points,
+    }
+}
+
+/// Loop angle φ (eq. 22) of a shape: the angle between the clamp axis e3 and the tangent at
+/// the point farthest from it, located between nodes by a parabola through the distances.
+pub fn loop_angle(nodes: &[ShapeNode], length_m: f64) -> f64 {
+    if nodes.len() < 3 {
+        return 0.0;
+    }
+    let z = Vector3::z();
+    let dist: Vec<f64> = nodes.iter().map(|n| z.cross(&n.position).norm()).collect();
+    let k = (1..nodes.len() - 1)
+        .max_by(|&i, &j| dist[i].total_cmp(&dist[j]))
+        .unwrap_or(1);
+    if dist[k] < 1e-9 * length_m {
+        return 0.0;
+    }
+    let (dm, d0, dp) = (dist[k - 1], dist[k], dist[k + 1]);
+    let curv = dm - 2.0 * d0 + dp;
+    let u = if curv < 0.0 {
+        (0.5 * (dm - dp) / curv).clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
+    let (t0, t1) = if u >= 0.0 {
+        (nodes[k].tangent(), nodes[k + 1].tangent())
+    } else {
+        (nodes[k].tangent(), nodes[k - 1].tangent())
+    };
+    let t = t0 + (t1 - t0) * u.abs();
+    (z.dot(&t) / t.norm()).clamp(-1.0, 1.0).acos()
+}
+
+/// True when the centerline lies in one plane through the clamp axis (to 1e-6 L).
+pub(crate) fn is_planar(nodes: &[ShapeNode], length_m: f64) -> bool {
+    let lateral = |n: &ShapeNode| (n.position.x, n.position.y);
+    let Some(far) = nodes
+        .iter()
+        .map(lateral)
+        .max_by(|a, b| (a.0.hypot(a.1)).total_cmp(&b.0.hypot(b.1)))
+    else {
+        return true;
+    };
+    let norm = far.0.hypot(far.1);
+    if norm < 1e-9 * length_m {
+        return true;
+    }
+    let (ux, uy) = (far.0 / norm, far.1 / norm);
+    nodes.iter().all(|n| {
+        let (x, y) = lateral(n);
+        (ux * y - uy * x).abs() < 1e-6 * length_m
+    })
+}
