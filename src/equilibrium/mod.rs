@@ -105,6 +105,12 @@ pub enum EquilibriumError {
         /// Why it was refused.
         reason: String,
     },
+    /// Newton did not converge at a fixed end shortening.
+    #[error("no equilibrium converged at d = {d} from the given guess")]
+    NotConverged {
+        /// The end shortening asked for.
+        d: f64,
+    },
     /// The straight rod does not buckle in the scanned range of tension.
     #[error("the straight rod has no buckling load for P in [{lo}, {hi}] (twist {twist} turns)")]
     NoOnset {
@@ -328,6 +334,50 @@ fn first_point(tracer: &Tracer<'_>, at: &Solved, dir: &Unknowns) -> Option<Solve
     let mut first = tracer.measure(&x, tangent, 0.0);
     first.point.wr = tracer.writhe_from(at, &first.nodes);
     Some(first)
+}
+
+/// The scaled unknowns x (eq. 13/15 units: M0 L/(2πA), F L²/(4π²A)) of a shape, read off
+/// its first node (where body and inertial frames coincide).
+pub fn unknowns_of(rod: &RodParams, nodes: &[ShapeNode]) -> Option<[f64; 6]> {
+    let n = nodes.first()?;
+    let srod = StaticRod::new(rod, 1);
+    let (ms, fs) = (srod.moment_scale(), srod.force_scale());
+    let (q, f) = (n.moment, n.force);
+    Some([q.x / ms, q.y / ms, q.z / ms, f.x / fs, f.y / fs, f.z / fs])
+}
+
+/// The equilibrium at exactly end shortening `d`, by Newton from the unknowns `guess`
+/// (e.g. [`unknowns_of`] a nearby branch point): its observables and shape. The writhe is
+/// the Gauss integral of the centerline closed along the clamp axis (meaningful for d < 1).
+///
+/// # Errors
+/// Invalid rod or options, or no convergence from `guess`.
+pub fn solve_at(
+    rod: &RodParams,
+    twist_turns: f64,
+    opts: &ContinuationOptions,
+    guess: &[f64; 6],
+    d: f64,
+) -> Result<(BranchPoint, Vec<ShapeNode>), EquilibriumError> {
+    rod.validate()?;
+    check_options(opts)?;
+    let srod = StaticRod::new(rod, opts.steps);
+    let tracer = Tracer {
+        rod: &srod,
+        clamp: EndClamp { twist_turns },
+        opts,
+    };
+    let mut pred = Unknowns::zeros();
+    pred.fixed_rows_mut::<6>(0).copy_from_slice(guess);
+    pred[6] = d;
+    let along_d = Unknowns::from_column_slice(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+    let (x, _, _) = tracer
+        .correct(&pred, &along_d)
+        .map_err(|_| EquilibriumError::NotConverged { d })?;
+    let mut s = tracer.measure(&x, along_d, 0.0);
+    let positions: Vec<_> = s.nodes.iter().map(|n| n.position).collect();
+    s.point.wr = crate::observe::writhe_gauss(&positions, &nalgebra::Vector3::z());
+    Ok((s.point, s.nodes))
 }
 
 /// Starts a branch at the converged `at` in the direction `dir` and traces it.

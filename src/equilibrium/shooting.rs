@@ -434,7 +434,10 @@ mod tests {
         };
         let (coarse, fine) = (error(100), error(200));
         let order = (coarse / fine).log2();
-        assert!((3.8..4.2).contains(&order), "order {order}: {coarse:e} → {fine:e}");
+        assert!(
+            (3.8..4.2).contains(&order),
+            "order {order}: {coarse:e} → {fine:e}"
+        );
         assert!(fine < 1e-7, "{fine:e}");
     }
 
