@@ -5,8 +5,8 @@
 
 pub mod analytic;
 pub mod bench;
-pub mod equilibrium;
 pub mod cli;
+pub mod equilibrium;
 pub mod figure;
 pub mod geometry;
 pub mod observe;

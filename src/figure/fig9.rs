@@ -1,53 +1,33 @@
-//! `hockle figure N`: the paper's figures regenerated as PNG plus the CSV behind them.
-//!
-//! So far Fig. 9 — the critical end tension P that initiates buckling of the clamped chiral
-//! rod (R = 0) against the coupling factor k_c, first three modes, from eq. 21 (the buckling
-//! condition eq. 14 with the reaction torque T = −k_c (C/A) P of eq. 19–20). The other figures
-//! need the equilibrium branches of issue 4.
+//! Fig. 9: the critical end tension P that initiates buckling of the clamped chiral rod
+//! (R = 0) against the coupling factor k_c, first three modes, from eq. 21 (the buckling
+//! condition eq. 14 with the reaction torque T = −k_c (C/A) P of eq. 19–20).
 
+use super::{FigureOptions, Outcome};
 use crate::analytic;
 use crate::bench::{SERIES_COLORS, register_font};
-use anyhow::Context;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
-
-/// The figures this build can make.
-pub const FIGURES: &[u32] = &[9];
+use std::path::Path;
 
 /// Range of the coupling factor on Fig. 9's axis.
 const FIG9_KC: (f64, f64) = (0.0, 1.0);
 
-/// Writes figure `n` into `out` as `figN.png` and `figN.csv`; returns the two paths.
-pub fn make(
-    n: u32,
-    out: &Path,
-    c_over_a: f64,
-    samples: usize,
-) -> anyhow::Result<(PathBuf, PathBuf)> {
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    match n {
-        9 => fig9(out, c_over_a, samples),
-        other => anyhow::bail!(
-            "figure {other} is not available yet (this build makes figures {:?}; the others need \
-             the equilibrium branches)",
-            FIGURES
-        ),
-    }
-}
-
-fn fig9(out: &Path, c_over_a: f64, samples: usize) -> anyhow::Result<(PathBuf, PathBuf)> {
+/// Writes `fig9.png` and `fig9.csv`.
+pub(super) fn fig9(opts: &FigureOptions) -> anyhow::Result<Outcome> {
+    let (out, c_over_a, samples) = (opts.out.as_path(), opts.c_over_a, opts.samples);
     let curve = analytic::chiral_buckling_curve(FIG9_KC.0, FIG9_KC.1, samples, c_over_a);
     let csv_path = out.join("fig9.csv");
     let mut text = String::from("k_c,P_mode1,P_mode2,P_mode3\n");
     for (k, p) in &curve {
         let _ = writeln!(text, "{k:.6},{:.10},{:.10},{:.10}", p[0], p[1], p[2]);
     }
-    std::fs::write(&csv_path, text)
-        .with_context(|| format!("cannot write {}", csv_path.display()))?;
+    super::csv::write_text(&csv_path, &text)?;
     let png_path = out.join("fig9.png");
     plot_fig9(&png_path, &curve, c_over_a)
         .map_err(|reason| anyhow::anyhow!("cannot draw {}: {reason}", png_path.display()))?;
-    Ok((png_path, csv_path))
+    Ok(Outcome {
+        files: vec![png_path, csv_path],
+        notes: Vec::new(),
+    })
 }
 
 fn plot_fig9(path: &Path, curve: &[(f64, [f64; 3])], c_over_a: f64) -> Result<(), String> {
