@@ -63,6 +63,28 @@ fn unknown_figures_fail_naming_the_available_ones() {
     );
 }
 
+/// On Linux no dx12 backend is compiled in, so `WGPU_BACKEND=dx12` leaves no adapter: the
+/// rendering figures must say so (before running anything) instead of panicking.
+#[cfg(target_os = "linux")]
+#[test]
+fn rendering_figures_fail_clearly_without_an_adapter() {
+    for n in ["5", "10"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_hockle"))
+            .args(["figure", n, "--reduced", "--out"])
+            .arg(std::env::temp_dir().join(format!("hockle-fig{n}-no-adapter")))
+            .env("WGPU_BACKEND", "dx12")
+            .output()
+            .expect("hockle runs");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains(&format!("figure {n} failed")) && err.contains("no GPU adapter"),
+            "{err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
+
 /// The PNG at `path` decodes, has the given size (if any) and is not one flat colour.
 fn assert_drawn(path: &Path, size: Option<(u32, u32)>) {
     let img = image::open(path)

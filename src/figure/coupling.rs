@@ -70,6 +70,7 @@ fn run_loop(k_c: f64, opts: &FigureOptions) -> anyhow::Result<Loop> {
 
 /// Writes `fig10.png`, `fig10.csv` (φ(d)) and `fig10_a.csv` (the centerlines of panel (a)).
 pub(super) fn fig10(opts: &FigureOptions) -> anyhow::Result<Outcome> {
+    let mut renderer = snapshots::renderer()?;
     let loops = super::parallel(&FIG10_KC, |&k| run_loop(k, opts))?;
     let cell = if opts.reduced { (220, 200) } else { (500, 420) };
     let caption_h = if opts.reduced { 20 } else { 28 };
@@ -83,7 +84,7 @@ pub(super) fn fig10(opts: &FigureOptions) -> anyhow::Result<Outcome> {
         .map(|s| (*s, &oblique))
         .chain(shots.iter().map(|s| (*s, &axial)))
         .collect();
-    let images = snapshots::render(&jobs, cell)?;
+    let images = snapshots::render(&mut renderer, &jobs, cell)?;
 
     let title_h = 34;
     let row_h = cell.1 + caption_h;

@@ -570,8 +570,10 @@ mod tests {
             }],
             ..Panel::default()
         };
-        let mut canvas = Canvas::new(400, 300);
+        let mut canvas = Canvas::new(900, 400);
         canvas.draw_row(&[&panel, &panel]).expect("draws");
         assert!(canvas.pixels.iter().any(|&v| v < 100));
+        // For a look: every layer kind in one picture.
+        let _ = canvas.save(&std::env::temp_dir().join("hockle-plot-layers.png"));
     }
 }

@@ -38,6 +38,15 @@ pub const ALONG_AXIS: Direction = Direction {
     pitch_rad: 1.5,
 };
 
+/// Serializes device creation and drawing across the figures that `all` runs in parallel
+/// (Fig. 5 and 10): one software rasterizer is busy enough, and concurrent device setup
+/// need not be exercised.
+static GPU_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
+    GPU_LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn vec3(p: &[f64; 3]) -> Vec3 {
     Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)
 }
@@ -79,21 +88,32 @@ pub fn shared_view(
     }
 }
 
-/// Renders each `(snapshot, view)` offscreen at `size` on one renderer.
+/// An offscreen renderer, made before the runs so that a machine without any adapter
+/// fails at once.
 ///
 /// # Errors
-/// No GPU adapter (the message says how to install lavapipe), or a failed render.
+/// No GPU adapter (the message says how to install lavapipe).
+pub fn renderer() -> anyhow::Result<Renderer> {
+    let _guard = gpu_lock();
+    let gpu = GpuContext::new_headless()
+        .context("this figure renders the rod offscreen and needs a GPU adapter")?;
+    Ok(Renderer::new(gpu))
+}
+
+/// Renders each `(snapshot, view)` offscreen at `size` on `renderer`.
+///
+/// # Errors
+/// A failed render (naming the snapshot).
 pub fn render(
+    renderer: &mut Renderer,
     jobs: &[(&RodSnapshot, &ViewSettings)],
     size: (u32, u32),
 ) -> anyhow::Result<Vec<image::RgbaImage>> {
-    let gpu = GpuContext::new_headless()
-        .context("this figure renders the rod offscreen and needs a GPU adapter")?;
-    let mut renderer = Renderer::new(gpu);
+    let _guard = gpu_lock();
     jobs.iter()
         .enumerate()
         .map(|(i, (snap, view))| {
-            snapshot_image(&mut renderer, snap, size, view)
+            snapshot_image(renderer, snap, size, view)
                 .with_context(|| format!("cannot render snapshot {}", i + 1))
         })
         .collect()

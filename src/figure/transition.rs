@@ -28,6 +28,7 @@ fn five_instants(start: usize, end: usize, len: usize) -> [usize; 5] {
 
 /// Writes `fig5.png` and `fig5.csv`.
 pub(super) fn fig5(opts: &FigureOptions) -> anyhow::Result<Outcome> {
+    let mut renderer = snapshots::renderer()?;
     let scene = dynamic::preset_scene("fig4", opts, |_| {})?;
     let mut snaps: Vec<RodSnapshot> = Vec::new();
     let samples = dynamic::run(&scene, |sim, _| {
@@ -46,7 +47,7 @@ pub(super) fn fig5(opts: &FigureOptions) -> anyhow::Result<Outcome> {
     let width = cell.0 * 5;
     let view = snapshots::shared_view(&chosen, cell, SIDE, true);
     let jobs: Vec<_> = chosen.iter().map(|s| (*s, &view)).collect();
-    let images = snapshots::render(&jobs, cell)?;
+    let images = snapshots::render(&mut renderer, &jobs, cell)?;
 
     let mut canvas = Canvas::new(width, cell.1 + caption_h + plot_h + 40);
     canvas
