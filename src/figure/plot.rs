@@ -188,23 +188,29 @@ impl Panel {
             .map_err(|e| err(&e))?;
         let mut any_label = false;
         for c in &self.curves {
-            let pts: Vec<(f64, f64)> = c
-                .points
-                .iter()
-                .copied()
-                .filter(|p| p.0.is_finite() && p.1.is_finite())
-                .collect();
-            if pts.is_empty() {
-                continue;
-            }
+            let runs = clip_runs(&c.points, (y0, y1));
+            let Some(first) = runs.first() else { continue };
             let style = c.color.stroke_width(c.width);
+            let draw = |chart: &mut ChartContext<'_, _, _>, pts: Vec<(f64, f64)>| {
+                if c.dashed {
+                    chart.draw_series(DashedLineSeries::new(pts, 7, 5, style))
+                } else {
+                    chart.draw_series(LineSeries::new(pts, style))
+                }
+                .map(|_| ())
+                .map_err(|e| err(&e))
+            };
+            for run in &runs[1..] {
+                draw(&mut chart, run.clone())?;
+            }
+            // The legend entry goes with the first run.
             let anno = if c.dashed {
                 chart
-                    .draw_series(DashedLineSeries::new(pts, 7, 5, style))
+                    .draw_series(DashedLineSeries::new(first.clone(), 7, 5, style))
                     .map_err(|e| err(&e))?
             } else {
                 chart
-                    .draw_series(LineSeries::new(pts, style))
+                    .draw_series(LineSeries::new(first.clone(), style))
                     .map_err(|e| err(&e))?
             };
             if let Some(label) = &c.label {
@@ -213,10 +219,8 @@ impl Panel {
                 if c.dashed {
                     anno.legend(move |(x, y)| {
                         EmptyElement::at((x, y))
-                            + PathElement::new(
-                                vec![(0, 0), (7, 0), (7, 0), (12, 0), (12, 0), (20, 0)],
-                                style,
-                            )
+                            + PathElement::new(vec![(0, 0), (8, 0)], style)
+                            + PathElement::new(vec![(13, 0), (21, 0)], style)
                     });
                 } else {
                     anno.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
@@ -272,6 +276,45 @@ impl Panel {
         }
         Ok(())
     }
+}
+
+/// The parts of the polyline `points` inside `y0 ≤ y ≤ y1` (non-finite points dropped), each
+/// run ending on the boundary where the line leaves the band (plotters would otherwise draw
+/// the outside part flattened along the frame).
+fn clip_runs(points: &[(f64, f64)], (y0, y1): (f64, f64)) -> Vec<Vec<(f64, f64)>> {
+    let inside = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite() && p.1 >= y0 && p.1 <= y1;
+    let cross = |a: (f64, f64), b: (f64, f64)| {
+        let y = if b.1 > y1 || a.1 > y1 { y1 } else { y0 };
+        let f = if b.1 != a.1 {
+            (y - a.1) / (b.1 - a.1)
+        } else {
+            0.0
+        };
+        (a.0 + f * (b.0 - a.0), y)
+    };
+    let mut runs = Vec::new();
+    let mut run: Vec<(f64, f64)> = Vec::new();
+    let mut prev: Option<(f64, f64)> = None;
+    for &p in points {
+        let finite = p.0.is_finite() && p.1.is_finite();
+        match (prev, inside(&p)) {
+            (Some(a), true) if run.is_empty() && finite => run.push(cross(p, a)),
+            (Some(a), false) if !run.is_empty() && finite => {
+                run.push(cross(a, p));
+                runs.push(std::mem::take(&mut run));
+            }
+            (_, false) if !run.is_empty() => runs.push(std::mem::take(&mut run)),
+            _ => {}
+        }
+        if inside(&p) {
+            run.push(p);
+        }
+        prev = finite.then_some(p);
+    }
+    if !run.is_empty() {
+        runs.push(run);
+    }
+    runs
 }
 
 /// Two elements drawn in pixel offsets from an anchor `C`.
@@ -534,6 +577,27 @@ mod tests {
         assert_eq!(markers.len(), 1);
         assert_eq!(markers[0].kind, MarkerKind::Triangle);
         assert_eq!(notes[0].text, "1");
+    }
+
+    #[test]
+    fn curves_leaving_the_band_are_cut_at_its_edge() {
+        let pts = [
+            (0.0, 0.0),
+            (1.0, -2.0),
+            (2.0, -20.0),
+            (3.0, -1.0),
+            (4.0, 0.5),
+        ];
+        let runs = clip_runs(&pts, (-10.0, 1.0));
+        assert_eq!(runs.len(), 2);
+        assert_eq!(runs[0].len(), 3);
+        assert!((runs[0][2].1 + 10.0).abs() < 1e-12);
+        assert!((runs[1][0].1 + 10.0).abs() < 1e-12 && runs[1][0].0 > 2.0);
+        assert_eq!(runs[1].last(), Some(&(4.0, 0.5)));
+        assert_eq!(
+            clip_runs(&[(0.0, f64::NAN), (1.0, 0.0)], (-1.0, 1.0)),
+            [vec![(1.0, 0.0)]]
+        );
     }
 
     #[test]
