@@ -412,7 +412,12 @@ fn passing(rows: &[(f64, f64, f64, f64)], d: f64) -> (f64, f64) {
 }
 
 /// A preset, its branches, how far to sweep, and (branch, d) pairs to compare at.
-type Case = (&'static str, &'static Traced, f64, &'static [(&'static str, f64)]);
+type Case = (
+    &'static str,
+    &'static Traced,
+    f64,
+    &'static [(&'static str, f64)],
+);
 
 #[test]
 fn quasi_static_runs_follow_the_stable_branches() {
