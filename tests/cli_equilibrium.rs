@@ -75,11 +75,19 @@ fn equilibrium_rejects_what_it_cannot_trace_with_a_named_reason() {
     std::fs::write(&scene, "[rod]\nintrinsic_curvature = [1.0, 0.0, 0.0]\n").expect("scene");
     let cases: Vec<(Vec<&str>, &str)> = vec![
         (vec!["--modes", "0"], "modes"),
-        (vec![scene.to_str().expect("path")], "rod.intrinsic_curvature"),
+        (
+            vec![scene.to_str().expect("path")],
+            "rod.intrinsic_curvature",
+        ),
         (vec!["--twist", "nan"], "twist"),
     ];
     for (extra, expected) in cases {
-        let mut args = vec!["equilibrium", "--quiet", "--csv", csv.to_str().expect("path")];
+        let mut args = vec![
+            "equilibrium",
+            "--quiet",
+            "--csv",
+            csv.to_str().expect("path"),
+        ];
         args.extend(extra.iter().copied());
         let out = hockle(&args);
         let stderr = String::from_utf8_lossy(&out.stderr);

@@ -496,3 +496,43 @@ fn fast_sweeps_jump_beyond_the_equilibrium_bifurcation() {
     assert!(d_up > d_b0 + 0.05, "{d_up} vs {d_b0}");
     assert!(d_down < d_b1 - 0.02, "{d_down} vs {d_b1}");
 }
+
+#[test]
+fn anisotropic_rod_buckles_about_its_weak_axis_as_a_scaled_elastica() {
+    // A1 = 1.2 A2: no rotational symmetry, so no phase condition; the first branch is the
+    // elastica bending about a1's weak partner, P = (A2/A) P_elastica(d) with A the mean
+    // reference stiffness, and the second load is the stiff axis's Euler load.
+    let base = RodParams::default();
+    let a = base.reference_bending_stiffness();
+    let (a1, a2) = (1.2 * a / 1.1, a / 1.1);
+    let rod = RodParams {
+        bending_stiffness_1: a1.into(),
+        bending_stiffness_2: a2.into(),
+        ..base
+    };
+    let opts = ContinuationOptions {
+        max_branches: 2,
+        d_max: 0.9,
+        ..ContinuationOptions::default()
+    };
+    let (set, report) = equilibrium::trace(&rod, 0.0, &opts).expect("trace");
+    let aref = rod.reference_bending_stiffness();
+    println!("anisotropic onsets {:?}", report.onsets);
+    assert!(
+        (report.onsets[0] + a2 / aref).abs() < 1e-8,
+        "{:?}",
+        report.onsets
+    );
+    assert!(
+        (report.onsets[1] + a1 / aref).abs() < 1e-8,
+        "{:?}",
+        report.onsets
+    );
+    let first = &set.branches[0];
+    let mut worst: f64 = 0.0;
+    for p in first.points.iter().filter(|p| (0.01..=0.85).contains(&p.d)) {
+        worst = worst.max((p.p - a2 / aref * analytic::elastica_tension_at(p.d)).abs());
+    }
+    println!("anisotropic weak-axis branch vs scaled elastica: {worst:.2e}");
+    assert!(worst < 1e-6, "{worst:e}");
+}
