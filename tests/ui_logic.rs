@@ -221,7 +221,11 @@ fn panels_lay_out_headlessly_and_send_nothing_untouched() {
             let cmds = hockle::ui::panels::controls_ui(ui, &mut c);
             assert!(cmds.is_empty(), "untouched controls sent {cmds:?}");
             hockle::ui::panels::readouts_ui(ui, app.frame.as_deref());
-            hockle::ui::plots::plots_ui(ui, &app.history);
+            hockle::ui::plots::plots_ui(
+                ui,
+                &app.history,
+                &hockle::ui::equilibria::BranchStatus::Idle,
+            );
         });
         out.textures_delta.clear(); // no painter here
     }

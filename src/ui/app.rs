@@ -3,6 +3,7 @@
 //! 3-D view.
 
 use super::controls::Controls;
+use super::equilibria::{BranchStatus, Equilibria};
 use super::panels::{self, ExportAction, ExportChoice, ViewChoice};
 use super::plots::{self, PlotHistory};
 use super::presets;
@@ -10,12 +11,14 @@ use super::viewport::Viewport3d;
 use crate::observe::{CSV_HEADER, Observables};
 use crate::render::headless::{ViewSettings, snapshot_image};
 use crate::render::png_writer::PngWriter;
+use crate::rod::RodParams;
 use crate::scenario::Scene;
 use crate::sim_thread::{Command, SimFrame, SimHandle};
 use egui::mutex::RwLock;
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 /// Rows of observables kept for "Save CSV".
 const MAX_ROWS: usize = 2_000_000;
@@ -41,6 +44,10 @@ pub struct ViewerApp {
     pub rows: Vec<Observables>,
     /// Live control values.
     pub controls: Controls,
+    /// The scene's rod (its coupling is replaced by the live k_c for the equilibria).
+    pub rod: RodParams,
+    /// Equilibrium branches of the live R and k_c, traced in the background.
+    pub equilibria: Equilibria,
     /// The preset picked in the scene panel.
     pub preset: String,
     /// 3-D view options.
@@ -67,6 +74,8 @@ impl ViewerApp {
             history: PlotHistory::new(),
             rows: Vec::new(),
             controls: Controls::from_scene(scene),
+            rod: scene.rod.clone(),
+            equilibria: Equilibria::new(),
             preset: scene.name.clone(),
             view: ViewChoice::default(),
             export: ExportChoice::default(),
@@ -146,6 +155,7 @@ impl ViewerApp {
                         match presets::preset(&name) {
                             Ok(scene) => {
                                 self.controls = Controls::from_scene(&scene);
+                                self.rod = scene.rod.clone();
                                 self.sync_controls = true;
                                 cmds.push(Command::Reset(Box::new(scene)));
                                 if let Some(v) = self.viewport.as_mut() {
@@ -173,13 +183,23 @@ impl ViewerApp {
                     }
                 });
             });
+        let branches = self.equilibria.update(
+            &self.rod,
+            self.controls.twist_target_turns,
+            self.controls.coupling,
+            Instant::now(),
+        );
+        if branches == BranchStatus::Pending {
+            // Come back when the debounce ends and to pick up the worker's answer.
+            ui.ctx().request_repaint_after(Duration::from_millis(50));
+        }
         egui::Panel::right("readouts")
             .resizable(true)
             .default_size(380.0)
             .show(ui, |ui| {
                 panels::readouts_ui(ui, self.frame.as_deref());
                 ui.separator();
-                plots::plots_ui(ui, &self.history);
+                plots::plots_ui(ui, &self.history, &branches);
             });
         let error = self.frame.as_ref().and_then(|f| f.error.clone());
         if let Some(err) = error {

@@ -12,8 +12,8 @@
 //! snapshot, no camera move) is not redrawn at all — egui reuses the texture. A paint
 //! callback would draw inside egui's pass and need its own MSAA/depth handling there.
 //!
-//! Threads: the simulation runs in [`crate::sim_thread`]; the window thread never waits
-//! on a step. Frames are drawn only on input, a new snapshot or an egui request.
+//! Threads: the simulation runs in [`crate::sim_thread`], the equilibrium traces in
+//! [`equilibria`]'s worker; the window thread never waits on a step or a trace. Frames are drawn only on input, a new snapshot or an egui request.
 //!
 //! The panels are plain `*_ui(ui: &mut egui::Ui, …)` functions ([`panels`], [`plots`]) over
 //! window-free state ([`app::ViewerApp`], [`controls::Controls`]).
@@ -22,6 +22,7 @@ pub mod app;
 pub mod controls;
 pub mod demo;
 pub mod elastica;
+pub mod equilibria;
 pub mod panels;
 pub mod plots;
 pub mod presets;

@@ -1,17 +1,21 @@
-//! Live plots: P vs d over the analytic elastica (R = 0), and the energies vs t; sweeps up
-//! and down drawn in different colours so hysteresis shows.
+//! Live plots: P vs d over the equilibrium branches of the live R and k_c (the analytic
+//! elastica of R = 0 while there are none), and the energies vs t; sweeps up and down drawn
+//! in different colours so hysteresis shows.
 
 use super::elastica;
+use super::equilibria::{BranchPlot, BranchStatus};
 use crate::observe::Observables;
 use crate::sim_thread::HistoryEntry;
 use crate::snapshot::SweepDirection;
 use egui::Color32;
-use egui_plot::{Legend, Line, Plot, PlotPoints};
+use egui_plot::{Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points, Text};
 
 /// Colour of sweeps with d increasing.
 pub const UP_COLOR: Color32 = Color32::from_rgb(80, 160, 255);
 /// Colour of sweeps with d decreasing.
 pub const DOWN_COLOR: Color32 = Color32::from_rgb(255, 140, 40);
+/// Colour of the equilibrium branches (the paper draws them red).
+pub const BRANCH_COLOR: Color32 = Color32::from_rgb(210, 95, 95);
 
 /// A stretch of one sweep direction.
 #[derive(Clone, Debug, Default)]
@@ -108,9 +112,49 @@ impl PlotHistory {
     }
 }
 
-/// The two plots, stacked, sharing the available height.
-pub fn plots_ui(ui: &mut egui::Ui, history: &PlotHistory) {
-    let h = (ui.available_height() * 0.5 - 8.0).max(80.0);
+/// Draws the equilibrium branches into the P–d plot: stable runs solid, unstable dashed,
+/// thinner than the live trace; triangles at the bifurcations; each branch's label at its
+/// last point.
+fn branches_ui(plot: &mut egui_plot::PlotUi<'_>, branches: &BranchPlot) {
+    for run in &branches.runs {
+        let (name, style) = if run.stable {
+            ("equilibria stable", LineStyle::Solid)
+        } else {
+            ("equilibria unstable", LineStyle::dashed_loose())
+        };
+        plot.line(
+            Line::new(name, PlotPoints::from(run.points.clone()))
+                .color(BRANCH_COLOR)
+                .width(1.2)
+                .style(style),
+        );
+    }
+    if !branches.bifurcations.is_empty() {
+        plot.points(
+            Points::new(
+                "bifurcation",
+                PlotPoints::from(branches.bifurcations.clone()),
+            )
+            .shape(MarkerShape::Up)
+            .filled(true)
+            .radius(4.0)
+            .color(BRANCH_COLOR),
+        );
+    }
+    for (label, [d, p]) in &branches.labels {
+        plot.text(
+            Text::new("", PlotPoint::new(*d, *p), label.as_str())
+                .color(BRANCH_COLOR)
+                .anchor(egui::Align2::LEFT_BOTTOM),
+        );
+    }
+}
+
+/// The two plots, stacked, sharing the available height. The P–d plot shows the equilibrium
+/// branches of `branches` when ready, else the analytic elastica (R = 0), and a line under
+/// it while the branches are traced or when tracing failed.
+pub fn plots_ui(ui: &mut egui::Ui, history: &PlotHistory, branches: &BranchStatus) {
+    let h = (ui.available_height() * 0.5 - 24.0).max(80.0);
     ui.label("end tension P vs end shortening d");
     Plot::new("p_vs_d")
         .height(h)
@@ -118,11 +162,15 @@ pub fn plots_ui(ui: &mut egui::Ui, history: &PlotHistory) {
         .x_axis_label("d")
         .y_axis_label("P")
         .show(ui, |plot| {
-            plot.line(
-                Line::new("elastica R = 0", PlotPoints::from(history.elastica.clone()))
-                    .color(Color32::from_gray(140))
-                    .width(1.5),
-            );
+            if let BranchStatus::Ready(b) = branches {
+                branches_ui(plot, b);
+            } else {
+                plot.line(
+                    Line::new("elastica R = 0", PlotPoints::from(history.elastica.clone()))
+                        .color(Color32::from_gray(140))
+                        .width(1.5),
+                );
+            }
             let mut named_up = false;
             let mut named_down = false;
             for t in &history.traces {
@@ -145,6 +193,15 @@ pub fn plots_ui(ui: &mut egui::Ui, history: &PlotHistory) {
                 );
             }
         });
+    match branches {
+        BranchStatus::Pending => {
+            ui.small("tracing equilibria…");
+        }
+        BranchStatus::Failed(e) => {
+            ui.small(format!("no equilibrium branches: {e}"));
+        }
+        BranchStatus::Idle | BranchStatus::Ready(_) => {}
+    }
     ui.label("strain energy vs t");
     Plot::new("energies")
         .height(h)

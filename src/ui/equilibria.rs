@@ -1,0 +1,329 @@
+//! The equilibrium branches drawn under the live P–d trace: traced in a background thread for
+//! the current twist R and coupling k_c, cached per (R, k_c), and turned into plot data by a
+//! pure function ([`branch_plot`]).
+//!
+//! The window thread calls [`Equilibria::update`] every frame with the live targets. A target
+//! that is cached is shown at once; one that is not is requested once it has stayed unchanged
+//! for [`DEBOUNCE`] (so dragging a slider does not queue a trace per pixel). The worker takes
+//! only the newest request waiting in its channel, so a stale request never delays a new one.
+
+use crate::equilibrium::{self, BranchSet, ContinuationOptions, SpecialKind};
+use crate::rod::RodParams;
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc::{self, Receiver, Sender};
+use std::time::{Duration, Instant};
+
+/// How long R and k_c must stay unchanged before a trace is requested.
+pub const DEBOUNCE: Duration = Duration::from_millis(300);
+
+/// Branch points with |P| above this (normalized tension, eq. 13) are cut off: the branches
+/// run to P ≈ −12 near d = 1.7, which would squash the live trace's scale.
+pub const P_CLIP: f64 = 12.0;
+
+/// Resolution of the cache key in turns (R) and in k_c.
+const KEY_QUANTUM: f64 = 1e-6;
+
+/// A tracer: rod parameters (with the live k_c) and twist R (turns) to branches, or the
+/// error as text.
+pub type TraceFn = dyn Fn(&RodParams, f64) -> Result<BranchSet, String> + Send + Sync;
+
+/// The tracer the viewer uses: [`equilibrium::trace`] with [`ContinuationOptions::reduced`].
+pub fn reduced_trace(rod: &RodParams, twist_turns: f64) -> Result<BranchSet, String> {
+    equilibrium::trace(rod, twist_turns, &ContinuationOptions::reduced())
+        .map(|(set, _)| set)
+        .map_err(|e| e.to_string())
+}
+
+/// One run of consecutive branch points of the same stability, in plot coordinates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BranchRun {
+    /// Index of the branch in the traced [`BranchSet`].
+    pub branch: usize,
+    /// No unstable direction along the run (drawn solid; unstable runs dashed).
+    pub stable: bool,
+    /// (d, P) points, d as a fraction of L and P normalized (eq. 13).
+    pub points: Vec<[f64; 2]>,
+}
+
+/// What the P–d plot draws of a [`BranchSet`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BranchPlot {
+    /// Stability runs of every branch; consecutive runs of a branch share their end point.
+    pub runs: Vec<BranchRun>,
+    /// (d, P) of every bifurcation point inside the clip band.
+    pub bifurcations: Vec<[f64; 2]>,
+    /// Each branch's label ("1", "2", "O") at its last point inside the clip band.
+    pub labels: Vec<(String, [f64; 2])>,
+}
+
+/// Splits `points` where |P| leaves `p_clip`, ending and starting runs on the band's edge.
+fn clip_runs(points: &[[f64; 2]], p_clip: f64) -> Vec<Vec<[f64; 2]>> {
+    let inside = |q: &[f64; 2]| q[1].is_finite() && q[1].abs() <= p_clip;
+    // Where the segment a→b crosses the band's edge.
+    let cross = |a: [f64; 2], b: [f64; 2]| {
+        let edge = if b[1] > p_clip || a[1] > p_clip {
+            p_clip
+        } else {
+            -p_clip
+        };
+        let s = (edge - a[1]) / (b[1] - a[1]);
+        [a[0] + s * (b[0] - a[0]), edge]
+    };
+    let mut runs = Vec::new();
+    let mut run: Vec<[f64; 2]> = Vec::new();
+    for (i, &q) in points.iter().enumerate() {
+        let prev = i.checked_sub(1).map(|j| points[j]);
+        match (inside(&q), prev) {
+            (true, Some(a)) if run.is_empty() && a[1].is_finite() && q[1].is_finite() => {
+                run.push(cross(a, q));
+                run.push(q);
+            }
+            (true, _) => run.push(q),
+            (false, Some(a)) if !run.is_empty() => {
+                if q[1].is_finite() {
+                    run.push(cross(a, q));
+                }
+                runs.push(std::mem::take(&mut run));
+            }
+            (false, _) => {}
+        }
+    }
+    if !run.is_empty() {
+        runs.push(run);
+    }
+    runs.retain(|r| r.len() >= 2);
+    runs
+}
+
+/// The plot data of `set`: each branch cut into runs of equal stability (each run shares its
+/// end point with the next, so a branch stays connected), then clipped to |P| ≤ `p_clip`; the
+/// bifurcation points and the branch labels inside the band.
+pub fn branch_plot(set: &BranchSet, p_clip: f64) -> BranchPlot {
+    let mut out = BranchPlot::default();
+    for (b, branch) in set.branches.iter().enumerate() {
+        let pts = &branch.points;
+        let mut start = 0;
+        let mut last_inside = None;
+        for i in 1..=pts.len() {
+            if i < pts.len() && pts[i].stable() == pts[start].stable() {
+                continue;
+            }
+            let end = (i + 1).min(pts.len());
+            let xy: Vec<[f64; 2]> = pts[start..end].iter().map(|q| [q.d, q.p]).collect();
+            for points in clip_runs(&xy, p_clip) {
+                last_inside = points.last().copied();
+                out.runs.push(BranchRun {
+                    branch: b,
+                    stable: pts[start].stable(),
+                    points,
+                });
+            }
+            start = i;
+        }
+        if let Some(at) = last_inside {
+            out.labels.push((branch.label.clone(), at));
+        }
+    }
+    out.bifurcations = set
+        .special
+        .iter()
+        .filter(|s| s.kind == SpecialKind::Bifurcation && s.point.p.abs() <= p_clip)
+        .map(|s| [s.point.d, s.point.p])
+        .collect();
+    out
+}
+
+/// What the overlay has for the live targets.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum BranchStatus {
+    /// Nothing asked for yet.
+    #[default]
+    Idle,
+    /// Waiting for the targets to settle, or for the worker's trace.
+    Pending,
+    /// The branches of the live targets.
+    Ready(Arc<BranchPlot>),
+    /// The trace failed; the error text.
+    Failed(String),
+}
+
+/// Cache key: R (turns) and k_c, quantized.
+type Key = (i64, i64);
+
+fn key_of(twist_turns: f64, coupling: f64) -> Key {
+    let q = |x: f64| (x / KEY_QUANTUM).round() as i64;
+    (q(twist_turns), q(coupling))
+}
+
+struct Job {
+    key: Key,
+    generation: u64,
+    rod: RodParams,
+    twist_turns: f64,
+}
+
+struct Done {
+    key: Key,
+    generation: u64,
+    result: Result<Arc<BranchPlot>, String>,
+}
+
+/// The background tracer and its cache (see the module doc).
+pub struct Equilibria {
+    jobs: Sender<Job>,
+    results: Receiver<Done>,
+    cache: HashMap<Key, Result<Arc<BranchPlot>, String>>,
+    /// The rod the cache holds branches of, coupling set to 0 (k_c is in the key).
+    rod: Option<RodParams>,
+    /// Bumped when the rod changes; answers for an older rod are dropped.
+    generation: u64,
+    /// The live key and since when it has been unchanged.
+    wanted: Option<(Key, Instant)>,
+    /// The last key sent to the worker and not answered yet.
+    in_flight: Option<Key>,
+    traces: Arc<AtomicUsize>,
+}
+
+impl Default for Equilibria {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Equilibria {
+    /// A worker tracing with [`reduced_trace`].
+    pub fn new() -> Self {
+        Self::with_tracer(Arc::new(reduced_trace))
+    }
+
+    /// A worker tracing with `tracer` (tests inject a fake one).
+    pub fn with_tracer(tracer: Arc<TraceFn>) -> Self {
+        let (jobs, job_rx) = mpsc::channel::<Job>();
+        let (done_tx, results) = mpsc::channel();
+        let traces = Arc::new(AtomicUsize::new(0));
+        let count = Arc::clone(&traces);
+        let spawned = std::thread::Builder::new()
+            .name("equilibria".into())
+            .spawn(move || worker(&job_rx, &done_tx, &*tracer, &count));
+        if let Err(e) = spawned {
+            // The job channel's receiver is gone with the closure, so every request fails
+            // with "the equilibrium thread has stopped", shown under the plot.
+            eprintln!("hockle: cannot start the equilibrium thread: {e}");
+        }
+        Equilibria {
+            jobs,
+            results,
+            cache: HashMap::new(),
+            rod: None,
+            generation: 0,
+            wanted: None,
+            in_flight: None,
+            traces,
+        }
+    }
+
+    /// Number of traces the worker has run (cache hits run none).
+    pub fn traces_run(&self) -> usize {
+        self.traces.load(Ordering::Relaxed)
+    }
+
+    /// True while the live targets' branches are not there yet (debouncing or tracing).
+    pub fn pending(&self) -> bool {
+        matches!(self.status(), BranchStatus::Pending)
+    }
+
+    /// What there is for the live targets, after the last [`Self::update`].
+    pub fn status(&self) -> BranchStatus {
+        let Some((key, _)) = self.wanted else {
+            return BranchStatus::Idle;
+        };
+        match self.cache.get(&key) {
+            Some(Ok(plot)) => BranchStatus::Ready(Arc::clone(plot)),
+            Some(Err(e)) => BranchStatus::Failed(e.clone()),
+            None => BranchStatus::Pending,
+        }
+    }
+
+    /// Takes the worker's answers, then asks for the branches of `rod` (its own coupling is
+    /// ignored) with coupling k_c = `coupling` and twist R = `twist_turns` (turns) once they
+    /// have stayed unchanged for [`DEBOUNCE`] up to `now` and are neither cached nor being
+    /// traced. Returns the status for these targets.
+    pub fn update(
+        &mut self,
+        rod: &RodParams,
+        twist_turns: f64,
+        coupling: f64,
+        now: Instant,
+    ) -> BranchStatus {
+        let base = RodParams {
+            coupling: 0.0,
+            ..rod.clone()
+        };
+        if self.rod.as_ref() != Some(&base) {
+            self.rod = Some(base);
+            self.generation += 1;
+            self.cache.clear();
+            self.in_flight = None;
+        }
+        while let Ok(done) = self.results.try_recv() {
+            if done.generation == self.generation {
+                if self.in_flight == Some(done.key) {
+                    self.in_flight = None;
+                }
+                self.cache.insert(done.key, done.result);
+            }
+        }
+        let key = key_of(twist_turns, coupling);
+        let since = match self.wanted {
+            Some((k, t)) if k == key => t,
+            _ => now,
+        };
+        self.wanted = Some((key, since));
+        let settled = now.saturating_duration_since(since) >= DEBOUNCE;
+        if settled && !self.cache.contains_key(&key) && self.in_flight != Some(key) {
+            let job = Job {
+                key,
+                generation: self.generation,
+                rod: RodParams {
+                    coupling,
+                    ..rod.clone()
+                },
+                twist_turns,
+            };
+            if self.jobs.send(job).is_ok() {
+                self.in_flight = Some(key);
+            } else {
+                self.cache
+                    .insert(key, Err("the equilibrium thread has stopped".into()));
+            }
+        }
+        self.status()
+    }
+}
+
+/// The worker: takes the newest job waiting, traces it, sends the plot data back; ends when
+/// the [`Equilibria`] is dropped.
+fn worker(jobs: &Receiver<Job>, done: &Sender<Done>, tracer: &TraceFn, count: &AtomicUsize) {
+    while let Ok(mut job) = jobs.recv() {
+        while let Ok(newer) = jobs.try_recv() {
+            job = newer;
+        }
+        count.fetch_add(1, Ordering::Relaxed);
+        // A panicking tracer must not take the thread (and every later request) with it.
+        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            tracer(&job.rod, job.twist_turns)
+        }))
+        .unwrap_or_else(|_| Err("the equilibrium trace panicked".into()))
+        .map(|set| Arc::new(branch_plot(&set, P_CLIP)));
+        let sent = done.send(Done {
+            key: job.key,
+            generation: job.generation,
+            result,
+        });
+        if sent.is_err() {
+            return;
+        }
+    }
+}
