@@ -8,7 +8,9 @@ use crate::observe::Observables;
 use crate::sim_thread::HistoryEntry;
 use crate::snapshot::SweepDirection;
 use egui::Color32;
-use egui_plot::{Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points, Text};
+use egui_plot::{
+    Corner, Legend, Line, LineStyle, MarkerShape, Plot, PlotPoint, PlotPoints, Points, Text,
+};
 
 /// Colour of sweeps with d increasing.
 pub const UP_COLOR: Color32 = Color32::from_rgb(80, 160, 255);
@@ -158,7 +160,8 @@ pub fn plots_ui(ui: &mut egui::Ui, history: &PlotHistory, branches: &BranchStatu
     ui.label("end tension P vs end shortening d");
     Plot::new("p_vs_d")
         .height(h)
-        .legend(Legend::default())
+        // Bottom left stays clear: the branches and the trace fall to the right.
+        .legend(Legend::default().position(Corner::LeftBottom))
         .x_axis_label("d")
         .y_axis_label("P")
         .show(ui, |plot| {
