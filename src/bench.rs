@@ -428,12 +428,16 @@ fn closure(sweep: &str, intervals: usize, steps: u64) -> Result<Record, BenchErr
 }
 
 /// The Fig. 7 protocol (preset `fig7`, d up to 1.9 and back); error = max closure error.
-fn fig7(reuse: bool) -> Result<Record, BenchError> {
+/// `quadratic` picks the Newton predictor (`numerics.quadratic_predictor`); the runs with
+/// the linear one are the sweep `predictor`.
+fn fig7(reuse: bool, quadratic: bool) -> Result<Record, BenchError> {
     let mut scene = Scene::preset("fig7")?;
     scene.loading.d_end = 1.9;
     scene.loading.return_sweep = true;
     scene.numerics.reuse_factors = reuse;
-    let mut rec = record("fig7", "reuse", &scene, CLOSURE_KIND);
+    scene.numerics.quadratic_predictor = quadratic;
+    let sweep = if quadratic { "reuse" } else { "predictor" };
+    let mut rec = record("fig7", sweep, &scene, CLOSURE_KIND);
     let started = Instant::now();
     let mut sim = Simulation::new(&scene).map_err(run_error("fig7", &scene))?;
     let mut worst = 0.0_f64;
@@ -444,7 +448,13 @@ fn fig7(reuse: bool) -> Result<Record, BenchError> {
     rec.wall_s = started.elapsed().as_secs_f64();
     rec.steps = sim.steps();
     rec.error = worst;
-    rec.note = format!("P_end {:.6}", sim.observables().end_tension);
+    let stats = sim.solver().stats();
+    rec.note = format!(
+        "P_end {:.6}; predictor {}; {:.2} iterations/step",
+        sim.observables().end_tension,
+        if quadratic { "quadratic" } else { "linear" },
+        stats.iterations as f64 / rec.steps.max(1) as f64
+    );
     Ok(rec)
 }
 
@@ -948,12 +958,15 @@ pub fn run(options: &BenchOptions) -> anyhow::Result<Vec<Record>> {
     runs.start(&format!("closure {long_steps} steps"));
     runs.push(closure("long", 100, long_steps)?);
 
-    // The full Fig. 7 protocol with and without the kept factors.
+    // The full Fig. 7 protocol: before the speed work (fresh Jacobians, linear
+    // predictor), with kept factors, and with kept factors and the quadratic predictor.
     if !quick {
         runs.start("fig7 reuse_factors=false");
-        runs.push(best_of(long_repeats, || fig7(false))?);
+        runs.push(best_of(long_repeats, || fig7(false, true))?);
+        runs.start("fig7 reuse_factors=true, linear predictor");
+        runs.push(best_of(long_repeats, || fig7(true, false))?);
         runs.start("fig7 reuse_factors=true");
-        runs.push(best_of(long_repeats, || fig7(true))?);
+        runs.push(best_of(long_repeats, || fig7(true, true))?);
     }
     runs.bar.finish_and_clear();
     let mut records = runs.records;

@@ -68,6 +68,7 @@ struct NumericsSection {
     closure_gain: Option<f64>,
     imperfection: Option<f64>,
     reuse_factors: Option<bool>,
+    quadratic_predictor: Option<bool>,
     max_closure: Option<f64>,
 }
 
@@ -360,6 +361,9 @@ fn apply_numerics(
     if let Some(v) = n.imperfection {
         numerics.imperfection_m = v;
     }
+    if let Some(v) = n.quadratic_predictor {
+        numerics.quadratic_predictor = v;
+    }
     if let Some(v) = n.reuse_factors {
         numerics.reuse_factors = v;
     }
@@ -483,6 +487,7 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     numerics.insert("closure_gain".into(), n.closure_gain.into());
     numerics.insert("imperfection".into(), n.imperfection_m.into());
     numerics.insert("reuse_factors".into(), n.reuse_factors.into());
+    numerics.insert("quadratic_predictor".into(), n.quadratic_predictor.into());
     numerics.insert("max_closure".into(), n.max_closure.into());
 
     let mut top = Table::new();

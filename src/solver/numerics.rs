@@ -25,6 +25,9 @@ pub struct Numerics {
     /// Keep the LU factors between Newton iterations and steps (chord iterations); `false`
     /// forms a fresh Jacobian at every iteration (the reference for speed comparisons).
     pub reuse_factors: bool,
+    /// Start each step's Newton iteration from a quadratic extrapolation of the last levels
+    /// (`false`: the linear predictor y⁰ + Δt ẏ⁰, the reference for speed comparisons).
+    pub quadratic_predictor: bool,
 }
 
 impl Default for Numerics {
@@ -39,6 +42,7 @@ impl Default for Numerics {
             max_closure: 1e-2,
             imperfection_m: 1e-3,
             reuse_factors: true,
+            quadratic_predictor: true,
         }
     }
 }

@@ -69,11 +69,17 @@ pub struct RodSolver {
     state: RodState,
     /// Rates of (v, ω, κ) at the current level.
     rates: Vec<[f64; 9]>,
+    /// Change of those rates over the last step divided by its length, for the predictor.
+    accel: Vec<[f64; 9]>,
     /// Force at the last step's α level, and the time it belongs to.
     f_alpha: Vec<Vector3<f64>>,
     /// Rate of change of the α-level force over the last step (N/s), for the predictor.
     f_alpha_rate: Vec<Vector3<f64>>,
+    /// Second divided difference of the α-level force over the last two steps (N/s²).
+    f_alpha_accel: Vec<Vector3<f64>>,
     f_alpha_time: Option<f64>,
+    /// The α-level time of the step before (for the divided differences).
+    f_alpha_time_prev: Option<f64>,
     /// Current time (s).
     time_s: f64,
     /// A saved level to return to when a converged step is rejected by the caller.
@@ -89,9 +95,12 @@ pub struct RodSolver {
 struct SavedLevel {
     state: Vec<NodeState>,
     rates: Vec<[f64; 9]>,
+    accel: Vec<[f64; 9]>,
     f_alpha: Vec<Vector3<f64>>,
     f_alpha_rate: Vec<Vector3<f64>>,
+    f_alpha_accel: Vec<Vector3<f64>>,
     f_alpha_time: Option<f64>,
+    f_alpha_time_prev: Option<f64>,
     time_s: f64,
 }
 
@@ -307,17 +316,23 @@ impl RodSolver {
             scales,
             state,
             rates: vec![[0.0; 9]; nodes],
+            accel: vec![[0.0; 9]; nodes],
             backup: SavedLevel {
                 state: vec![NodeState::default(); nodes],
                 rates: vec![[0.0; 9]; nodes],
+                accel: vec![[0.0; 9]; nodes],
                 f_alpha: vec![Vector3::zeros(); nodes],
                 f_alpha_rate: vec![Vector3::zeros(); nodes],
+                f_alpha_accel: vec![Vector3::zeros(); nodes],
                 f_alpha_time: None,
+                f_alpha_time_prev: None,
                 time_s: 0.0,
             },
             f_alpha,
             f_alpha_rate: vec![Vector3::zeros(); nodes],
+            f_alpha_accel: vec![Vector3::zeros(); nodes],
             f_alpha_time: None,
+            f_alpha_time_prev: None,
             time_s: 0.0,
             y0: vec![[0.0; 9]; nodes],
             flow_body: vec![Vector3::zeros(); nodes - 1],
@@ -453,27 +468,58 @@ impl RodSolver {
     pub fn advance(&mut self, h: f64, clamp: &ClampMotion) -> Result<u32, StepFailure> {
         self.load_old_level();
         let mut work = std::mem::take(&mut self.work);
-        for j in 0..self.state.nodes.len() {
-            let x = &mut work.x[NODE_DOF * j..NODE_DOF * (j + 1)];
-            // Predictor: the old level advanced with the old rates.
-            for (c, xc) in x[0..9].iter_mut().enumerate() {
-                *xc = self.y0[j][c] + h * self.rates[j][c];
-            }
-            let f_guess = self.f_alpha[j] + self.f_alpha_rate[j] * h;
-            x[9..12].copy_from_slice(f_guess.as_slice());
-        }
-        let result = newton(
+        let quadratic = self.numerics.quadratic_predictor;
+        self.predict(h, quadratic, &mut work.x);
+        let mut result = newton(
             &self.problem(h, clamp),
             &mut work,
             self.numerics.newton_tol,
             self.numerics.max_newton_iters,
             self.numerics.reuse_factors,
         );
+        if result.is_err() && quadratic {
+            // Where the motion changes abruptly (the clamp starting, a snap) the quadratic
+            // term can overshoot: try once more from the linear predictor before the caller
+            // halves the step.
+            self.predict(h, false, &mut work.x);
+            result = newton(
+                &self.problem(h, clamp),
+                &mut work,
+                self.numerics.newton_tol,
+                self.numerics.max_newton_iters,
+                self.numerics.reuse_factors,
+            );
+        }
         if result.is_ok() {
             self.commit(h, &work.x);
         }
         self.work = work;
         result
+    }
+
+    /// Writes the predictor of a step `h` into `x`: the old level advanced with the old
+    /// rates, plus (`quadratic`) the second-order terms from the change of the rates over the
+    /// last step — for (v, ω, κ) the scheme's own γh²ÿ, for the α-level force the quadratic
+    /// through its last three values. On smooth motion this leaves an O(h³) error for the
+    /// chord iterations to remove instead of O(h²).
+    fn predict(&self, h: f64, quadratic: bool, x_all: &mut [f64]) {
+        let gamma_h2 = self.alpha.gamma * h * h;
+        let f_curve = match (self.f_alpha_time, self.f_alpha_time_prev) {
+            (Some(t1), Some(t0)) if quadratic => h * (h + (t1 - t0)),
+            _ => 0.0,
+        };
+        for j in 0..self.state.nodes.len() {
+            let x = &mut x_all[NODE_DOF * j..NODE_DOF * (j + 1)];
+            for (c, xc) in x[0..9].iter_mut().enumerate() {
+                *xc = self.y0[j][c] + h * self.rates[j][c];
+                if quadratic {
+                    *xc += gamma_h2 * self.accel[j][c];
+                }
+            }
+            let f_guess =
+                self.f_alpha[j] + self.f_alpha_rate[j] * h + self.f_alpha_accel[j] * f_curve;
+            x[9..12].copy_from_slice(f_guess.as_slice());
+        }
     }
 
     /// Makes the generalized-α history consistent with the initial state: the rates of
@@ -501,11 +547,15 @@ impl RodSolver {
             }
             self.f_alpha = forces;
             self.f_alpha_rate.fill(Vector3::zeros());
+            self.f_alpha_accel.fill(Vector3::zeros());
+            self.accel.iter_mut().for_each(|a| *a = [0.0; 9]);
             self.f_alpha_time = None;
+            self.f_alpha_time_prev = None;
             self.time_s = 0.0;
         } else {
             self.state = saved_state;
             self.rates.iter_mut().for_each(|r| *r = [0.0; 9]);
+            self.accel.iter_mut().for_each(|a| *a = [0.0; 9]);
             self.time_s = 0.0;
         }
         result.map(|_| ())
@@ -519,7 +569,9 @@ impl RodSolver {
         for j in 0..self.state.nodes.len() {
             let x = &x_new[NODE_DOF * j..NODE_DOF * (j + 1)];
             for (c, rate) in self.rates[j].iter_mut().enumerate() {
-                *rate = ga.rate(x[c], self.y0[j][c], *rate, h);
+                let new = ga.rate(x[c], self.y0[j][c], *rate, h);
+                self.accel[j][c] = (new - *rate) / h;
+                *rate = new;
             }
             let f_new = Vector3::new(x[9], x[10], x[11]);
             // The force lives at the α level; extrapolate linearly to the new level from the
@@ -527,6 +579,12 @@ impl RodSolver {
             let rate = match self.f_alpha_time {
                 Some(tau_prev) if tau - tau_prev > 0.0 => {
                     (f_new - self.f_alpha[j]) / (tau - tau_prev)
+                }
+                _ => Vector3::zeros(),
+            };
+            self.f_alpha_accel[j] = match self.f_alpha_time_prev {
+                Some(tau_pp) if tau - tau_pp > 0.0 && self.f_alpha_time.is_some() => {
+                    (rate - self.f_alpha_rate[j]) / (tau - tau_pp)
                 }
                 _ => Vector3::zeros(),
             };
@@ -540,6 +598,7 @@ impl RodSolver {
                 f: f_at_new,
             };
         }
+        self.f_alpha_time_prev = self.f_alpha_time;
         self.f_alpha_time = Some(tau);
         self.time_s = t_new;
     }
@@ -550,9 +609,12 @@ impl RodSolver {
         let b = &mut self.backup;
         b.state.copy_from_slice(&self.state.nodes);
         b.rates.copy_from_slice(&self.rates);
+        b.accel.copy_from_slice(&self.accel);
         b.f_alpha.copy_from_slice(&self.f_alpha);
         b.f_alpha_rate.copy_from_slice(&self.f_alpha_rate);
+        b.f_alpha_accel.copy_from_slice(&self.f_alpha_accel);
         b.f_alpha_time = self.f_alpha_time;
+        b.f_alpha_time_prev = self.f_alpha_time_prev;
         b.time_s = self.time_s;
     }
 
@@ -561,9 +623,12 @@ impl RodSolver {
         let b = &self.backup;
         self.state.nodes.copy_from_slice(&b.state);
         self.rates.copy_from_slice(&b.rates);
+        self.accel.copy_from_slice(&b.accel);
         self.f_alpha.copy_from_slice(&b.f_alpha);
         self.f_alpha_rate.copy_from_slice(&b.f_alpha_rate);
+        self.f_alpha_accel.copy_from_slice(&b.f_alpha_accel);
         self.f_alpha_time = b.f_alpha_time;
+        self.f_alpha_time_prev = b.f_alpha_time_prev;
         self.time_s = b.time_s;
     }
 
