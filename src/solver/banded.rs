@@ -25,6 +25,9 @@ pub struct BandedMatrix {
     ld: usize,
     data: Vec<f64>,
     pivots: Vec<usize>,
+    /// Reciprocals of U's diagonal, so that the back substitution multiplies: a division
+    /// on its critical path (one per row) costs several times a multiplication.
+    inv_diag: Vec<f64>,
 }
 
 impl BandedMatrix {
@@ -38,6 +41,7 @@ impl BandedMatrix {
             ld,
             data: vec![0.0; ld * n],
             pivots: vec![0; n],
+            inv_diag: vec![0.0; n],
         }
     }
 
@@ -133,6 +137,9 @@ impl BandedMatrix {
                 }
             }
         }
+        for (j, inv) in self.inv_diag.iter_mut().enumerate() {
+            *inv = 1.0 / self.data[j * ld + kv];
+        }
         Ok(())
     }
 
@@ -159,7 +166,7 @@ impl BandedMatrix {
         // Backward: U has kl + ku super-diagonals.
         for j in (0..n).rev() {
             let col = j * ld + kv;
-            let x = b[j] / self.data[col];
+            let x = b[j] * self.inv_diag[j];
             b[j] = x;
             if x != 0.0 {
                 // Column j of U above the diagonal, rows top..j, is stored contiguously
