@@ -230,9 +230,10 @@ fn q3_is_a_first_integral_and_link_is_the_imposed_twist_on_every_branch() {
              {worst_link:.2e}, max |Wr_Gauss − Wr| {worst_gauss:.2e}",
             labels(t)
         );
-        // q3 = QᵀM·e3 changes along s only by RK4's truncation error in Q (measured 2.6e-8
-        // at 400 steps, falling as h⁴).
-        assert!(worst_q3 < 1e-6, "{worst_q3:e}");
+        // q3 = QᵀM·e3 changes along s only by RK4's truncation error in Q: measured 6.2e-7
+        // at the far end of branch O (d = 1.82, |P| = 12, the most curved shape traced) and
+        // 3.8e-8 there with twice the steps (16×: RK4's h⁴); ≤ 3e-8 below d = 1.7.
+        assert!(worst_q3 < 2e-6, "{worst_q3:e}");
         // Fuller's increments with trapezoidal quadrature over 400 nodes: measured ≤ 3e-5.
         assert!(worst_link < 1e-4, "{worst_link:e}");
         // The 400-segment Gauss integral differs from the continued writhe by O(h²).

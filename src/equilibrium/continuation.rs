@@ -12,16 +12,18 @@
 //! and at a bifurcation the second null vector of the Jacobian gives the direction of the
 //! other branch.
 
-use super::shooting::{Detail, EndClamp, ShapeNode, Shot, StaticRod};
+use super::segments::{Shape, System};
+use super::shooting::ShapeNode;
 use super::{BranchPoint, SpecialKind};
 use crate::observe::writhe_change;
-use nalgebra::{DMatrix, DVector, SVector, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// Largest condition number of the corrector's linear system a branch is followed to.
-const MAX_CONDITION: f64 = 1e6;
+const MAX_CONDITION: f64 = 1e10;
 
-/// A point in the continuation space: x (scaled M0, F) and d.
-pub type Unknowns = SVector<f64, 7>;
+/// A point in the continuation space: x (scaled M0, F), d, then the joints' poses
+/// ([`System`]).
+pub type Unknowns = DVector<f64>;
 
 /// Settings of the continuation.
 #[derive(Clone, Debug, PartialEq)]
@@ -96,6 +98,8 @@ pub(crate) enum CorrectorFailure {
 #[derive(Clone, Debug)]
 pub(crate) struct Solved {
     pub x: Unknowns,
+    /// The charts of the joints' frames `x` is expressed in.
+    pub chart: Vec<Matrix3<f64>>,
     pub tangent: Unknowns,
     pub point: BranchPoint,
     pub nodes: Vec<ShapeNode>,
@@ -151,40 +155,22 @@ pub(crate) struct Traced {
 
 /// The continuation machinery for one rod and one end clamp.
 pub(crate) struct Tracer<'a> {
-    pub rod: &'a StaticRod,
-    pub clamp: EndClamp,
+    pub system: System<'a>,
     pub opts: &'a ContinuationOptions,
 }
 
-fn x6(x: &Unknowns) -> [f64; 6] {
-    [x[0], x[1], x[2], x[3], x[4], x[5]]
+/// The unit vector along d.
+pub(crate) fn along_d(n: usize) -> Unknowns {
+    let mut e = Unknowns::zeros(n);
+    e[6] = 1.0;
+    e
 }
 
 impl Tracer<'_> {
-    /// Generator of the rotation about the clamp axis at `x`, or `None` (not axisymmetric,
-    /// or a straight state the rotation leaves fixed).
-    fn phase(&self, x: &Unknowns) -> Option<Unknowns> {
-        if !self.rod.axisymmetric {
-            return None;
-        }
-        let z = Vector3::z();
-        let m = Vector3::new(x[0], x[1], x[2]);
-        let f = Vector3::new(x[3], x[4], x[5]);
-        let (gm, gf) = (z.cross(&m), z.cross(&f));
-        let g = Unknowns::from_column_slice(&[gm.x, gm.y, gm.z, gf.x, gf.y, gf.z, 0.0]);
-        let n = g.norm();
-        (n > 1e-9).then(|| g / n)
-    }
-
-    /// The 6×7 Jacobian [∂G/∂x, ∂G/∂d] and the residual G at `x`.
-    fn linearize(&self, x: &Unknowns) -> (DMatrix<f64>, [f64; 6]) {
-        let shot = self.rod.shoot(&x6(x), Detail::Jacobian);
-        let g = self.clamp.residual(&shot, self.rod.length_m, x[6]);
-        let jx = self.clamp.jacobian(&shot);
-        let mut j = DMatrix::zeros(6, 7);
-        j.view_mut((0, 0), (6, 6)).copy_from(&jx);
-        j[(2, 6)] = 1.0;
-        (j, g)
+    /// The Jacobian ∂G/∂X and the residual G at `x`.
+    fn linearize(&self, x: &Unknowns, chart: &[Matrix3<f64>]) -> (DMatrix<f64>, DVector<f64>) {
+        let (g, j) = self.system.evaluate(x, chart, true);
+        (j.unwrap_or_else(|| DMatrix::zeros(g.len(), x.len())), g)
     }
 
     /// Newton (Gauss–Newton where the phase row makes it overdetermined) from `pred` on
@@ -193,25 +179,26 @@ impl Tracer<'_> {
     pub fn correct(
         &self,
         pred: &Unknowns,
+        chart: &[Matrix3<f64>],
         tangent: &Unknowns,
     ) -> Result<(Unknowns, usize, f64), CorrectorFailure> {
-        let phase = self.phase(pred);
-        let mut x = *pred;
+        let phase = self.system.phase(pred, chart);
+        let n = pred.len();
+        let mut x = pred.clone();
         let mut cond = 1.0;
         for it in 0..12 {
-            let (j, g) = self.linearize(&x);
-            let rows = 7 + usize::from(phase.is_some());
-            let mut a = DMatrix::zeros(rows, 7);
+            let (j, g) = self.linearize(&x, chart);
+            let m = g.len();
+            let rows = m + 1 + usize::from(phase.is_some());
+            let mut a = DMatrix::zeros(rows, n);
             let mut b = DVector::zeros(rows);
-            a.view_mut((0, 0), (6, 7)).copy_from(&j);
-            for i in 0..6 {
-                b[i] = g[i];
-            }
-            a.row_mut(6).copy_from(&tangent.transpose());
-            b[6] = tangent.dot(&(x - pred));
+            a.view_mut((0, 0), (m, n)).copy_from(&j);
+            b.rows_mut(0, m).copy_from(&g);
+            a.row_mut(m).copy_from(&tangent.transpose());
+            b[m] = tangent.dot(&(&x - pred));
             if let Some(p) = &phase {
-                a.row_mut(7).copy_from(&p.transpose());
-                b[7] = p.dot(&(x - pred));
+                a.row_mut(m + 1).copy_from(&p.transpose());
+                b[m + 1] = p.dot(&(&x - pred));
             }
             if b.amax() < self.opts.newton_tol {
                 return Ok((x, it, cond));
@@ -225,9 +212,7 @@ impl Tracer<'_> {
             if !dx.iter().all(|v| v.is_finite()) || dx.norm() > 0.5 {
                 return Err(CorrectorFailure::Diverged);
             }
-            for i in 0..7 {
-                x[i] -= dx[i];
-            }
+            x -= &dx;
             // Least squares stalls at the rounding floor of the overdetermined system.
             if dx.norm() < 1e-10 && b.amax() < 1e2 * self.opts.newton_tol {
                 return Ok((x, it + 1, cond));
@@ -237,42 +222,46 @@ impl Tracer<'_> {
     }
 
     /// Unit tangent at a converged `x`, oriented along `prev`.
-    pub fn tangent(&self, x: &Unknowns, prev: &Unknowns) -> Unknowns {
-        let (j, _) = self.linearize(x);
-        let phase = self.phase(x);
-        let rows = 7 + usize::from(phase.is_some());
-        let mut a = DMatrix::zeros(rows, 7);
+    pub fn tangent(&self, x: &Unknowns, chart: &[Matrix3<f64>], prev: &Unknowns) -> Unknowns {
+        let (j, _) = self.linearize(x, chart);
+        let phase = self.system.phase(x, chart);
+        let (m, n) = j.shape();
+        let rows = m + 1 + usize::from(phase.is_some());
+        let mut a = DMatrix::zeros(rows, n);
         let mut b = DVector::zeros(rows);
-        a.view_mut((0, 0), (6, 7)).copy_from(&j);
-        a.row_mut(6).copy_from(&prev.transpose());
-        b[6] = 1.0;
+        a.view_mut((0, 0), (m, n)).copy_from(&j);
+        a.row_mut(m).copy_from(&prev.transpose());
+        b[m] = 1.0;
         if let Some(p) = &phase {
-            a.row_mut(7).copy_from(&p.transpose());
+            a.row_mut(m + 1).copy_from(&p.transpose());
         }
         let svd = a.svd(true, true);
         let eps = 1e-13 * svd.singular_values.max();
-        let t = svd
-            .solve(&b, eps)
-            .map(|t| Unknowns::from_iterator(t.iter().copied()))
-            .unwrap_or(*prev);
-        let n = t.norm();
-        if n > 0.0 && n.is_finite() {
-            let t = t / n;
+        let t = svd.solve(&b, eps).unwrap_or_else(|_| prev.clone());
+        let norm = t.norm();
+        if norm > 0.0 && norm.is_finite() {
+            let t = t / norm;
             if t.dot(prev) < 0.0 { -t } else { t }
         } else {
-            *prev
+            prev.clone()
         }
     }
 
     /// The null direction at a bifurcation `x` besides the branch tangent `tangent`.
-    pub fn other_direction(&self, x: &Unknowns, tangent: &Unknowns) -> Option<Unknowns> {
-        let (j, _) = self.linearize(x);
-        let phase = self.phase(x);
-        let rows = 7 + usize::from(phase.is_some());
-        let mut a = DMatrix::zeros(rows.max(7), 7);
-        a.view_mut((0, 0), (6, 7)).copy_from(&j);
+    pub fn other_direction(
+        &self,
+        x: &Unknowns,
+        chart: &[Matrix3<f64>],
+        tangent: &Unknowns,
+    ) -> Option<Unknowns> {
+        let (j, _) = self.linearize(x, chart);
+        let phase = self.system.phase(x, chart);
+        let (m, n) = j.shape();
+        let rows = (m + usize::from(phase.is_some())).max(n);
+        let mut a = DMatrix::zeros(rows, n);
+        a.view_mut((0, 0), (m, n)).copy_from(&j);
         if let Some(p) = &phase {
-            a.row_mut(6).copy_from(&p.transpose());
+            a.row_mut(m).copy_from(&p.transpose());
         }
         let svd = a.svd(false, true);
         let vt = svd.v_t?;
@@ -283,28 +272,40 @@ impl Tracer<'_> {
         // and remove its tangent part.
         let mut best: Option<Unknowns> = None;
         for &i in order.iter().take(2) {
-            let v = Unknowns::from_iterator(vt.row(i).iter().copied());
-            let w = v - tangent * tangent.dot(&v);
-            if best.is_none_or(|b| w.norm() > b.norm()) {
+            let v = vt.row(i).transpose();
+            let w = &v - tangent * tangent.dot(&v);
+            if best.as_ref().is_none_or(|b| w.norm() > b.norm()) {
                 best = Some(w);
             }
         }
         best.and_then(|w| {
-            let n = w.norm();
-            (n > 0.3).then(|| w / n)
+            let norm = w.norm();
+            (norm > 0.3).then(|| w / norm)
         })
     }
 
     /// Full measurement of a converged point.
-    pub fn measure(&self, x: &Unknowns, tangent: Unknowns, wr: f64) -> Solved {
-        let shot = self.rod.shoot(&x6(x), Detail::Full);
-        let point = point_of(&shot, x, wr, self.rod.length_m);
-        let planar = is_planar(&shot.nodes, self.rod.length_m);
+    /// Moves the charts onto `x` first.
+    pub fn measure(
+        &self,
+        x: &Unknowns,
+        chart: &[Matrix3<f64>],
+        tangent: Unknowns,
+        wr: f64,
+    ) -> Solved {
+        let mut x = x.clone();
+        let mut chart = chart.to_vec();
+        self.system.anchor(&mut x, &mut chart);
+        let shape = self.system.shape(&x, &chart);
+        let length = self.system.rod.length_m;
+        let point = point_of(&shape, &x, wr, length);
+        let planar = is_planar(&shape.nodes, length);
         Solved {
-            x: *x,
+            x,
+            chart,
             tangent,
             point,
-            nodes: shot.nodes,
+            nodes: shape.nodes,
             planar,
         }
     }
@@ -315,16 +316,16 @@ impl Tracer<'_> {
         let d0: Vec<_> = a.nodes.iter().map(ShapeNode::tangent_derivative).collect();
         let t1: Vec<_> = b_nodes.iter().map(ShapeNode::tangent).collect();
         let d1: Vec<_> = b_nodes.iter().map(ShapeNode::tangent_derivative).collect();
-        let h = self.rod.length_m / self.rod.steps as f64;
+        let h = self.system.rod.length_m / self.system.rod.steps as f64;
         a.point.wr + writhe_change(&t0, &d0, &t1, &d1, h)
     }
 
     /// Solves from `a` a step `h` along its tangent and measures it.
     fn step_from(&self, a: &Solved, h: f64) -> Result<(Solved, usize, f64), CorrectorFailure> {
-        let pred = a.x + a.tangent * h;
-        let (x, iters, cond) = self.correct(&pred, &a.tangent)?;
-        let tangent = self.tangent(&x, &a.tangent);
-        let mut s = self.measure(&x, tangent, 0.0);
+        let pred = &a.x + &a.tangent * h;
+        let (x, iters, cond) = self.correct(&pred, &a.chart, &a.tangent)?;
+        let tangent = self.tangent(&x, &a.chart, &a.tangent);
+        let mut s = self.measure(&x, &a.chart, tangent, 0.0);
         s.point.wr = self.writhe_from(a, &s.nodes);
         Ok((s, iters, cond))
     }
@@ -388,7 +389,8 @@ impl Tracer<'_> {
                         points.push(b);
                         break BranchEnd::IllConditioned { d };
                     }
-                    let closed = points.len() > 10 && (b.x - points[0].x).norm() < 0.5 * step;
+                    let closed = points.len() > 10
+                        && (b.x.rows(0, 7) - points[0].x.rows(0, 7)).norm() < 0.5 * step;
                     on_point(&b);
                     if let Some(last) = points.last_mut() {
                         last.nodes = Vec::new();
@@ -457,15 +459,15 @@ impl Tracer<'_> {
             }
         }
         let other = match kind {
-            SpecialKind::Bifurcation => self.other_direction(&at.x, &at.tangent),
+            SpecialKind::Bifurcation => self.other_direction(&at.x, &at.chart, &at.tangent),
             SpecialKind::Fold => None,
         };
         Some(Located { kind, at, other })
     }
 }
 
-/// The normalized observables of a shot at unknowns `x`.
-pub(crate) fn point_of(shot: &Shot, x: &Unknowns, wr: f64, length_m: f64) -> BranchPoint {
+/// The normalized observables of a shape at unknowns `x`.
+pub(crate) fn point_of(shot: &Shape, x: &Unknowns, wr: f64, length_m: f64) -> BranchPoint {
     BranchPoint {
         d: x[6],
         p: x[5],

@@ -76,6 +76,7 @@ pub struct BranchSet {
 
 mod continuation;
 mod onset;
+mod segments;
 mod shooting;
 
 pub use continuation::{BranchEnd, ContinuationOptions, loop_angle};
@@ -83,7 +84,8 @@ pub use onset::{Onset, P_SCAN};
 pub use shooting::{Detail, EndClamp, ShapeNode, Shot, StaticRod, right_jacobian_inverse};
 
 use crate::rod::{RodError, RodParams};
-use continuation::{Located, Solved, Traced, Tracer, Unknowns};
+use continuation::{Located, Solved, Traced, Tracer, Unknowns, along_d};
+use segments::System;
 
 /// Why the equilibria could not be traced.
 #[derive(Debug, thiserror::Error)]
@@ -197,12 +199,12 @@ pub fn trace_with(
     if srod.has_intrinsic_bending() {
         return Err(EquilibriumError::IntrinsicBending);
     }
+    let clamp = EndClamp { twist_turns };
     let tracer = Tracer {
-        rod: &srod,
-        clamp: EndClamp { twist_turns },
+        system: System::new(&srod, clamp),
         opts,
     };
-    let onsets = onset::onsets(&srod, &tracer.clamp, opts.modes);
+    let onsets = onset::onsets(&srod, &clamp, opts.modes);
     if onsets.is_empty() {
         return Err(EquilibriumError::NoOnset {
             lo: P_SCAN.1,
@@ -211,17 +213,41 @@ pub fn trace_with(
         });
     }
     let mut pieces: Vec<(Vec<Solved>, Vec<Located>, BranchEnd, bool)> = Vec::new();
-    // Primary branches from the straight rod.
+    // Primary branches from the straight rod, unless an earlier one already ran into this
+    // buckling load (a branch joining two loads, as with coupling).
     for o in &onsets {
-        let straight = tracer.measure(&o.straight, o.direction, 0.0);
+        let reached = pieces.iter().any(|p| {
+            p.0.last()
+                .is_some_and(|l| l.point.d.abs() < 1e-3 && (l.point.p - o.tension).abs() < 1e-2)
+        });
+        if reached {
+            continue;
+        }
+        let s7 = &o.straight;
+        let (x, chart) = tracer
+            .system
+            .joints_of_single_shot(&[s7[0], s7[1], s7[2], s7[3], s7[4], s7[5]], 0.0);
+        let d7 = &o.direction;
+        let direction =
+            tracer
+                .system
+                .carry(&x, &chart, &[d7[0], d7[1], d7[2], d7[3], d7[4], d7[5]]);
+        let direction = direction.normalize();
+        let straight = tracer.measure(&x, &chart, direction.clone(), 0.0);
         let index = pieces.len();
         let mut on_point = |s: &Solved| visit(index, &s.point, &s.nodes);
         on_point(&straight);
-        let Some(traced) = start_along(&tracer, &straight, &o.direction, &mut on_point) else {
+        let Some(traced) = start_along(&tracer, &straight, &direction, &mut on_point) else {
             continue;
         };
         let mut points = vec![straight];
         points.extend(traced.points);
+        // The straight rod at its buckling load is marginal (its conjugate point sits at
+        // s = L, where rounding puts it on either side): it takes the label of the branch
+        // leaving it.
+        if let [first, second, ..] = points.as_mut_slice() {
+            first.point.unstable_modes = second.point.unstable_modes;
+        }
         pieces.push((points, traced.special, traced.end, true));
         if pieces.len() >= opts.max_branches {
             break;
@@ -233,18 +259,19 @@ pub fn trace_with(
         .map(|p| p.1.clone())
         .unwrap_or_default()
         .into_iter()
-        .filter(|l| l.kind == SpecialKind::Bifurcation)
+        .filter(|l| l.kind == SpecialKind::Bifurcation && l.at.point.d > 1e-3)
         .collect();
-    let mut used: Vec<Unknowns> = Vec::new();
+    let mut used: Vec<nalgebra::DVector<f64>> = Vec::new();
     while let Some(bif) = queue.pop() {
         if pieces.len() >= opts.max_branches {
             break;
         }
         let Some(dir) = bif.other else { continue };
-        if used.iter().any(|u| (u - bif.at.x).norm() < 1e-3) {
+        let key = bif.at.x.rows(0, 7).into_owned();
+        if used.iter().any(|u| (u - &key).norm() < 1e-3) {
             continue;
         }
-        used.push(bif.at.x);
+        used.push(key);
         let index = pieces.len();
         let mut on_point = |s: &Solved| visit(index, &s.point, &s.nodes);
         on_point(&bif.at);
@@ -280,7 +307,8 @@ pub fn trace_with(
             (None, None) => continue,
         };
         for l in &merged.special {
-            if l.kind == SpecialKind::Bifurcation {
+            // At d = 0 a branch meets the straight rod, which is not traced.
+            if l.kind == SpecialKind::Bifurcation && l.at.point.d > 1e-3 {
                 queue.push(l.clone());
             }
         }
@@ -328,10 +356,10 @@ pub fn trace_with(
 /// The first point of a branch leaving the converged `at` in the direction `dir`.
 fn first_point(tracer: &Tracer<'_>, at: &Solved, dir: &Unknowns) -> Option<Solved> {
     let eps = tracer.opts.initial_step;
-    let pred = at.x + dir * eps;
-    let (x, _, _) = tracer.correct(&pred, dir).ok()?;
-    let tangent = tracer.tangent(&x, dir);
-    let mut first = tracer.measure(&x, tangent, 0.0);
+    let pred = &at.x + dir * eps;
+    let (x, _, _) = tracer.correct(&pred, &at.chart, dir).ok()?;
+    let tangent = tracer.tangent(&x, &at.chart, dir);
+    let mut first = tracer.measure(&x, &at.chart, tangent, 0.0);
     first.point.wr = tracer.writhe_from(at, &first.nodes);
     Some(first)
 }
@@ -363,18 +391,15 @@ pub fn solve_at(
     check_options(opts)?;
     let srod = StaticRod::new(rod, opts.steps);
     let tracer = Tracer {
-        rod: &srod,
-        clamp: EndClamp { twist_turns },
+        system: System::new(&srod, EndClamp { twist_turns }),
         opts,
     };
-    let mut pred = Unknowns::zeros();
-    pred.fixed_rows_mut::<6>(0).copy_from_slice(guess);
-    pred[6] = d;
-    let along_d = Unknowns::from_column_slice(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+    let (pred, chart) = tracer.system.joints_of_single_shot(guess, d);
+    let e_d = along_d(pred.len());
     let (x, _, _) = tracer
-        .correct(&pred, &along_d)
+        .correct(&pred, &chart, &e_d)
         .map_err(|_| EquilibriumError::NotConverged { d })?;
-    let mut s = tracer.measure(&x, along_d, 0.0);
+    let mut s = tracer.measure(&x, &chart, e_d, 0.0);
     let positions: Vec<_> = s.nodes.iter().map(|n| n.position).collect();
     s.point.wr = crate::observe::writhe_gauss(&positions, &nalgebra::Vector3::z());
     Ok((s.point, s.nodes))

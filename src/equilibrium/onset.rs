@@ -8,9 +8,11 @@
 //! of the lateral block's smallest singular value, scanned from P = +4 down and refined by
 //! golden-section search.
 
-use super::continuation::Unknowns;
 use super::shooting::{Detail, EndClamp, StaticRod};
-use nalgebra::{Matrix4, Vector4};
+use nalgebra::{Matrix4, SVector, Vector4};
+
+/// The single-shooting unknowns (x, d) of the straight rod.
+pub type Unknowns = SVector<f64, 7>;
 
 /// Lateral rows and columns of the 6×6 end-pose Jacobian.
 const LATERAL: [usize; 4] = [0, 1, 3, 4];

@@ -24,9 +24,11 @@ use crate::rod::RodParams;
 use nalgebra::{Matrix3, Matrix6, SVector, Vector3};
 use std::f64::consts::PI;
 
-/// Length of the integrated state: R (3), Q (9), three energy/twist quadratures, and six
-/// variational columns (δR, θ) of 6 each.
-const STATE: usize = 51;
+/// Length of the integrated state: R (3), Q (9), three energy/twist quadratures, and twelve
+/// variational columns (δR, θ) of 6 each: six for the segment's start pose, six for x.
+const STATE: usize = 87;
+/// Offset of the variational columns of x in the state.
+const X_COLUMNS: usize = 15 + 6 * 6;
 type State = SVector<f64, STATE>;
 
 /// Arc length below which conjugate points are not looked for (fraction of L): det D(s)
@@ -183,14 +185,14 @@ impl StaticRod {
         dy[14] = loc.kappa.z;
         if variations {
             let (ms, fs) = (self.moment_scale(), self.force_scale());
-            for c in 0..6 {
+            for c in 0..12 {
                 let o = 15 + 6 * c;
                 let dr = Vector3::new(y[o], y[o + 1], y[o + 2]);
                 let th = Vector3::new(y[o + 3], y[o + 4], y[o + 5]);
-                let (dm0, df) = if c < 3 {
-                    (Vector3::ith(c, ms), Vector3::zeros())
-                } else {
-                    (Vector3::zeros(), Vector3::ith(c - 3, fs))
+                let (dm0, df) = match c {
+                    0..6 => (Vector3::zeros(), Vector3::zeros()),
+                    6..9 => (Vector3::ith(c - 6, ms), Vector3::zeros()),
+                    _ => (Vector3::zeros(), Vector3::ith(c - 9, fs)),
                 };
                 let d_inertial = dm0 + f.cross(&dr) + df.cross(&r);
                 let dmom = loc.moment.cross(&th) + q.transpose() * d_inertial;
@@ -209,23 +211,60 @@ impl StaticRod {
         dy
     }
 
-    /// Integrates from the fixed clamp with unknowns `x` (scaled as the module doc says).
-    /// `detail` chooses what is kept.
+    /// Integrates from the fixed clamp over the whole rod with unknowns `x` (scaled as the
+    /// module doc says). `detail` chooses what is kept.
     pub fn shoot(&self, x: &[f64; 6], detail: Detail) -> Shot {
+        let mut conjugate = Conjugate::default();
+        let seg = self.shoot_segment(
+            (0, self.steps),
+            (&Vector3::zeros(), &Matrix3::identity()),
+            x,
+            detail,
+            &mut conjugate,
+        );
+        Shot {
+            end_position: seg.end_position,
+            end_frame: seg.end_frame,
+            end_variation: seg.by_x,
+            bending_energy: seg.bending_energy,
+            torsion_energy: seg.torsion_energy,
+            twist_turns: seg.twist_turns,
+            nodes: seg.nodes,
+            conjugate_points: conjugate.count,
+        }
+    }
+
+    /// Integrates RK4 steps `steps.0..steps.1` from the pose `start` (position, frame) with
+    /// unknowns `x`. With [`Detail::Full`] the nodes are kept (the start node included) and
+    /// the conjugate points of the segment are counted into `conjugate`, whose `chain` must
+    /// hold ∂[R/L; θ](start)/∂x of the whole consistent rod.
+    pub fn shoot_segment(
+        &self,
+        steps: (usize, usize),
+        start: (&Vector3<f64>, &Matrix3<f64>),
+        x: &[f64; 6],
+        detail: Detail,
+        conjugate: &mut Conjugate,
+    ) -> Segment {
         let m0 = Vector3::new(x[0], x[1], x[2]) * self.moment_scale();
         let f = Vector3::new(x[3], x[4], x[5]) * self.force_scale();
         let h = self.length_m / self.steps as f64;
         let variations = detail != Detail::Residual;
         let mut y = State::zeros();
-        y.as_mut_slice()[3..12].copy_from_slice(Matrix3::<f64>::identity().as_slice());
-        let mut shot = Shot::default();
+        y.as_mut_slice()[0..3].copy_from_slice(start.0.as_slice());
+        y.as_mut_slice()[3..12].copy_from_slice(start.1.as_slice());
+        // Unit start-pose perturbations, in the units of the rows: δR = L e_i, θ = e_i.
+        for c in 0..6 {
+            let o = 15 + 6 * c;
+            y[o + c] = if c < 3 { self.length_m } else { 1.0 };
+        }
+        let mut seg = Segment::default();
         let full = detail == Detail::Full;
         if full {
-            shot.nodes.reserve(self.steps + 1);
-            self.record(&mut shot, 0, &y, &m0, &f);
+            seg.nodes.reserve(steps.1 - steps.0 + 1);
+            self.record(&mut seg.nodes, 2 * steps.0, &y, &m0, &f);
         }
-        let mut last_sign = 0.0;
-        for k in 0..self.steps {
+        for k in steps.0..steps.1 {
             let j = 2 * k;
             let k1 = self.rhs(j, &y, &m0, &f, variations);
             let k2 = self.rhs(j + 1, &(y + k1 * (0.5 * h)), &m0, &f, variations);
@@ -233,50 +272,54 @@ impl StaticRod {
             let k4 = self.rhs(j + 2, &(y + k3 * h), &m0, &f, variations);
             y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
             if full {
-                self.record(&mut shot, j + 2, &y, &m0, &f);
+                self.record(&mut seg.nodes, j + 2, &y, &m0, &f);
                 let s = (k + 1) as f64 * h;
                 if s >= CONJUGATE_SKIP * self.length_m && k + 1 < self.steps {
-                    let det = self.pose_variation(&y).determinant();
-                    if det != 0.0 && det.is_finite() {
-                        let sign = det.signum();
-                        if last_sign != 0.0 && sign != last_sign {
-                            shot.conjugate_points += 1;
-                        }
-                        last_sign = sign;
-                    }
+                    let (a, b) = self.pose_variation(&y);
+                    conjugate.observe((a * conjugate.chain + b).determinant());
                 }
             }
         }
-        shot.end_position = Vector3::new(y[0], y[1], y[2]);
-        shot.end_frame = Matrix3::from_column_slice(&y.as_slice()[3..12]);
+        seg.end_position = Vector3::new(y[0], y[1], y[2]);
+        seg.end_frame = Matrix3::from_column_slice(&y.as_slice()[3..12]);
         let e = self.energy_scale();
-        shot.bending_energy = y[12] * e;
-        shot.torsion_energy = y[13] * e;
-        shot.twist_turns = y[14] / (2.0 * PI);
+        seg.bending_energy = y[12] * e;
+        seg.torsion_energy = y[13] * e;
+        seg.twist_turns = y[14] / (2.0 * PI);
         if variations {
-            shot.end_variation = self.pose_variation(&y);
+            (seg.by_start, seg.by_x) = self.pose_variation(&y);
         }
-        shot
+        seg
     }
 
-    /// The 6×6 matrix [δR/L; θ] of the variational columns in state `y`.
-    fn pose_variation(&self, y: &State) -> Matrix6<f64> {
-        let mut d = Matrix6::zeros();
+    /// The 6×6 matrices [δR/L; θ] of the start-pose and of the x columns in state `y`.
+    fn pose_variation(&self, y: &State) -> (Matrix6<f64>, Matrix6<f64>) {
+        let mut a = Matrix6::zeros();
+        let mut b = Matrix6::zeros();
         for c in 0..6 {
-            let o = 15 + 6 * c;
+            let (oa, ob) = (15 + 6 * c, X_COLUMNS + 6 * c);
             for i in 0..3 {
-                d[(i, c)] = y[o + i] / self.length_m;
-                d[(i + 3, c)] = y[o + 3 + i];
+                a[(i, c)] = y[oa + i] / self.length_m;
+                a[(i + 3, c)] = y[oa + 3 + i];
+                b[(i, c)] = y[ob + i] / self.length_m;
+                b[(i + 3, c)] = y[ob + 3 + i];
             }
         }
-        d
+        (a, b)
     }
 
-    fn record(&self, shot: &mut Shot, j: usize, y: &State, m0: &Vector3<f64>, f: &Vector3<f64>) {
+    fn record(
+        &self,
+        nodes: &mut Vec<ShapeNode>,
+        j: usize,
+        y: &State,
+        m0: &Vector3<f64>,
+        f: &Vector3<f64>,
+    ) {
         let r = Vector3::new(y[0], y[1], y[2]);
         let q = Matrix3::from_column_slice(&y.as_slice()[3..12]);
         let loc = self.local(j, &r, &q, m0, f);
-        shot.nodes.push(ShapeNode {
+        nodes.push(ShapeNode {
             position: r,
             frame: q,
             kappa: loc.kappa,
@@ -291,6 +334,61 @@ struct Local {
     moment: Vector3<f64>,
     force: Vector3<f64>,
     stiffness: Vector3<f64>,
+}
+
+/// Sign changes of det D(s), D = ∂[R(s)/L; θ(s)]/∂x with the fixed clamp held, counted
+/// across segments: within a segment D = A(s)·chain + B(s) with A, B its start-pose and x
+/// variations.
+#[derive(Clone, Copy, Debug)]
+pub struct Conjugate {
+    /// ∂[R/L; θ](segment start)/∂x of the consistent rod (zero at the fixed clamp).
+    pub chain: Matrix6<f64>,
+    last_sign: f64,
+    /// Sign changes so far.
+    pub count: u32,
+}
+
+impl Default for Conjugate {
+    fn default() -> Self {
+        Conjugate {
+            chain: Matrix6::zeros(),
+            last_sign: 0.0,
+            count: 0,
+        }
+    }
+}
+
+impl Conjugate {
+    fn observe(&mut self, det: f64) {
+        if det != 0.0 && det.is_finite() {
+            let sign = det.signum();
+            if self.last_sign != 0.0 && sign != self.last_sign {
+                self.count += 1;
+            }
+            self.last_sign = sign;
+        }
+    }
+}
+
+/// One integrated segment.
+#[derive(Clone, Debug, Default)]
+pub struct Segment {
+    /// R at the segment's end (m).
+    pub end_position: Vector3<f64>,
+    /// Q at the segment's end.
+    pub end_frame: Matrix3<f64>,
+    /// ∂[R/L; θ](end)/∂[R/L; θ](start).
+    pub by_start: Matrix6<f64>,
+    /// ∂[R/L; θ](end)/∂x.
+    pub by_x: Matrix6<f64>,
+    /// U_b of the segment, normalized as eq. 16.
+    pub bending_energy: f64,
+    /// U_t of the segment, normalized as eq. 16.
+    pub torsion_energy: f64,
+    /// (1/2π)∫κ3 ds over the segment (turns).
+    pub twist_turns: f64,
+    /// Its nodes, start included ([`Detail::Full`] only).
+    pub nodes: Vec<ShapeNode>,
 }
 
 /// How much of a shot to keep.
@@ -389,7 +487,7 @@ impl EndClamp {
 /// The rotation nearest `q` (its polar factor): RK4 keeps Q orthogonal only to its order of
 /// accuracy, and the end-pose residual must see an exact rotation for the rotational
 /// symmetry of the equations to hold exactly.
-fn orthonormal(q: &Matrix3<f64>) -> Matrix3<f64> {
+pub(crate) fn orthonormal(q: &Matrix3<f64>) -> Matrix3<f64> {
     let svd = q.svd(true, true);
     match (svd.u, svd.v_t) {
         (Some(u), Some(v_t)) => u * v_t,
