@@ -167,7 +167,7 @@ impl StaticRod {
         y: &State,
         m0: &Vector3<f64>,
         f: &Vector3<f64>,
-        variations: bool,
+        columns: std::ops::Range<usize>,
     ) -> State {
         let r = Vector3::new(y[0], y[1], y[2]);
         let q = Matrix3::from_column_slice(&y.as_slice()[3..12]);
@@ -183,9 +183,9 @@ impl StaticRod {
         dy[12] = 0.5 * (loc.moment.x.powi(2) / b.x + loc.moment.y.powi(2) / b.y);
         dy[13] = 0.5 * loc.moment.z.powi(2) / b.z;
         dy[14] = loc.kappa.z;
-        if variations {
+        if !columns.is_empty() {
             let (ms, fs) = (self.moment_scale(), self.force_scale());
-            for c in 0..12 {
+            for c in columns {
                 let o = 15 + 6 * c;
                 let dr = Vector3::new(y[o], y[o + 1], y[o + 2]);
                 let th = Vector3::new(y[o + 3], y[o + 4], y[o + 5]);
@@ -249,12 +249,19 @@ impl StaticRod {
         let m0 = Vector3::new(x[0], x[1], x[2]) * self.moment_scale();
         let f = Vector3::new(x[3], x[4], x[5]) * self.force_scale();
         let h = self.length_m / self.steps as f64;
-        let variations = detail != Detail::Residual;
+        // The variational columns to integrate: none for a residual; from the fixed clamp
+        // only those of x (its start pose is not an unknown, so `by_start` stays zero).
+        let columns = match (detail, steps.0) {
+            (Detail::Residual, _) => 0..0,
+            (_, 0) => 6..12,
+            _ => 0..12,
+        };
+        let variations = !columns.is_empty();
         let mut y = State::zeros();
         y.as_mut_slice()[0..3].copy_from_slice(start.0.as_slice());
         y.as_mut_slice()[3..12].copy_from_slice(start.1.as_slice());
         // Unit start-pose perturbations, in the units of the rows: δR = L e_i, θ = e_i.
-        for c in 0..6 {
+        for c in columns.start.min(6)..6 {
             let o = 15 + 6 * c;
             y[o + c] = if c < 3 { self.length_m } else { 1.0 };
         }
@@ -266,10 +273,10 @@ impl StaticRod {
         }
         for k in steps.0..steps.1 {
             let j = 2 * k;
-            let k1 = self.rhs(j, &y, &m0, &f, variations);
-            let k2 = self.rhs(j + 1, &(y + k1 * (0.5 * h)), &m0, &f, variations);
-            let k3 = self.rhs(j + 1, &(y + k2 * (0.5 * h)), &m0, &f, variations);
-            let k4 = self.rhs(j + 2, &(y + k3 * h), &m0, &f, variations);
+            let k1 = self.rhs(j, &y, &m0, &f, columns.clone());
+            let k2 = self.rhs(j + 1, &(y + k1 * (0.5 * h)), &m0, &f, columns.clone());
+            let k3 = self.rhs(j + 1, &(y + k2 * (0.5 * h)), &m0, &f, columns.clone());
+            let k4 = self.rhs(j + 2, &(y + k3 * h), &m0, &f, columns.clone());
             y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
             if full {
                 self.record(&mut seg.nodes, j + 2, &y, &m0, &f);
