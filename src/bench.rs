@@ -958,8 +958,8 @@ pub fn run(options: &BenchOptions) -> anyhow::Result<Vec<Record>> {
     runs.start(&format!("closure {long_steps} steps"));
     runs.push(closure("long", 100, long_steps)?);
 
-    // The full Fig. 7 protocol: before the speed work (fresh Jacobians, linear
-    // predictor), with kept factors, and with kept factors and the quadratic predictor.
+    // The full Fig. 7 protocol: fresh Jacobians at every iteration, kept factors with the
+    // linear predictor, and kept factors with the quadratic predictor (the default).
     if !quick {
         runs.start("fig7 reuse_factors=false");
         runs.push(best_of(long_repeats, || fig7(false, true))?);

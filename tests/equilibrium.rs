@@ -189,7 +189,8 @@ fn buckling_loads_and_onset_match_eq_14_and_eq_21() {
             pts.len()
         );
         assert!((onset - exact).abs() < 1e-6, "onset {onset} vs {exact}");
-        // The line through a slightly curved P(d) misses by O(d_max²·P''): measured < 2e-5.
+        // The line through a slightly curved P(d) misses by O(d_max²·P''): measured ≤ 3.6e-5
+        // (R = 1.5).
         assert!(
             pts.len() >= 3 && (intercept - exact).abs() < 1e-4,
             "{intercept} vs {exact}"
@@ -234,7 +235,8 @@ fn q3_is_a_first_integral_and_link_is_the_imposed_twist_on_every_branch() {
         // at the far end of branch O (d = 1.82, |P| = 12, the most curved shape traced) and
         // 3.8e-8 there with twice the steps (16×: RK4's h⁴); ≤ 3e-8 below d = 1.7.
         assert!(worst_q3 < 2e-6, "{worst_q3:e}");
-        // Fuller's increments with trapezoidal quadrature over 400 nodes: measured ≤ 3e-5.
+        // Fuller's increments with trapezoidal quadrature over 400 nodes, summed over up to
+        // ~600 points: measured ≤ 6.5e-5 (the chiral branch).
         assert!(worst_link < 1e-4, "{worst_link:e}");
         // The 400-segment Gauss integral differs from the continued writhe by O(h²).
         assert!(worst_gauss < 1e-3, "{worst_gauss:e}");

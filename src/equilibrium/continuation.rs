@@ -1,5 +1,5 @@
-//! Pseudo-arclength continuation of the shooting equations in X = (x, d) ∈ R⁷ (Keller):
-//! the six end-pose equations G(x, d) = 0 plus τᵀ(X − X_pred) = 0 along the tangent τ, so
+//! Pseudo-arclength continuation (Keller) of the multiple-shooting equations G(X) = 0 of
+//! [`System`], X = (x, d, joint poses): G plus τᵀ(X − X_pred) = 0 along the tangent τ, so
 //! folds in d pass without special care. For an axisymmetric rod every non-straight
 //! equilibrium comes in a circle of copies turned about the clamp axis; a phase condition
 //! ξᵀ(X − X_pred) = 0, with ξ the generator of that rotation, picks one, and the (then
@@ -126,8 +126,8 @@ pub enum BranchEnd {
     PointLimit,
     /// The branch closed on itself.
     Closed,
-    /// The shooting equations became too ill-conditioned to solve reliably (condition number
-    /// above 1e6; single shooting loses digits as the ends' curvature grows near d = 2).
+    /// The corrector's linear system became too ill-conditioned to solve reliably (condition
+    /// number above [`MAX_CONDITION`]; it grows with the ends' curvature toward d = 2).
     IllConditioned {
         /// End shortening there.
         d: f64,
@@ -174,34 +174,35 @@ impl Tracer<'_> {
     }
 
     /// Newton (Gauss–Newton where the phase row makes it overdetermined) from `pred` on
-    /// G = 0, τᵀ(X − pred) = 0 (and the phase condition); returns the point and the
-    /// iterations it took.
+    /// G = 0, τᵀ(X − pred) = 0 (and the phase condition); returns the point, the Jacobian
+    /// ∂G/∂X last formed (at the point, or one update of below 1e-10 before it), the
+    /// iterations it took and the condition number of the last linear system.
     pub fn correct(
         &self,
         pred: &Unknowns,
         chart: &[Matrix3<f64>],
         tangent: &Unknowns,
-    ) -> Result<(Unknowns, usize, f64), CorrectorFailure> {
+    ) -> Result<Corrected, CorrectorFailure> {
         let phase = self.system.phase(pred, chart);
-        let n = pred.len();
         let mut x = pred.clone();
         let mut cond = 1.0;
         for it in 0..12 {
             let (j, g) = self.linearize(&x, chart);
             let m = g.len();
-            let rows = m + 1 + usize::from(phase.is_some());
-            let mut a = DMatrix::zeros(rows, n);
-            let mut b = DVector::zeros(rows);
-            a.view_mut((0, 0), (m, n)).copy_from(&j);
+            let a = bordered(&j, &[Some(tangent), phase.as_ref()]);
+            let mut b = DVector::zeros(a.nrows());
             b.rows_mut(0, m).copy_from(&g);
-            a.row_mut(m).copy_from(&tangent.transpose());
             b[m] = tangent.dot(&(&x - pred));
             if let Some(p) = &phase {
-                a.row_mut(m + 1).copy_from(&p.transpose());
                 b[m + 1] = p.dot(&(&x - pred));
             }
             if b.amax() < self.opts.newton_tol {
-                return Ok((x, it, cond));
+                return Ok(Corrected {
+                    x,
+                    jacobian: j,
+                    iterations: it,
+                    condition: cond,
+                });
             }
             let svd = a.svd(true, true);
             let eps = 1e-13 * svd.singular_values.max();
@@ -215,26 +216,29 @@ impl Tracer<'_> {
             x -= &dx;
             // Least squares stalls at the rounding floor of the overdetermined system.
             if dx.norm() < 1e-10 && b.amax() < 1e2 * self.opts.newton_tol {
-                return Ok((x, it + 1, cond));
+                return Ok(Corrected {
+                    x,
+                    jacobian: j,
+                    iterations: it + 1,
+                    condition: cond,
+                });
             }
         }
         Err(CorrectorFailure::NotConverged)
     }
 
-    /// Unit tangent at a converged `x`, oriented along `prev`.
-    pub fn tangent(&self, x: &Unknowns, chart: &[Matrix3<f64>], prev: &Unknowns) -> Unknowns {
-        let (j, _) = self.linearize(x, chart);
+    /// Unit tangent at a converged `x` with Jacobian `j`, oriented along `prev`.
+    pub fn tangent(
+        &self,
+        x: &Unknowns,
+        chart: &[Matrix3<f64>],
+        j: &DMatrix<f64>,
+        prev: &Unknowns,
+    ) -> Unknowns {
         let phase = self.system.phase(x, chart);
-        let (m, n) = j.shape();
-        let rows = m + 1 + usize::from(phase.is_some());
-        let mut a = DMatrix::zeros(rows, n);
-        let mut b = DVector::zeros(rows);
-        a.view_mut((0, 0), (m, n)).copy_from(&j);
-        a.row_mut(m).copy_from(&prev.transpose());
-        b[m] = 1.0;
-        if let Some(p) = &phase {
-            a.row_mut(m + 1).copy_from(&p.transpose());
-        }
+        let a = bordered(j, &[Some(prev), phase.as_ref()]);
+        let mut b = DVector::zeros(a.nrows());
+        b[j.nrows()] = 1.0;
         let svd = a.svd(true, true);
         let eps = 1e-13 * svd.singular_values.max();
         let t = svd.solve(&b, eps).unwrap_or_else(|_| prev.clone());
@@ -256,12 +260,11 @@ impl Tracer<'_> {
     ) -> Option<Unknowns> {
         let (j, _) = self.linearize(x, chart);
         let phase = self.system.phase(x, chart);
-        let (m, n) = j.shape();
-        let rows = (m + usize::from(phase.is_some())).max(n);
-        let mut a = DMatrix::zeros(rows, n);
-        a.view_mut((0, 0), (m, n)).copy_from(&j);
-        if let Some(p) = &phase {
-            a.row_mut(m).copy_from(&p.transpose());
+        let mut a = bordered(&j, &[phase.as_ref()]);
+        // Square it up with zero rows, so that V holds the whole null space.
+        let n = a.ncols();
+        if a.nrows() < n {
+            a = a.resize_vertically(n, 0.0);
         }
         let svd = a.svd(false, true);
         let vt = svd.v_t?;
@@ -320,14 +323,25 @@ impl Tracer<'_> {
         a.point.wr + writhe_change(&t0, &d0, &t1, &d1, h)
     }
 
-    /// Solves from `a` a step `h` along its tangent and measures it.
-    fn step_from(&self, a: &Solved, h: f64) -> Result<(Solved, usize, f64), CorrectorFailure> {
-        let pred = &a.x + &a.tangent * h;
-        let (x, iters, cond) = self.correct(&pred, &a.chart, &a.tangent)?;
-        let tangent = self.tangent(&x, &a.chart, &a.tangent);
-        let mut s = self.measure(&x, &a.chart, tangent, 0.0);
+    /// Solves from `a` a step `h` along `dir` (the arclength row), measures the point and
+    /// continues the writhe; returns it with the corrector's iterations and condition.
+    pub fn step_along(
+        &self,
+        a: &Solved,
+        dir: &Unknowns,
+        h: f64,
+    ) -> Result<(Solved, usize, f64), CorrectorFailure> {
+        let pred = &a.x + dir * h;
+        let c = self.correct(&pred, &a.chart, dir)?;
+        let tangent = self.tangent(&c.x, &a.chart, &c.jacobian, dir);
+        let mut s = self.measure(&c.x, &a.chart, tangent, 0.0);
         s.point.wr = self.writhe_from(a, &s.nodes);
-        Ok((s, iters, cond))
+        Ok((s, c.iterations, c.condition))
+    }
+
+    /// [`Tracer::step_along`] `a`'s own tangent.
+    fn step_from(&self, a: &Solved, h: f64) -> Result<(Solved, usize, f64), CorrectorFailure> {
+        self.step_along(a, &a.tangent, h)
     }
 
     /// Traces a branch from `start` (converged, with its tangent) until an end condition.
@@ -464,6 +478,26 @@ impl Tracer<'_> {
         };
         Some(Located { kind, at, other })
     }
+}
+
+/// A converged corrector: the point, the Jacobian there, iterations, condition number.
+pub(crate) struct Corrected {
+    pub x: Unknowns,
+    pub jacobian: DMatrix<f64>,
+    pub iterations: usize,
+    pub condition: f64,
+}
+
+/// `j` with the given rows appended below it (`None` entries skipped).
+fn bordered(j: &DMatrix<f64>, rows: &[Option<&Unknowns>]) -> DMatrix<f64> {
+    let (m, n) = j.shape();
+    let extra: Vec<&Unknowns> = rows.iter().flatten().copied().collect();
+    let mut a = DMatrix::zeros(m + extra.len(), n);
+    a.view_mut((0, 0), (m, n)).copy_from(j);
+    for (k, r) in extra.iter().enumerate() {
+        a.row_mut(m + k).copy_from(&r.transpose());
+    }
+    a
 }
 
 /// The normalized observables of a shape at unknowns `x`.

@@ -212,27 +212,20 @@ pub fn trace_with(
             twist: twist_turns,
         });
     }
-    let mut pieces: Vec<(Vec<Solved>, Vec<Located>, BranchEnd, bool)> = Vec::new();
+    let mut pieces: Vec<Traced> = Vec::new();
     // Primary branches from the straight rod, unless an earlier one already ran into this
     // buckling load (a branch joining two loads, as with coupling).
     for o in &onsets {
         let reached = pieces.iter().any(|p| {
-            p.0.last()
+            p.points
+                .last()
                 .is_some_and(|l| l.point.d.abs() < 1e-3 && (l.point.p - o.tension).abs() < 1e-2)
         });
         if reached {
             continue;
         }
-        let s7 = &o.straight;
-        let (x, chart) = tracer
-            .system
-            .joints_of_single_shot(&[s7[0], s7[1], s7[2], s7[3], s7[4], s7[5]], 0.0);
-        let d7 = &o.direction;
-        let direction =
-            tracer
-                .system
-                .carry(&x, &chart, &[d7[0], d7[1], d7[2], d7[3], d7[4], d7[5]]);
-        let direction = direction.normalize();
+        let (x, chart) = tracer.system.joints_of_single_shot(&o.straight, 0.0);
+        let direction = tracer.system.carry(&x, &chart, &o.direction).normalize();
         let straight = tracer.measure(&x, &chart, direction.clone(), 0.0);
         let index = pieces.len();
         let mut on_point = |s: &Solved| visit(index, &s.point, &s.nodes);
@@ -248,19 +241,18 @@ pub fn trace_with(
         if let [first, second, ..] = points.as_mut_slice() {
             first.point.unstable_modes = second.point.unstable_modes;
         }
-        pieces.push((points, traced.special, traced.end, true));
+        pieces.push(Traced { points, ..traced });
         if pieces.len() >= opts.max_branches {
             break;
         }
     }
     // Branches met at bifurcations of the first branch and of those switched to from it.
+    // At d = 0 a branch meets the straight rod, which is not traced.
+    let switchable = |l: &&Located| l.kind == SpecialKind::Bifurcation && l.at.point.d > 1e-3;
     let mut queue: Vec<Located> = pieces
         .first()
-        .map(|p| p.1.clone())
-        .unwrap_or_default()
-        .into_iter()
-        .filter(|l| l.kind == SpecialKind::Bifurcation && l.at.point.d > 1e-3)
-        .collect();
+        .map(|p| p.special.iter().filter(switchable).cloned().collect())
+        .unwrap_or_default();
     let mut used: Vec<nalgebra::DVector<f64>> = Vec::new();
     while let Some(bif) = queue.pop() {
         if pieces.len() >= opts.max_branches {
@@ -306,13 +298,8 @@ pub fn trace_with(
             (Some(p), None) | (None, Some(p)) => with_start(&bif.at, p),
             (None, None) => continue,
         };
-        for l in &merged.special {
-            // At d = 0 a branch meets the straight rod, which is not traced.
-            if l.kind == SpecialKind::Bifurcation && l.at.point.d > 1e-3 {
-                queue.push(l.clone());
-            }
-        }
-        pieces.push((merged.points, merged.special, merged.end, false));
+        queue.extend(merged.special.iter().filter(switchable).cloned());
+        pieces.push(merged);
     }
     // Labels: planar branches numbered, spatial ones "O".
     let mut set = BranchSet::default();
@@ -321,7 +308,12 @@ pub fn trace_with(
         ..TraceReport::default()
     };
     let (mut planar_count, mut spatial_count) = (0, 0);
-    for (index, (points, special, end, _primary)) in pieces.into_iter().enumerate() {
+    for (index, piece) in pieces.into_iter().enumerate() {
+        let Traced {
+            points,
+            special,
+            end,
+        } = piece;
         // Planar when nearly all points are (the ends of a branch switched to at a
         // bifurcation may sit a hair off the plane).
         let planar_points = points.iter().filter(|s| s.planar).count();
@@ -355,13 +347,10 @@ pub fn trace_with(
 
 /// The first point of a branch leaving the converged `at` in the direction `dir`.
 fn first_point(tracer: &Tracer<'_>, at: &Solved, dir: &Unknowns) -> Option<Solved> {
-    let eps = tracer.opts.initial_step;
-    let pred = &at.x + dir * eps;
-    let (x, _, _) = tracer.correct(&pred, &at.chart, dir).ok()?;
-    let tangent = tracer.tangent(&x, &at.chart, dir);
-    let mut first = tracer.measure(&x, &at.chart, tangent, 0.0);
-    first.point.wr = tracer.writhe_from(at, &first.nodes);
-    Some(first)
+    tracer
+        .step_along(at, dir, tracer.opts.initial_step)
+        .ok()
+        .map(|(first, _, _)| first)
 }
 
 /// The scaled unknowns x (eq. 13/15 units: M0 L/(2πA), F L²/(4π²A)) of a shape, read off
@@ -396,10 +385,10 @@ pub fn solve_at(
     };
     let (pred, chart) = tracer.system.joints_of_single_shot(guess, d);
     let e_d = along_d(pred.len());
-    let (x, _, _) = tracer
+    let c = tracer
         .correct(&pred, &chart, &e_d)
         .map_err(|_| EquilibriumError::NotConverged { d })?;
-    let mut s = tracer.measure(&x, &chart, e_d, 0.0);
+    let mut s = tracer.measure(&c.x, &chart, e_d, 0.0);
     let positions: Vec<_> = s.nodes.iter().map(|n| n.position).collect();
     s.point.wr = crate::observe::writhe_gauss(&positions, &nalgebra::Vector3::z());
     Ok((s.point, s.nodes))

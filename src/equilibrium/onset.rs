@@ -9,10 +9,7 @@
 //! golden-section search.
 
 use super::shooting::{Detail, EndClamp, StaticRod};
-use nalgebra::{Matrix4, SVector, Vector4};
-
-/// The single-shooting unknowns (x, d) of the straight rod.
-pub type Unknowns = SVector<f64, 7>;
+use nalgebra::{Matrix4, Vector4};
 
 /// Lateral rows and columns of the 6×6 end-pose Jacobian.
 const LATERAL: [usize; 4] = [0, 1, 3, 4];
@@ -26,22 +23,21 @@ pub const P_SCAN: (f64, f64, f64) = (4.0, -12.0, 0.05);
 pub struct Onset {
     /// The critical tension P (normalized as eq. 13).
     pub tension: f64,
-    /// The straight equilibrium there.
-    pub straight: Unknowns,
-    /// Unit null vector of the lateral block, embedded in the unknowns (d component 0).
-    pub direction: Unknowns,
+    /// The clamp unknowns x of the straight equilibrium there (at d = 0).
+    pub straight: [f64; 6],
+    /// Unit null vector of the lateral block, embedded in the clamp unknowns.
+    pub direction: [f64; 6],
 }
 
-/// The straight rod's unknowns at tension `p`.
-pub fn straight(rod: &StaticRod, clamp: &EndClamp, p: f64) -> Unknowns {
+/// The straight rod's clamp unknowns x at tension `p`.
+pub fn straight(rod: &StaticRod, clamp: &EndClamp, p: f64) -> [f64; 6] {
     let q3 = rod.straight_moment(clamp.twist_turns, p * rod.force_scale());
-    Unknowns::from_column_slice(&[0.0, 0.0, q3 / rod.moment_scale(), 0.0, 0.0, p, 0.0])
+    [0.0, 0.0, q3 / rod.moment_scale(), 0.0, 0.0, p]
 }
 
 /// The lateral block at tension `p`, and its smallest over largest singular value.
 fn lateral(rod: &StaticRod, clamp: &EndClamp, p: f64) -> (Matrix4<f64>, f64) {
-    let x = straight(rod, clamp, p);
-    let shot = rod.shoot(&[x[0], x[1], x[2], x[3], x[4], x[5]], Detail::Jacobian);
+    let shot = rod.shoot(&straight(rod, clamp, p), Detail::Jacobian);
     let j = clamp.jacobian(&shot);
     let m = Matrix4::from_fn(|r, c| j[(LATERAL[r], LATERAL[c])]);
     let sv = m.singular_values();
@@ -70,15 +66,15 @@ pub fn onsets(rod: &StaticRod, clamp: &EndClamp, count: usize) -> Vec<Onset> {
         let svd = m.svd(false, true);
         let Some(vt) = svd.v_t else { continue };
         let k = svd.singular_values.imin();
-        let v: Vector4<f64> = vt.row(k).transpose();
-        let mut direction = Unknowns::zeros();
+        let v: Vector4<f64> = vt.row(k).transpose().normalize();
+        let mut direction = [0.0; 6];
         for (r, &c) in LATERAL.iter().enumerate() {
             direction[c] = v[r];
         }
         found.push(Onset {
             tension: p,
             straight: straight(rod, clamp, p),
-            direction: direction.normalize(),
+            direction,
         });
     }
     found

@@ -468,20 +468,16 @@ impl RodSolver {
     pub fn advance(&mut self, h: f64, clamp: &ClampMotion) -> Result<u32, StepFailure> {
         self.load_old_level();
         let mut work = std::mem::take(&mut self.work);
-        let quadratic = self.numerics.quadratic_predictor;
-        self.predict(h, quadratic, &mut work.x);
-        let mut result = newton(
-            &self.problem(h, clamp),
-            &mut work,
-            self.numerics.newton_tol,
-            self.numerics.max_newton_iters,
-            self.numerics.reuse_factors,
-        );
-        if result.is_err() && quadratic {
-            // Where the motion changes abruptly (the clamp starting, a snap) the quadratic
-            // term can overshoot: try once more from the linear predictor before the caller
-            // halves the step.
-            self.predict(h, false, &mut work.x);
+        // Where the motion changes abruptly (the clamp starting, a snap) the quadratic term
+        // can overshoot: then the linear predictor is tried before the caller halves the step.
+        let predictors: &[bool] = if self.numerics.quadratic_predictor {
+            &[true, false]
+        } else {
+            &[false]
+        };
+        let mut result = Err(StepFailure::NonFinite);
+        for &quadratic in predictors {
+            self.predict(h, quadratic, &mut work.x);
             result = newton(
                 &self.problem(h, clamp),
                 &mut work,
@@ -489,6 +485,9 @@ impl RodSolver {
                 self.numerics.max_newton_iters,
                 self.numerics.reuse_factors,
             );
+            if result.is_ok() {
+                break;
+            }
         }
         if result.is_ok() {
             self.commit(h, &work.x);
@@ -583,7 +582,7 @@ impl RodSolver {
                 _ => Vector3::zeros(),
             };
             self.f_alpha_accel[j] = match self.f_alpha_time_prev {
-                Some(tau_pp) if tau - tau_pp > 0.0 && self.f_alpha_time.is_some() => {
+                Some(tau_pp) if tau - tau_pp > 0.0 => {
                     (rate - self.f_alpha_rate[j]) / (tau - tau_pp)
                 }
                 _ => Vector3::zeros(),
