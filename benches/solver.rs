@@ -1,5 +1,6 @@
 //! Cost of the solver's pieces against the grid size N: one time step, the residual and
-//! Jacobian assembly, the banded factorization and solve, and the frame reconstruction.
+//! Jacobian assembly, the factorization and the solve (block LU against the banded
+//! reference), and the frame reconstruction.
 //! `cargo bench --bench solver` (add `-- --quick` for a fast pass).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -7,6 +8,7 @@ use hockle::geometry::Centerline;
 use hockle::scenario::Scene;
 use hockle::simulation::Simulation;
 use hockle::solver::ClampMotion;
+use hockle::solver::abd::AbdMatrix;
 use hockle::solver::banded::BandedMatrix;
 use hockle::solver::discretization::BANDWIDTH;
 use nalgebra::{Matrix3, Vector3};
@@ -51,28 +53,57 @@ fn assembly_and_linear_solve(c: &mut Criterion) {
         );
         let x = solver.current_unknowns();
         let mut res = vec![0.0; x.len()];
-        let mut jac = BandedMatrix::new(x.len(), BANDWIDTH, BANDWIDTH);
+        let mut jac = AbdMatrix::new(n);
         let clamp = ClampMotion::default();
         asm.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
             b.iter(|| solver.assemble_into(0.1, &clamp, black_box(&x), &mut res, &mut jac))
         });
-        factors.push((n, jac, res));
+        asm.bench_with_input(BenchmarkId::new("residual_only", n), &n, |b, _| {
+            b.iter(|| solver.step_residual(0.1, &clamp, black_box(&x), &mut res))
+        });
+        let mut banded = BandedMatrix::new(x.len(), BANDWIDTH, BANDWIDTH);
+        solver.assemble_into(0.1, &clamp, &x, &mut res, &mut banded);
+        factors.push((n, jac, banded, res));
     }
     asm.finish();
-    let mut lin = c.benchmark_group("banded_factor_solve");
-    for (n, jac, res) in factors {
+    // Factorization and solve apart: a factorization serves many chord solves.
+    let mut factor = c.benchmark_group("factor");
+    for (n, jac, banded, _) in &factors {
         let mut lu = jac.clone();
-        let mut rhs = res.clone();
-        lin.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+        factor.bench_with_input(BenchmarkId::new("block", n), n, |b, _| {
             b.iter(|| {
-                lu.clone_from(&jac);
+                lu.clone_from(jac);
                 lu.factor().expect("factor");
-                rhs.copy_from_slice(&res);
-                lu.solve(&mut rhs);
+            })
+        });
+        let mut lu = banded.clone();
+        factor.bench_with_input(BenchmarkId::new("banded", n), n, |b, _| {
+            b.iter(|| {
+                lu.clone_from(banded);
+                lu.factor().expect("factor");
             })
         });
     }
-    lin.finish();
+    factor.finish();
+    let mut solve = c.benchmark_group("solve");
+    for (n, jac, banded, res) in &mut factors {
+        jac.factor().expect("factor");
+        banded.factor().expect("factor");
+        let mut rhs = res.clone();
+        solve.bench_with_input(BenchmarkId::new("block", *n), n, |b, _| {
+            b.iter(|| {
+                rhs.copy_from_slice(res);
+                jac.solve(black_box(&mut rhs));
+            })
+        });
+        solve.bench_with_input(BenchmarkId::new("banded", *n), n, |b, _| {
+            b.iter(|| {
+                rhs.copy_from_slice(res);
+                banded.solve(black_box(&mut rhs));
+            })
+        });
+    }
+    solve.finish();
 }
 
 fn reconstruction(c: &mut Criterion) {

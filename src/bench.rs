@@ -24,7 +24,10 @@
 //! - **reuse** — the Table-1 configurations (Δt = 0.1 s, Δs = 0.01 m) of the elastica and
 //!   the onset, and (full mode only) the whole Fig. 7 protocol (preset `fig7`, d up to 1.9
 //!   and back, ≈ 7 600 steps), each with `numerics.reuse_factors = false` and `true`: the
-//!   speed of the kept LU factors as a ratio of wall times measured in the same run.
+//!   speed of the kept LU factors as a ratio of wall times measured in the same run. The
+//!   Fig. 7 protocol is run four times, each adding one step of the speed work: `fresh`
+//!   (fresh Jacobians, banded LU, linear predictor), `reuse` (kept factors), `predictor`
+//!   (the quadratic predictor), `block` (the block LU: today's default).
 //!
 //! The observed order between successive refinements of one sweep is
 //! ln(e₁/e₂)/ln(h₁/h₂), h the refined step (Δs or Δt). The results go to a table on
@@ -36,6 +39,7 @@ use crate::observe;
 use crate::rod::DisturbanceKind;
 use crate::scenario::{Scene, SceneError};
 use crate::simulation::{SimError, Simulation};
+use crate::solver::LinearSolver;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::Vector3;
@@ -427,17 +431,58 @@ fn closure(sweep: &str, intervals: usize, steps: u64) -> Result<Record, BenchErr
     Ok(rec)
 }
 
+/// The solver settings of one Fig. 7 protocol run, cumulative from the solver as it was
+/// before the speed work to today's default.
+#[derive(Clone, Copy, Debug)]
+struct Fig7Settings {
+    /// The sweep name of the row.
+    sweep: &'static str,
+    /// `numerics.reuse_factors`.
+    reuse: bool,
+    /// `numerics.quadratic_predictor`.
+    quadratic: bool,
+    /// `numerics.linear_solver`.
+    linear_solver: LinearSolver,
+}
+
+/// The Fig. 7 rows, each adding one change to the one before: fresh Jacobians and the
+/// banded LU; kept factors (chord iterations); the quadratic predictor; the block LU.
+const FIG7_SETTINGS: [Fig7Settings; 4] = [
+    Fig7Settings {
+        sweep: "fresh",
+        reuse: false,
+        quadratic: false,
+        linear_solver: LinearSolver::Banded,
+    },
+    Fig7Settings {
+        sweep: "reuse",
+        reuse: true,
+        quadratic: false,
+        linear_solver: LinearSolver::Banded,
+    },
+    Fig7Settings {
+        sweep: "predictor",
+        reuse: true,
+        quadratic: true,
+        linear_solver: LinearSolver::Banded,
+    },
+    Fig7Settings {
+        sweep: "block",
+        reuse: true,
+        quadratic: true,
+        linear_solver: LinearSolver::Block,
+    },
+];
+
 /// The Fig. 7 protocol (preset `fig7`, d up to 1.9 and back); error = max closure error.
-/// `quadratic` picks the Newton predictor (`numerics.quadratic_predictor`); the runs with
-/// the linear one are the sweep `predictor`.
-fn fig7(reuse: bool, quadratic: bool) -> Result<Record, BenchError> {
+fn fig7(settings: Fig7Settings) -> Result<Record, BenchError> {
     let mut scene = Scene::preset("fig7")?;
     scene.loading.d_end = 1.9;
     scene.loading.return_sweep = true;
-    scene.numerics.reuse_factors = reuse;
-    scene.numerics.quadratic_predictor = quadratic;
-    let sweep = if quadratic { "reuse" } else { "predictor" };
-    let mut rec = record("fig7", sweep, &scene, CLOSURE_KIND);
+    scene.numerics.reuse_factors = settings.reuse;
+    scene.numerics.quadratic_predictor = settings.quadratic;
+    scene.numerics.linear_solver = settings.linear_solver;
+    let mut rec = record("fig7", settings.sweep, &scene, CLOSURE_KIND);
     let started = Instant::now();
     let mut sim = Simulation::new(&scene).map_err(run_error("fig7", &scene))?;
     let mut worst = 0.0_f64;
@@ -450,12 +495,43 @@ fn fig7(reuse: bool, quadratic: bool) -> Result<Record, BenchError> {
     rec.error = worst;
     let stats = sim.solver().stats();
     rec.note = format!(
-        "P_end {:.6}; predictor {}; {:.2} iterations/step",
+        "P_end {:.6}; predictor {}; {} LU; {:.2} iterations/step; {} factorizations",
         sim.observables().end_tension,
-        if quadratic { "quadratic" } else { "linear" },
-        stats.iterations as f64 / rec.steps.max(1) as f64
+        if settings.quadratic {
+            "quadratic"
+        } else {
+            "linear"
+        },
+        settings.linear_solver.name(),
+        stats.iterations as f64 / rec.steps.max(1) as f64,
+        stats.factorizations
     );
     Ok(rec)
+}
+
+/// One line with the Fig. 7 protocol's wall time after each step of the speed work and the
+/// ratio of the first to the last, if those rows were run.
+pub fn fig7_summary(records: &[Record]) -> Option<String> {
+    let rows: Vec<&Record> = FIG7_SETTINGS
+        .iter()
+        .filter_map(|s| {
+            records
+                .iter()
+                .find(|r| r.problem == "fig7" && r.sweep == s.sweep)
+        })
+        .collect();
+    let (first, last) = (rows.first()?, rows.last()?);
+    let steps: Vec<String> = rows
+        .iter()
+        .map(|r| format!("{} {:.3} s", r.sweep, r.wall_s))
+        .collect();
+    Some(format!(
+        "fig7 protocol: {}; {:.1} us/step -> {:.1} us/step, ratio {:.2}",
+        steps.join(" -> "),
+        per_step_us(first),
+        per_step_us(last),
+        first.wall_s / last.wall_s
+    ))
 }
 
 /// Fills in the observed orders: within each (problem, sweep) group, against the previous
@@ -958,15 +1034,12 @@ pub fn run(options: &BenchOptions) -> anyhow::Result<Vec<Record>> {
     runs.start(&format!("closure {long_steps} steps"));
     runs.push(closure("long", 100, long_steps)?);
 
-    // The full Fig. 7 protocol: fresh Jacobians at every iteration, kept factors with the
-    // linear predictor, and kept factors with the quadratic predictor (the default).
+    // The full Fig. 7 protocol, once per step of the speed work.
     if !quick {
-        runs.start("fig7 reuse_factors=false");
-        runs.push(best_of(long_repeats, || fig7(false, true))?);
-        runs.start("fig7 reuse_factors=true, linear predictor");
-        runs.push(best_of(long_repeats, || fig7(true, false))?);
-        runs.start("fig7 reuse_factors=true");
-        runs.push(best_of(long_repeats, || fig7(true, true))?);
+        for settings in FIG7_SETTINGS {
+            runs.start(&format!("fig7 {}", settings.sweep));
+            runs.push(best_of(long_repeats, || fig7(settings))?);
+        }
     }
     runs.bar.finish_and_clear();
     let mut records = runs.records;
@@ -975,6 +1048,9 @@ pub fn run(options: &BenchOptions) -> anyhow::Result<Vec<Record>> {
     print!("{}", table(&records));
     for (problem, slow, fast, ratio) in reuse_ratios(&records) {
         println!("reuse_factors {problem}: false {slow:.3} s, true {fast:.3} s, ratio {ratio:.2}");
+    }
+    if let Some(line) = fig7_summary(&records) {
+        println!("{line}");
     }
     let csv = options.out.join("work_precision.csv");
     write_csv(&csv, &records)?;

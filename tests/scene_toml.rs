@@ -210,6 +210,10 @@ fn invalid_values_name_the_key_and_the_reason() {
             "[numerics]\nmax_newton_iters = 0",
             "numerics.max_newton_iters",
         ),
+        (
+            "[numerics]\nlinear_solver = \"dense\"",
+            "numerics.linear_solver: 'dense' is not one of block, banded",
+        ),
         ("[rod]\nlength = -1", "rod.length"),
         ("[rod]\nds = 0.03", "rod.ds"),
         ("[rod]\nintervals = -5", "rod.intervals"),
@@ -312,6 +316,7 @@ fn scenes_round_trip_through_toml() {
     custom.disturbance.seed = 123_456_789;
     custom.loading.return_sweep = true;
     custom.numerics.dt_s = 0.037;
+    custom.numerics.linear_solver = hockle::solver::LinearSolver::Banded;
     scenes.push(custom);
     for scene in scenes {
         let text = scene.to_toml_string().expect("serializable");

@@ -70,6 +70,7 @@ struct NumericsSection {
     reuse_factors: Option<bool>,
     quadratic_predictor: Option<bool>,
     max_closure: Option<f64>,
+    linear_solver: Option<String>,
 }
 
 /// Turns a serde error on one section into a [`SceneError`] naming the key path.
@@ -370,6 +371,11 @@ fn apply_numerics(
     if let Some(v) = n.max_closure {
         numerics.max_closure = v;
     }
+    if let Some(v) = n.linear_solver {
+        numerics.linear_solver = v
+            .parse()
+            .map_err(|reason| invalid(origin, "numerics.linear_solver", reason))?;
+    }
     Ok(())
 }
 
@@ -489,6 +495,7 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     numerics.insert("reuse_factors".into(), n.reuse_factors.into());
     numerics.insert("quadratic_predictor".into(), n.quadratic_predictor.into());
     numerics.insert("max_closure".into(), n.max_closure.into());
+    numerics.insert("linear_solver".into(), n.linear_solver.name().into());
 
     let mut top = Table::new();
     top.insert("name".into(), scene.name.clone().into());

@@ -15,8 +15,9 @@
 //! The clamp rows prescribe `v¹, ω¹` at both ends (docs/numerics.md). All rows and unknowns
 //! are scaled by characteristic magnitudes so that pivots and norms are comparable.
 
+use super::abd::AbdMatrix;
 use super::banded::BandedMatrix;
-use super::generalized_alpha::GeneralizedAlpha;
+use super::generalized_alpha::{GeneralizedAlpha, RateCoefficients};
 use crate::geometry::skew;
 use crate::rod::{Constitutive, Fluid};
 use nalgebra::{Matrix3, Vector3};
@@ -25,6 +26,34 @@ use nalgebra::{Matrix3, Vector3};
 pub const NODE_DOF: usize = 12;
 /// Sub- and super-diagonals of the Newton matrix in the row order used here.
 pub const BANDWIDTH: usize = 17;
+
+/// Storage the Jacobian is assembled into, entries addressed by global row and column.
+pub trait JacobianSink {
+    /// Sets every entry to zero.
+    fn clear(&mut self);
+    /// Adds `value` to entry (i, j).
+    fn add(&mut self, i: usize, j: usize, value: f64);
+}
+
+impl JacobianSink for BandedMatrix {
+    fn clear(&mut self) {
+        BandedMatrix::clear(self);
+    }
+    #[inline]
+    fn add(&mut self, i: usize, j: usize, value: f64) {
+        BandedMatrix::add(self, i, j, value);
+    }
+}
+
+impl JacobianSink for AbdMatrix {
+    fn clear(&mut self) {
+        AbdMatrix::clear(self);
+    }
+    #[inline]
+    fn add(&mut self, i: usize, j: usize, value: f64) {
+        AbdMatrix::add(self, i, j, value);
+    }
+}
 
 /// Characteristic magnitudes used to scale unknowns and rows (SI).
 #[derive(Clone, Copy, Debug)]
@@ -48,6 +77,11 @@ impl Scales {
             unknown: [v, w, k, f],
             row: [v / l, k / t, a / (l * l), a / (l * l * l)],
         }
+    }
+
+    /// Scales of the twelve unknowns of a node, in order.
+    pub fn node_columns(&self) -> [f64; NODE_DOF] {
+        std::array::from_fn(|c| self.column(c))
     }
 
     /// Scale of unknown component `c` (0..12) of a node.
@@ -90,7 +124,8 @@ pub struct StepProblem<'a> {
 /// The two 12×12 Jacobian blocks of one interval (nodes j and j+1).
 type IntervalJacobian<'b> = (&'b mut [[f64; 12]; 12], &'b mut [[f64; 12]; 12]);
 
-/// Node values derived from the unknowns.
+/// Node values derived from the unknowns, computed once per node and shared by the two
+/// intervals the node bounds.
 struct NodeLevels {
     v1: Vector3<f64>,
     w1: Vector3<f64>,
@@ -102,6 +137,8 @@ struct NodeLevels {
     wd: Vector3<f64>,
     kd: Vector3<f64>,
     f: Vector3<f64>,
+    /// Moment q(κ^α, f^α) (N m).
+    q: Vector3<f64>,
 }
 
 #[inline]
@@ -120,7 +157,7 @@ impl StepProblem<'_> {
         NODE_DOF * self.nodes()
     }
 
-    fn levels(&self, j: usize, x: &[f64]) -> NodeLevels {
+    fn levels(&self, j: usize, x: &[f64], rates: &RateCoefficients) -> NodeLevels {
         let xs = &x[NODE_DOF * j..NODE_DOF * (j + 1)];
         let y0 = &self.y0[j];
         let yd0 = &self.ydot0[j];
@@ -129,30 +166,37 @@ impl StepProblem<'_> {
         let mut yd = [0.0; 9];
         for c in 0..9 {
             ya[c] = y0[c] + ga.alpha_f * (xs[c] - y0[c]);
-            let rate1 = ga.rate(xs[c], y0[c], yd0[c], self.h);
+            let rate1 = rates.rate(xs[c], y0[c], yd0[c]);
             yd[c] = yd0[c] + ga.alpha_m * (rate1 - yd0[c]);
         }
+        let ka = v3(&ya[6..9]);
+        let f = v3(&xs[9..12]);
         NodeLevels {
             v1: v3(&xs[0..3]),
             w1: v3(&xs[3..6]),
             k1: v3(&xs[6..9]),
             va: v3(&ya[0..3]),
             wa: v3(&ya[3..6]),
-            ka: v3(&ya[6..9]),
+            ka,
             vd: v3(&yd[0..3]),
             wd: v3(&yd[3..6]),
             kd: v3(&yd[6..9]),
-            f: v3(&xs[9..12]),
+            f,
+            q: self.constitutive.moment(j, &ka, &f),
         }
     }
 
     /// Residual of interval `e` (12 rows, unscaled) and, if asked, its Jacobian with
     /// respect to the 24 unknowns of nodes e and e+1 (as two 12×12 blocks, unscaled).
-    fn interval(&self, e: usize, x: &[f64], jac: Option<IntervalJacobian<'_>>) -> [f64; 12] {
+    fn interval(
+        &self,
+        e: usize,
+        na: &NodeLevels,
+        nb: &NodeLevels,
+        jac: Option<IntervalJacobian<'_>>,
+    ) -> [f64; 12] {
         let c = self.constitutive;
         let (a, b) = (e, e + 1);
-        let na = self.levels(a, x);
-        let nb = self.levels(b, x);
         let inv = 1.0 / self.ds;
         let e3 = Vector3::z();
 
@@ -166,8 +210,7 @@ impl StepProblem<'_> {
         let vdb = (na.vd + nb.vd) * 0.5;
         let wdb = (na.wd + nb.wd) * 0.5;
         let kdb = (na.kd + nb.kd) * 0.5;
-        let qa = c.moment(a, &na.ka, &na.f);
-        let qb = c.moment(b, &nb.ka, &nb.f);
+        let (qa, qb) = (na.q, nb.q);
         let qbar = (qa + qb) * 0.5;
         let ibar = (c.inertia[a] + c.inertia[b]) * 0.5;
         let mbar = 0.5 * (c.mass[a] + c.mass[b]);
@@ -259,15 +302,15 @@ impl StepProblem<'_> {
 
     /// Scaled residual of the whole step at unknowns `x` (unscaled, SI) into `out`.
     pub fn residual(&self, x: &[f64], out: &mut [f64]) {
-        self.assemble(x, out, None);
+        self.assemble::<AbdMatrix>(x, out, None);
     }
 
     /// Scaled residual and scaled Jacobian (`∂r̃/∂x̃`, x̃ = x / scale) at `x`.
-    pub fn residual_and_jacobian(&self, x: &[f64], out: &mut [f64], jac: &mut BandedMatrix) {
+    pub fn residual_and_jacobian<M: JacobianSink>(&self, x: &[f64], out: &mut [f64], jac: &mut M) {
         self.assemble(x, out, Some(jac));
     }
 
-    fn assemble(&self, x: &[f64], out: &mut [f64], mut jac: Option<&mut BandedMatrix>) {
+    fn assemble<M: JacobianSink>(&self, x: &[f64], out: &mut [f64], mut jac: Option<&mut M>) {
         let nodes = self.nodes();
         let last = nodes - 1;
         let sc = &self.scales;
@@ -303,20 +346,29 @@ impl StepProblem<'_> {
         }
         let mut ja = [[0.0; 12]; 12];
         let mut jb = [[0.0; 12]; 12];
+        let rates = self.alpha.rate_coefficients(self.h);
+        let inv_row = sc.row.map(|r| 1.0 / r);
+        // The two nodes of the current interval, alternating slots so that no node's
+        // values are moved.
+        let first = self.levels(0, x, &rates);
+        let mut ends = [first, self.levels(1, x, &rates)];
         for e in 0..last {
-            let want = jac.is_some();
-            let r = if want {
-                self.interval(e, x, Some((&mut ja, &mut jb)))
+            if e > 0 {
+                ends[(e + 1) % 2] = self.levels(e + 1, x, &rates);
+            }
+            let (left, right) = (&ends[e % 2], &ends[(e + 1) % 2]);
+            let r = if jac.is_some() {
+                self.interval(e, left, right, Some((&mut ja, &mut jb)))
             } else {
-                self.interval(e, x, None)
+                self.interval(e, left, right, None)
             };
             let row = 6 + NODE_DOF * e;
             for k in 0..12 {
-                out[row + k] = r[k] / sc.row[k / 3];
+                out[row + k] = r[k] * inv_row[k / 3];
             }
             if let Some(j) = jac.as_deref_mut() {
                 for k in 0..12 {
-                    let rs = 1.0 / sc.row[k / 3];
+                    let rs = inv_row[k / 3];
                     for c in 0..12 {
                         let cs = sc.column(c) * rs;
                         let va = ja[k][c];

@@ -36,9 +36,37 @@ impl GeneralizedAlpha {
     }
 
     /// ∂ẏ^{α_m}/∂y¹ = α_m/(γh) (1/s).
+    /// The coefficients of [`GeneralizedAlpha::rate`] for a step `h` (s), computed once
+    /// per step so that evaluating the rate at every unknown divides nothing.
+    pub fn rate_coefficients(&self, h: f64) -> RateCoefficients {
+        RateCoefficients {
+            new: 1.0 / (self.gamma * h),
+            old_rate: (1.0 - self.gamma) / self.gamma,
+        }
+    }
+
     #[inline]
     pub fn rate_weight(&self, h: f64) -> f64 {
         self.alpha_m / (self.gamma * h)
+    }
+}
+
+/// `ẏ¹ = new · (y¹ − y⁰) − old_rate · ẏ⁰`: the rate of [`GeneralizedAlpha::rate`] with its
+/// divisions done once per step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RateCoefficients {
+    /// 1/(γh) (1/s).
+    pub new: f64,
+    /// (1 − γ)/γ (–).
+    pub old_rate: f64,
+}
+
+impl RateCoefficients {
+    /// The new-level rate from the new value `y1`, the old value `y0` and the old rate
+    /// `ydot0`.
+    #[inline]
+    pub fn rate(&self, y1: f64, y0: f64, ydot0: f64) -> f64 {
+        (y1 - y0) * self.new - self.old_rate * ydot0
     }
 }
 

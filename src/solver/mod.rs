@@ -2,6 +2,7 @@
 //! generalized-α in time, one damped Newton over the whole grid per step with an analytic
 //! Jacobian and a banded LU. See `docs/numerics.md` for the discrete equations.
 
+pub mod abd;
 pub mod banded;
 pub mod discretization;
 pub mod generalized_alpha;
@@ -9,5 +10,5 @@ pub mod numerics;
 pub mod stepper;
 
 pub use generalized_alpha::GeneralizedAlpha;
-pub use numerics::Numerics;
+pub use numerics::{LinearSolver, Numerics};
 pub use stepper::{ClampMotion, RodSolver, SolverStats, StepFailure};

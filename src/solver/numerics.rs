@@ -28,6 +28,42 @@ pub struct Numerics {
     /// Start each step's Newton iteration from a quadratic extrapolation of the last levels
     /// (`false`: the linear predictor y⁰ + Δt ẏ⁰, the reference for speed comparisons).
     pub quadratic_predictor: bool,
+    /// How the Newton matrix is factored and solved.
+    pub linear_solver: LinearSolver,
+}
+
+/// The linear solver of the Newton iteration. Both are Gaussian elimination with partial
+/// pivoting and give the same iterates to round-off; they differ in speed only.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LinearSolver {
+    /// Interval by interval in the matrix's block structure, with each interval's
+    /// elimination stored as small explicit matrices ([`super::abd`]): the fast default.
+    #[default]
+    Block,
+    /// A general banded LU ([`super::banded`], LAPACK's `dgbtf2`): the reference for speed
+    /// comparisons.
+    Banded,
+}
+
+impl LinearSolver {
+    /// The name used in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            LinearSolver::Block => "block",
+            LinearSolver::Banded => "banded",
+        }
+    }
+}
+
+impl std::str::FromStr for LinearSolver {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "block" => Ok(LinearSolver::Block),
+            "banded" => Ok(LinearSolver::Banded),
+            other => Err(format!("'{other}' is not one of block, banded")),
+        }
+    }
 }
 
 impl Default for Numerics {
@@ -43,6 +79,7 @@ impl Default for Numerics {
             imperfection_m: 1e-3,
             reuse_factors: true,
             quadratic_predictor: true,
+            linear_solver: LinearSolver::Block,
         }
     }
 }

@@ -1,10 +1,11 @@
 //! One time step of the rod: the damped Newton iteration over the whole grid, the banded
 //! solve, and the generalized-α update of the history (DESIGN.md §3).
 
+use super::abd::AbdMatrix;
 use super::banded::{BandedError, BandedMatrix};
-use super::discretization::{BANDWIDTH, NODE_DOF, Scales, StepProblem};
+use super::discretization::{BANDWIDTH, JacobianSink, NODE_DOF, Scales, StepProblem};
 use super::generalized_alpha::GeneralizedAlpha;
-use super::numerics::Numerics;
+use super::numerics::{LinearSolver, Numerics};
 use crate::geometry::{Centerline, exp_so3};
 use crate::rod::{Constitutive, Fluid, NodeState, RodParams, RodState};
 use nalgebra::Vector3;
@@ -104,6 +105,47 @@ struct SavedLevel {
     time_s: f64,
 }
 
+/// The Newton matrix in the storage of the chosen [`LinearSolver`].
+enum NewtonMatrix {
+    Block(Box<AbdMatrix>),
+    Banded(BandedMatrix),
+}
+
+impl NewtonMatrix {
+    fn new(solver: LinearSolver, intervals: usize) -> Self {
+        match solver {
+            LinearSolver::Block => NewtonMatrix::Block(Box::new(AbdMatrix::new(intervals))),
+            LinearSolver::Banded => NewtonMatrix::Banded(BandedMatrix::new(
+                NODE_DOF * (intervals + 1),
+                BANDWIDTH,
+                BANDWIDTH,
+            )),
+        }
+    }
+
+    /// Residual and Jacobian of `problem` at `x` into `res` and this matrix.
+    fn assemble(&mut self, problem: &StepProblem<'_>, x: &[f64], res: &mut [f64]) {
+        match self {
+            NewtonMatrix::Block(m) => problem.residual_and_jacobian(x, res, m.as_mut()),
+            NewtonMatrix::Banded(m) => problem.residual_and_jacobian(x, res, m),
+        }
+    }
+
+    fn factor(&mut self) -> Result<(), BandedError> {
+        match self {
+            NewtonMatrix::Block(m) => m.factor(),
+            NewtonMatrix::Banded(m) => m.factor(),
+        }
+    }
+
+    fn solve(&self, b: &mut [f64]) {
+        match self {
+            NewtonMatrix::Block(m) => m.solve(b),
+            NewtonMatrix::Banded(m) => m.solve(b),
+        }
+    }
+}
+
 /// Work vectors of the Newton iteration.
 #[derive(Default)]
 struct NewtonWork {
@@ -112,7 +154,7 @@ struct NewtonWork {
     dx: Vec<f64>,
     res: Vec<f64>,
     res_trial: Vec<f64>,
-    jac: Option<BandedMatrix>,
+    jac: Option<NewtonMatrix>,
     /// The step length `jac` holds valid LU factors for (from an earlier iteration or step).
     factored_for: Option<f64>,
     /// Work counters.
@@ -156,9 +198,7 @@ fn chord(
         if !step_norm.is_finite() || step_norm > CHORD_CONTRACTION * previous {
             return None;
         }
-        for (i, (x, d)) in w.x.iter_mut().zip(&w.dx).enumerate() {
-            *x += d * problem.scales.column(i % NODE_DOF);
-        }
+        add_scaled(&mut w.x, &w.dx, &problem.scales);
         *iterations += 1;
         // Error estimate of a linearly converging iteration: θ/(1−θ)·|δ|.
         let theta = if previous.is_finite() {
@@ -220,7 +260,7 @@ fn full_newton(
         return Err(StepFailure::NonFinite);
     };
     let start = *iterations;
-    problem.residual_and_jacobian(&w.x, &mut w.res, jac);
+    jac.assemble(problem, &w.x, &mut w.res);
     let mut rnorm = two_norm(&w.res);
     if !rnorm.is_finite() {
         return Err(StepFailure::NonFinite);
@@ -242,8 +282,11 @@ fn full_newton(
         if !step_norm.is_finite() {
             return Err(StepFailure::NonFinite);
         }
-        for (i, d) in w.dx.iter_mut().enumerate() {
-            *d *= problem.scales.column(i % NODE_DOF);
+        let columns = problem.scales.node_columns();
+        for node in w.dx.chunks_exact_mut(NODE_DOF) {
+            for (d, s) in node.iter_mut().zip(&columns) {
+                *d *= s;
+            }
         }
         // Backtracking on the scaled residual's Euclidean norm, from an update capped at
         // MAX_UPDATE in the scaled max-norm (a guard against wild first iterates).
@@ -272,7 +315,7 @@ fn full_newton(
             return Ok(*iterations);
         }
         previous_step = step_norm;
-        problem.residual_and_jacobian(&w.x, &mut w.res, jac);
+        jac.assemble(problem, &w.x, &mut w.res);
         rnorm = two_norm(&w.res);
     }
 }
@@ -280,8 +323,37 @@ fn full_newton(
 /// Largest Newton update taken at once, in scaled units (see [`Scales`]).
 const MAX_UPDATE: f64 = 1e3;
 
+/// `x += scale · dx` node by node: the scaled update `dx` to unknowns `x` in SI units.
+fn add_scaled(x: &mut [f64], dx: &[f64], scales: &Scales) {
+    let columns = scales.node_columns();
+    for (xn, dn) in x.chunks_exact_mut(NODE_DOF).zip(dx.chunks_exact(NODE_DOF)) {
+        for ((x, d), s) in xn.iter_mut().zip(dn).zip(&columns) {
+            *x += d * s;
+        }
+    }
+}
+
+/// Largest |v_i|; NaN if any entry is not finite. Four independent lanes (a reduction the
+/// compiler vectorizes), and `x · 0` summed alongside: NaN exactly when some x is NaN or ±∞.
 fn inf_norm(v: &[f64]) -> f64 {
-    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+    let mut max = [0.0f64; 4];
+    let mut poison = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..4 {
+            let a = c[k].abs();
+            max[k] = if a > max[k] { a } else { max[k] };
+            poison[k] += c[k] * 0.0;
+        }
+    }
+    for (k, &x) in rest.iter().enumerate() {
+        let a = x.abs();
+        max[k] = if a > max[k] { a } else { max[k] };
+        poison[k] += x * 0.0;
+    }
+    let largest = max.iter().fold(0.0f64, |m, &a| if a > m { a } else { m });
+    largest + poison.iter().sum::<f64>()
 }
 
 /// Euclidean norm, the merit function of the line search.
@@ -342,7 +414,7 @@ impl RodSolver {
                 dx: vec![0.0; n],
                 res: vec![0.0; n],
                 res_trial: vec![0.0; n],
-                jac: Some(BandedMatrix::new(n, BANDWIDTH, BANDWIDTH)),
+                jac: Some(NewtonMatrix::new(numerics.linear_solver, rod.intervals)),
                 factored_for: None,
                 stats: SolverStats::default(),
             },
@@ -436,15 +508,15 @@ impl RodSolver {
     }
 
     /// Scaled residual and Jacobian of a step at `x` into caller-owned storage (for
-    /// benchmarks: no allocation). `jac` must have order `x.len()` and bandwidths
-    /// [`BANDWIDTH`].
-    pub fn assemble_into(
+    /// benchmarks: no allocation): a [`BandedMatrix`] of order `x.len()` and bandwidths
+    /// [`BANDWIDTH`], or an [`AbdMatrix`] of the rod's intervals.
+    pub fn assemble_into<M: JacobianSink>(
         &mut self,
         h: f64,
         clamp: &ClampMotion,
         x: &[f64],
         out: &mut [f64],
-        jac: &mut BandedMatrix,
+        jac: &mut M,
     ) {
         self.load_old_level();
         self.problem(h, clamp).residual_and_jacobian(x, out, jac);
