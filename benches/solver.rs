@@ -61,6 +61,8 @@ fn assembly_and_linear_solve(c: &mut Criterion) {
         asm.bench_with_input(BenchmarkId::new("residual_only", n), &n, |b, _| {
             b.iter(|| solver.step_residual(0.1, &clamp, black_box(&x), &mut res))
         });
+        // Assembled here as well: a filtered bench run skips the closures above.
+        solver.assemble_into(0.1, &clamp, &x, &mut res, &mut jac);
         let mut banded = BandedMatrix::new(x.len(), BANDWIDTH, BANDWIDTH);
         solver.assemble_into(0.1, &clamp, &x, &mut res, &mut banded);
         factors.push((n, jac, banded, res));

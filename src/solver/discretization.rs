@@ -126,6 +126,7 @@ type IntervalJacobian<'b> = (&'b mut [[f64; 12]; 12], &'b mut [[f64; 12]; 12]);
 
 /// Node values derived from the unknowns, computed once per node and shared by the two
 /// intervals the node bounds.
+#[derive(Default)]
 struct NodeLevels {
     v1: Vector3<f64>,
     w1: Vector3<f64>,
@@ -157,7 +158,8 @@ impl StepProblem<'_> {
         NODE_DOF * self.nodes()
     }
 
-    fn levels(&self, j: usize, x: &[f64], rates: &RateCoefficients) -> NodeLevels {
+    /// The levels of node `j` at unknowns `x`, written into `out` (no copy of the struct).
+    fn levels(&self, j: usize, x: &[f64], rates: &RateCoefficients, out: &mut NodeLevels) {
         let xs = &x[NODE_DOF * j..NODE_DOF * (j + 1)];
         let y0 = &self.y0[j];
         let yd0 = &self.ydot0[j];
@@ -169,21 +171,17 @@ impl StepProblem<'_> {
             let rate1 = rates.rate(xs[c], y0[c], yd0[c]);
             yd[c] = yd0[c] + ga.alpha_m * (rate1 - yd0[c]);
         }
-        let ka = v3(&ya[6..9]);
-        let f = v3(&xs[9..12]);
-        NodeLevels {
-            v1: v3(&xs[0..3]),
-            w1: v3(&xs[3..6]),
-            k1: v3(&xs[6..9]),
-            va: v3(&ya[0..3]),
-            wa: v3(&ya[3..6]),
-            ka,
-            vd: v3(&yd[0..3]),
-            wd: v3(&yd[3..6]),
-            kd: v3(&yd[6..9]),
-            f,
-            q: self.constitutive.moment(j, &ka, &f),
-        }
+        out.v1 = v3(&xs[0..3]);
+        out.w1 = v3(&xs[3..6]);
+        out.k1 = v3(&xs[6..9]);
+        out.va = v3(&ya[0..3]);
+        out.wa = v3(&ya[3..6]);
+        out.ka = v3(&ya[6..9]);
+        out.vd = v3(&yd[0..3]);
+        out.wd = v3(&yd[3..6]);
+        out.kd = v3(&yd[6..9]);
+        out.f = v3(&xs[9..12]);
+        out.q = self.constitutive.moment(j, &out.ka, &out.f);
     }
 
     /// Residual of interval `e` (12 rows, unscaled) and, if asked, its Jacobian with
@@ -350,12 +348,10 @@ impl StepProblem<'_> {
         let inv_row = sc.row.map(|r| 1.0 / r);
         // The two nodes of the current interval, alternating slots so that no node's
         // values are moved.
-        let first = self.levels(0, x, &rates);
-        let mut ends = [first, self.levels(1, x, &rates)];
+        let mut ends = [NodeLevels::default(), NodeLevels::default()];
+        self.levels(0, x, &rates, &mut ends[0]);
         for e in 0..last {
-            if e > 0 {
-                ends[(e + 1) % 2] = self.levels(e + 1, x, &rates);
-            }
+            self.levels(e + 1, x, &rates, &mut ends[(e + 1) % 2]);
             let (left, right) = (&ends[e % 2], &ends[(e + 1) % 2]);
             let r = if jac.is_some() {
                 self.interval(e, left, right, Some((&mut ja, &mut jb)))

@@ -215,8 +215,9 @@ fn chord(
 }
 
 /// Solves the step from the unknowns in `w.x`: first chord iterations with the factors kept
-/// from earlier (if they belong to the same step length `h`), then, if those do not
-/// contract fast enough, damped Newton with fresh Jacobians. Returns the iterations used.
+/// from earlier (if they belong to the same step length `h`); if those do not contract
+/// fast enough, chord iterations with a Jacobian formed at the current iterate; if those
+/// fail too, damped Newton with fresh Jacobians. Returns the iterations used.
 fn newton(
     problem: &StepProblem<'_>,
     w: &mut NewtonWork,
@@ -232,7 +233,19 @@ fn newton(
             return Ok(done);
         }
         w.stats.chord_fallbacks += 1;
-        // Full Newton goes on from the chord iterate unless that went bad.
+        // Go on from the chord iterate unless that went bad.
+        if !w.x.iter().all(|x| x.is_finite()) {
+            w.x.copy_from_slice(&w.x_trial);
+        }
+    }
+    if reuse && fresh_factors(problem, w) {
+        // Chord iterations again, with one Jacobian at the current iterate: near the
+        // solution these contract as fast as Newton for a fraction of the factorizations.
+        w.x_trial.copy_from_slice(&w.x);
+        if let Some(done) = chord(problem, w, tol, &mut iterations) {
+            w.stats.iterations += u64::from(done);
+            return Ok(done);
+        }
         if !w.x.iter().all(|x| x.is_finite()) {
             w.x.copy_from_slice(&w.x_trial);
         }
@@ -246,6 +259,19 @@ fn newton(
         w.factored_for = Some(problem.h);
     }
     result
+}
+
+/// Forms and factors the Jacobian at `w.x` for chord iterations; false if it is singular
+/// or not finite (then damped Newton takes over and reports).
+fn fresh_factors(problem: &StepProblem<'_>, w: &mut NewtonWork) -> bool {
+    let Some(jac) = w.jac.as_mut() else {
+        return false;
+    };
+    jac.assemble(problem, &w.x, &mut w.res);
+    w.stats.factorizations += 1;
+    let ok = jac.factor().is_ok();
+    w.factored_for = ok.then_some(problem.h);
+    ok
 }
 
 /// Damped Newton with a fresh Jacobian at every iteration.
