@@ -166,12 +166,12 @@ fn planar_disturbance_and_return_sweep_allocate_nothing() {
 
 #[test]
 fn substepped_steps_allocate_nothing() {
-    // The first step of a fast sweep from the straight rod with a long Δt fails Newton at
-    // full length and is split (4 substeps here); later steps take one. So the split step
-    // is counted without warm-up: nothing is allocated even on the very first step.
+    // The first step of a sweep from the straight rod with a long Δt fails Newton at full
+    // length and is split (8 substeps here); later steps take one. So the split step is
+    // counted without warm-up: nothing is allocated even on the very first step.
     let mut scene = Scene::default();
-    scene.loading.rate_m_per_s = 0.05;
-    scene.numerics.dt_s = 1.0;
+    scene.loading.rate_m_per_s = 0.01;
+    scene.numerics.dt_s = 0.3;
     let mut sim = Simulation::new(&scene).expect("scene");
     let max_substeps = assert_steps_allocate_nothing("substepping", &mut sim, 0, 3);
     assert!(

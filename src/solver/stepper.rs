@@ -246,9 +246,8 @@ fn newton(
             w.stats.iterations += u64::from(done);
             return Ok(done);
         }
-        if !w.x.iter().all(|x| x.is_finite()) {
-            w.x.copy_from_slice(&w.x_trial);
-        }
+        // Undamped, these may have gone far off: damped Newton starts from where they did.
+        w.x.copy_from_slice(&w.x_trial);
     }
     w.factored_for = None;
     let before = iterations;
