@@ -3,7 +3,7 @@
 //! reference), and the frame reconstruction.
 //! `cargo bench --bench solver` (add `-- --quick` for a fast pass).
 
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use hockle::geometry::Centerline;
 use hockle::scenario::Scene;
 use hockle::simulation::Simulation;
@@ -58,6 +58,7 @@ fn assembly_and_linear_solve(c: &mut Criterion) {
         asm.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
             b.iter(|| solver.assemble_into(0.1, &clamp, black_box(&x), &mut res, &mut jac))
         });
+        asm.throughput(Throughput::Elements(residual_flops(n)));
         asm.bench_with_input(BenchmarkId::new("residual_only", n), &n, |b, _| {
             b.iter(|| solver.step_residual(0.1, &clamp, black_box(&x), &mut res))
         });
@@ -92,12 +93,14 @@ fn assembly_and_linear_solve(c: &mut Criterion) {
         jac.factor().expect("factor");
         banded.factor().expect("factor");
         let mut rhs = res.clone();
+        solve.throughput(Throughput::Elements(block_solve_flops(*n)));
         solve.bench_with_input(BenchmarkId::new("block", *n), n, |b, _| {
             b.iter(|| {
                 rhs.copy_from_slice(res);
                 jac.solve(black_box(&mut rhs));
             })
         });
+        solve.throughput(Throughput::Elements(banded_solve_flops(*n)));
         solve.bench_with_input(BenchmarkId::new("banded", *n), n, |b, _| {
             b.iter(|| {
                 rhs.copy_from_slice(res);
@@ -106,6 +109,81 @@ fn assembly_and_linear_solve(c: &mut Criterion) {
         });
     }
     solve.finish();
+}
+
+/// Floating-point operations of one residual on N intervals, counted in
+/// `discretization.rs`: 98 per node (the α levels and rates of nine unknowns, the moment)
+/// and 247 per interval (means, the four row blocks with their cross products, drag,
+/// scaling).
+fn residual_flops(n: usize) -> u64 {
+    (98 * (n + 1) + 247 * n) as u64
+}
+
+/// Flops of one block-LU solve: per interval an 18×18 and a 12×12 matrix–vector product
+/// (two flops per multiply–add) and 24 additions; the closing 12×12 product.
+fn block_solve_flops(n: usize) -> u64 {
+    (n * (2 * (18 * 18 + 12 * 12) + 24) + 2 * 144) as u64
+}
+
+/// Flops of one banded solve: forward 2·kl, backward 2·(kl + ku) per row.
+fn banded_solve_flops(n: usize) -> u64 {
+    (12 * (n + 1) * 2 * (3 * BANDWIDTH)) as u64
+}
+
+/// The floor: this CPU's fused multiply–add rate, from twelve independent chains of
+/// four-wide FMAs (AVX2) or eight-wide (AVX-512), enough to cover the FMA latency on two
+/// units. Criterion's throughput line reads in flops per second.
+fn floor(c: &mut Criterion) {
+    const CHAINS: usize = 12;
+    const ROUNDS: usize = 10_000;
+    let mut group = c.benchmark_group("floor");
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2,fma")]
+        fn fma_avx2(seed: f64) -> f64 {
+            let mut acc = [[seed; 4]; CHAINS];
+            let m = [0.999_999_9; 4];
+            let a = [1e-9; 4];
+            for _ in 0..ROUNDS {
+                for v in acc.iter_mut() {
+                    for k in 0..4 {
+                        v[k] = v[k].mul_add(m[k], a[k]);
+                    }
+                }
+            }
+            acc.iter().flatten().sum()
+        }
+        #[target_feature(enable = "avx512f")]
+        fn fma_avx512(seed: f64) -> f64 {
+            let mut acc = [[seed; 8]; CHAINS];
+            let m = [0.999_999_9; 8];
+            let a = [1e-9; 8];
+            for _ in 0..ROUNDS {
+                for v in acc.iter_mut() {
+                    for k in 0..8 {
+                        v[k] = v[k].mul_add(m[k], a[k]);
+                    }
+                }
+            }
+            acc.iter().flatten().sum()
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            group.throughput(Throughput::Elements((2 * 4 * CHAINS * ROUNDS) as u64));
+            // SAFETY: the CPU has the features the kernel is compiled for.
+            group.bench_function("fma_avx2", |b| {
+                b.iter(|| unsafe { fma_avx2(black_box(1.0)) })
+            });
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            group.throughput(Throughput::Elements((2 * 8 * CHAINS * ROUNDS) as u64));
+            // SAFETY: as above.
+            group.bench_function("fma_avx512", |b| {
+                b.iter(|| unsafe { fma_avx512(black_box(1.0)) })
+            });
+        }
+    }
+    group.finish();
 }
 
 fn reconstruction(c: &mut Criterion) {
@@ -132,6 +210,6 @@ fn reconstruction(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(2));
-    targets = step, assembly_and_linear_solve, reconstruction
+    targets = floor, step, assembly_and_linear_solve, reconstruction
 }
 criterion_main!(benches);

@@ -27,7 +27,8 @@
 //!   speed of the kept LU factors as a ratio of wall times measured in the same run. The
 //!   Fig. 7 protocol is run four times, each adding one step of the speed work: `fresh`
 //!   (fresh Jacobians, banded LU, linear predictor), `reuse` (kept factors), `predictor`
-//!   (the quadratic predictor), `block` (the block LU: today's default).
+//!   (the quadratic predictor), `block` (the block LU: today's default), and once more
+//!   with a 100× looser Newton tolerance (`tol=1e-8`).
 //!
 //! The observed order between successive refinements of one sweep is
 //! ln(e₁/e₂)/ln(h₁/h₂), h the refined step (Δs or Δt). The results go to a table on
@@ -39,7 +40,7 @@ use crate::observe;
 use crate::rod::DisturbanceKind;
 use crate::scenario::{Scene, SceneError};
 use crate::simulation::{SimError, Simulation};
-use crate::solver::LinearSolver;
+use crate::solver::{LinearSolver, Numerics};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::Vector3;
@@ -443,34 +444,49 @@ struct Fig7Settings {
     quadratic: bool,
     /// `numerics.linear_solver`.
     linear_solver: LinearSolver,
+    /// `numerics.newton_tol`.
+    newton_tol: f64,
 }
 
 /// The Fig. 7 rows, each adding one change to the one before: fresh Jacobians and the
-/// banded LU; kept factors (chord iterations); the quadratic predictor; the block LU.
-const FIG7_SETTINGS: [Fig7Settings; 4] = [
+/// banded LU; kept factors (chord iterations); the quadratic predictor; the block LU (all
+/// at the default Newton tolerance 1e-10); then the block LU at a 100× looser tolerance,
+/// the cost of the last digits.
+const FIG7_SETTINGS: [Fig7Settings; 5] = [
     Fig7Settings {
         sweep: "fresh",
         reuse: false,
         quadratic: false,
         linear_solver: LinearSolver::Banded,
+        newton_tol: 1e-10,
     },
     Fig7Settings {
         sweep: "reuse",
         reuse: true,
         quadratic: false,
         linear_solver: LinearSolver::Banded,
+        newton_tol: 1e-10,
     },
     Fig7Settings {
         sweep: "predictor",
         reuse: true,
         quadratic: true,
         linear_solver: LinearSolver::Banded,
+        newton_tol: 1e-10,
     },
     Fig7Settings {
         sweep: "block",
         reuse: true,
         quadratic: true,
         linear_solver: LinearSolver::Block,
+        newton_tol: 1e-10,
+    },
+    Fig7Settings {
+        sweep: "tol=1e-8",
+        reuse: true,
+        quadratic: true,
+        linear_solver: LinearSolver::Block,
+        newton_tol: 1e-8,
     },
 ];
 
@@ -482,6 +498,7 @@ fn fig7(settings: Fig7Settings) -> Result<Record, BenchError> {
     scene.numerics.reuse_factors = settings.reuse;
     scene.numerics.quadratic_predictor = settings.quadratic;
     scene.numerics.linear_solver = settings.linear_solver;
+    scene.numerics.newton_tol = settings.newton_tol;
     let mut rec = record("fig7", settings.sweep, &scene, CLOSURE_KIND);
     let started = Instant::now();
     let mut sim = Simulation::new(&scene).map_err(run_error("fig7", &scene))?;
@@ -495,8 +512,9 @@ fn fig7(settings: Fig7Settings) -> Result<Record, BenchError> {
     rec.error = worst;
     let stats = sim.solver().stats();
     rec.note = format!(
-        "P_end {:.6}; predictor {}; {} LU; {:.2} iterations/step; {} factorizations",
+        "P_end {:.9}; newton_tol {:e}; predictor {}; {} LU; {:.2} iterations/step; {} factorizations",
         sim.observables().end_tension,
+        settings.newton_tol,
         if settings.quadratic {
             "quadratic"
         } else {
@@ -514,6 +532,7 @@ fn fig7(settings: Fig7Settings) -> Result<Record, BenchError> {
 pub fn fig7_summary(records: &[Record]) -> Option<String> {
     let rows: Vec<&Record> = FIG7_SETTINGS
         .iter()
+        .filter(|s| s.newton_tol == Numerics::default().newton_tol)
         .filter_map(|s| {
             records
                 .iter()
