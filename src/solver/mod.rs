@@ -1,6 +1,7 @@
 //! The implicit solver (paper §3, DESIGN.md §3): centred box scheme in space, first-order
 //! generalized-α in time, one damped Newton over the whole grid per step with an analytic
-//! Jacobian and a banded LU. See `docs/numerics.md` for the discrete equations.
+//! Jacobian and a block LU ([`abd`]; [`banded`] is the reference). See `docs/numerics.md`
+//! for the discrete equations.
 
 pub mod abd;
 pub mod banded;
