@@ -20,7 +20,13 @@
 //! closure errors at the snap into a loop of |R| ≳ 2 rods (0.49 at Δt = 0.1 s for R = 2)
 //! were accepted silently until the solver rejected and halved substeps that leave a
 //! growing closure error above `numerics.max_closure`; such runs now either resolve the
-//! snap with substeps or end in a reported failure.
+//! snap with substeps or end in a reported failure. Measured 2026-12-16 (600 cases): 336
+//! complete in bounds, 264 end in a reported failure; one of those, #443 (N = 160, Δt = 0.015 s,
+//! 0.127 m/s, R = −2.22, k_c = +0.3), accepts two steps with U_t ≈ 1.1e4 — the tension
+//! spike of the impulsive clamp start carried into torsion by the coupling — before its
+//! reported failure at step 5; the solver at the start of that day did the same, so it is a
+//! finding left open, outside the CI cases. (A fresh-Jacobian chord without a bound on its
+//! first correction made #592 converge to a wrong root; that bound is `FRESH_CHORD_REACH`.)
 //!
 //! `cargo test --profile test --test stress -- --nocapture` prints the summary table and
 //! every failing configuration. `HOCKLE_STRESS_CASES=N` runs N cases instead of the CI

@@ -176,14 +176,20 @@ pub struct SolverStats {
 const CHORD_ITERATIONS: u32 = 8;
 /// Largest contraction ratio |δ_k|/|δ_{k−1}| accepted from chord iterations.
 const CHORD_CONTRACTION: f64 = 0.3;
+/// Largest first correction (scaled max-norm) from which chord iterations with a fresh
+/// Jacobian are tried; farther off, undamped iterations may run to a wrong root, so damped
+/// Newton goes on directly. Fig. 7's fresh chords start at a median 4e-10, 90 % below 1e-4.
+const FRESH_CHORD_REACH: f64 = 1e-2;
 
 /// Chord (simplified Newton) iterations with the factors kept in `w.jac` from an earlier
 /// Jacobian of the same step length. Returns `Some(iterations)` when converged, `None` when
-/// they contract too slowly (then `w.x` is left at the last, still improving, iterate).
+/// they contract too slowly or the first correction exceeds `reach` (scaled max-norm; then
+/// `w.x` is left at the last, still improving, iterate).
 fn chord(
     problem: &StepProblem<'_>,
     w: &mut NewtonWork,
     tol: f64,
+    reach: f64,
     iterations: &mut u32,
 ) -> Option<u32> {
     let jac = w.jac.as_ref()?;
@@ -195,7 +201,10 @@ fn chord(
         }
         jac.solve(&mut w.dx);
         let step_norm = inf_norm(&w.dx);
-        if !step_norm.is_finite() || step_norm > CHORD_CONTRACTION * previous {
+        if !step_norm.is_finite()
+            || step_norm > CHORD_CONTRACTION * previous
+            || (previous.is_infinite() && step_norm > reach)
+        {
             return None;
         }
         add_scaled(&mut w.x, &w.dx, &problem.scales);
@@ -228,7 +237,7 @@ fn newton(
     let mut iterations = 0u32;
     if reuse && w.factored_for == Some(problem.h) {
         w.x_trial.copy_from_slice(&w.x);
-        if let Some(done) = chord(problem, w, tol, &mut iterations) {
+        if let Some(done) = chord(problem, w, tol, f64::INFINITY, &mut iterations) {
             w.stats.iterations += u64::from(done);
             return Ok(done);
         }
@@ -242,7 +251,7 @@ fn newton(
         // Chord iterations again, with one Jacobian at the current iterate: near the
         // solution these contract as fast as Newton for a fraction of the factorizations.
         w.x_trial.copy_from_slice(&w.x);
-        if let Some(done) = chord(problem, w, tol, &mut iterations) {
+        if let Some(done) = chord(problem, w, tol, FRESH_CHORD_REACH, &mut iterations) {
             w.stats.iterations += u64::from(done);
             return Ok(done);
         }
