@@ -807,7 +807,9 @@ pub fn plot(path: &Path, problem: &str, records: &[Record]) -> Result<(), BenchE
                 .map_err(|e| plot_error(e.to_string()))?;
             chart
                 .draw_series(pts.iter().map(|p| {
-                    let label = if p.2.sweep.starts_with("dt") {
+                    let label = if p.2.problem == "fig7" {
+                        format!("{:.0} us/step", per_step_us(p.2))
+                    } else if p.2.sweep.starts_with("dt") {
                         format!("dt={}", p.2.dt_s)
                     } else if p.2.sweep.starts_with("ds") {
                         format!("N={}", p.2.intervals)
@@ -821,7 +823,9 @@ pub fn plot(path: &Path, problem: &str, records: &[Record]) -> Result<(), BenchE
                     EmptyElement::at((p.0, p.1))
                         + Text::new(
                             label,
-                            (7, -16),
+                            // Single-point sweeps of one error sit side by side: labels
+                            // alternate above and below.
+                            (7, if i % 2 == 0 { -16 } else { 6 }),
                             ("sans-serif", 13).into_font().color(&color),
                         )
                 }))
