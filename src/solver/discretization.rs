@@ -186,6 +186,7 @@ impl StepProblem<'_> {
 
     /// Residual of interval `e` (12 rows, unscaled) and, if asked, its Jacobian with
     /// respect to the 24 unknowns of nodes e and e+1 (as two 12×12 blocks, unscaled).
+    #[inline(always)]
     fn interval(
         &self,
         e: usize,
