@@ -139,6 +139,8 @@ fn floor(c: &mut Criterion) {
     let mut group = c.benchmark_group("floor");
     #[cfg(target_arch = "x86_64")]
     {
+        // The two kernels are written out: one generic body shared by both lost the AVX2
+        // build's vectorization (13.5 instead of 55 GFlop/s).
         #[target_feature(enable = "avx2,fma")]
         fn fma_avx2(seed: f64) -> f64 {
             let mut acc = [[seed; 4]; CHAINS];

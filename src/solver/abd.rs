@@ -370,29 +370,7 @@ fn back_substitute<const FUSED: bool, const C: usize, const R: usize>(s: &mut [[
 #[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
-
-    /// Dense reference: Gaussian elimination with partial pivoting.
-    fn dense_solve(a: &mut [Vec<f64>], b: &mut [f64]) {
-        let n = b.len();
-        for k in 0..n {
-            let p = (k..n)
-                .max_by(|&x, &y| a[x][k].abs().total_cmp(&a[y][k].abs()))
-                .unwrap();
-            a.swap(k, p);
-            b.swap(k, p);
-            for i in k + 1..n {
-                let l = a[i][k] / a[k][k];
-                for j in k..n {
-                    a[i][j] -= l * a[k][j];
-                }
-                b[i] -= l * b[k];
-            }
-        }
-        for k in (0..n).rev() {
-            let s: f64 = (k + 1..n).map(|j| a[k][j] * b[j]).sum();
-            b[k] = (b[k] - s) / a[k][k];
-        }
-    }
+    use crate::solver::dense_reference::dense_solve;
 
     fn random() -> impl FnMut() -> f64 {
         let mut seed = 987654321u64;

@@ -5,6 +5,8 @@
 
 pub mod abd;
 pub mod banded;
+#[cfg(test)]
+mod dense_reference;
 pub mod discretization;
 pub mod generalized_alpha;
 pub mod numerics;
