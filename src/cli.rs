@@ -312,7 +312,7 @@ pub struct BenchArgs {
     /// no Fig. 7 protocol.
     #[arg(long)]
     pub quick: bool,
-    /// Output directory for work_precision.csv and work_precision_<problem>.png.
+    /// Output directory for `work_precision.csv` and `work_precision_<problem>.png`.
     #[arg(long, value_name = "DIR", default_value = "bench-out")]
     pub out: PathBuf,
     /// No progress bar or summary on stderr (the table still goes to stdout).

@@ -39,7 +39,7 @@ pub struct RodSnapshot {
     pub frames: Vec<[[f64; 3]; 3]>,
     /// Curvature and twist κ at each node, body components (1/m).
     pub curvature: Vec<[f64; 3]>,
-    /// Internal force f at each node, body components (N); f[2] is the tension f3.
+    /// Internal force f at each node, body components (N); `f[2]` is the tension f3.
     pub internal_force: Vec<[f64; 3]>,
     /// Strain energy density S_e at each node (J/m).
     pub energy_density: Vec<f64>,

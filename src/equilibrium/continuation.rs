@@ -127,7 +127,7 @@ pub enum BranchEnd {
     /// The branch closed on itself.
     Closed,
     /// The corrector's linear system became too ill-conditioned to solve reliably (condition
-    /// number above [`MAX_CONDITION`]; it grows with the ends' curvature toward d = 2).
+    /// number above `MAX_CONDITION` (1e10); it grows with the ends' curvature toward d = 2).
     IllConditioned {
         /// End shortening there.
         d: f64,

@@ -237,7 +237,7 @@ impl StaticRod {
     /// Integrates RK4 steps `steps.0..steps.1` from the pose `start` (position, frame) with
     /// unknowns `x`. With [`Detail::Full`] the nodes are kept (the start node included) and
     /// the conjugate points of the segment are counted into `conjugate`, whose `chain` must
-    /// hold ∂[R/L; θ](start)/∂x of the whole consistent rod.
+    /// hold ∂\[R/L; θ\](start)/∂x of the whole consistent rod.
     pub fn shoot_segment(
         &self,
         steps: (usize, usize),

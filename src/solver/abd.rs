@@ -1,17 +1,18 @@
 //! LU of the box scheme's Newton matrix in its own block structure: an "almost block
 //! diagonal" (ABD) matrix — six clamp rows on node 0, twelve rows per grid interval on the
-//! two nodes it joins, six clamp rows on node N (docs/numerics.md §3; the row order of
+//! two nodes it joins, six clamp rows on node N (docs/numerics.md §5; the row order of
 //! [`discretization`](super::discretization)).
 //!
 //! The factorization is Gaussian elimination with partial pivoting, one interval at a time:
 //! the six rows carried from the left and the interval's twelve rows form an 18 × 24 stack,
 //! whose first twelve columns (the unknowns of the left node) are eliminated with row
-//! pivoting among all eighteen rows — the same pivot choices a banded LU with partial
-//! pivoting has — leaving six rows on the right node to carry on. Because a solve follows
-//! each factorization many times over (chord iterations), each interval's elimination is
-//! stored as explicit small matrices: the solve is then one 18 × 18 and one 12 × 12
-//! matrix–vector product per interval, independent multiply–adds that the CPU overlaps,
-//! instead of the long chains of dependent updates of a banded substitution.
+//! pivoting among all eighteen rows — the rows a banded LU with partial pivoting chooses
+//! among, so the same pivots up to ties — leaving six rows on the right node to carry on.
+//! Because a solve follows each factorization many times over (chord iterations), each
+//! interval's elimination is stored as explicit small matrices: the solve is then one
+//! 18 × 18 and one 12 × 12 matrix–vector product per interval, independent multiply–adds
+//! that the CPU overlaps, instead of the long chains of dependent updates of a banded
+//! substitution.
 //!
 //! Per interval, with z = [carried right-hand side (6); interval right-hand side (12)]:
 //! - forward: `[w_e; c_{e+1}] = G_e z` (G_e = stage inverse: pivoting, multipliers and

@@ -301,6 +301,7 @@ impl StepProblem<'_> {
 
     /// Scaled residual of the whole step at unknowns `x` (unscaled, SI) into `out`.
     pub fn residual(&self, x: &[f64], out: &mut [f64]) {
+        // No Jacobian: the matrix type only fills in the generic parameter.
         self.assemble::<AbdMatrix>(x, out, None);
     }
 

@@ -35,7 +35,6 @@ impl GeneralizedAlpha {
         (y1 - y0) / (self.gamma * h) - (1.0 - self.gamma) / self.gamma * ydot0
     }
 
-    /// ∂ẏ^{α_m}/∂y¹ = α_m/(γh) (1/s).
     /// The coefficients of [`GeneralizedAlpha::rate`] for a step `h` (s), computed once
     /// per step so that evaluating the rate at every unknown divides nothing.
     pub fn rate_coefficients(&self, h: f64) -> RateCoefficients {
@@ -45,6 +44,7 @@ impl GeneralizedAlpha {
         }
     }
 
+    /// ∂ẏ^{α_m}/∂y¹ = α_m/(γh) (1/s).
     #[inline]
     pub fn rate_weight(&self, h: f64) -> f64 {
         self.alpha_m / (self.gamma * h)
