@@ -22,16 +22,21 @@
 //! growing closure error above `numerics.max_closure`; such runs now either resolve the
 //! snap with substeps or end in a reported failure. Measured 2026-12-16 (600 cases): 336
 //! complete in bounds, 264 end in a reported failure; one of those, #443 (N = 160, Δt = 0.015 s,
-//! 0.127 m/s, R = −2.22, k_c = +0.3), accepts two steps with U_t ≈ 1.1e4 — the tension
-//! spike of the impulsive clamp start carried into torsion by the coupling — before its
-//! reported failure at step 5; the solver at the start of that day did the same, so it is a
-//! finding left open, outside the CI cases. (A fresh-Jacobian chord without a bound on its
-//! first correction made #592 converge to a wrong root; that bound is `FRESH_CHORD_REACH`.)
+//! 0.127 m/s, R = −2.22, k_c = +0.3), accepts two steps with U_t ≈ 1.1e4 before its
+//! reported failure at step 5: step 2 fails whole and is halved, and the damped Newton of
+//! its second half takes 20 iterations to a spurious root of the step equations (P = +582
+//! where the run without kept factors, or with the linear predictor, finds P = −5.3 from its
+//! slightly different history). The solver at the start of that day did the same, so it is
+//! a finding left open, outside the CI cases: a converged step is not checked against a
+//! jump of the energy. `HOCKLE_STRESS_ONLY=443` prints it as a scene file. (A
+//! fresh-Jacobian chord without a bound on its first correction made #592 converge to a
+//! wrong root the same way; that bound is `FRESH_CHORD_REACH`.)
 //!
 //! `cargo test --profile test --test stress -- --nocapture` prints the summary table and
 //! every failing configuration. `HOCKLE_STRESS_CASES=N` runs N cases instead of the CI
 //! count; `HOCKLE_STRESS_SEED=S` changes the seed; `HOCKLE_STRESS_BUDGET=B` the work budget
-//! per case in node-steps.
+//! per case in node-steps; `HOCKLE_STRESS_ONLY=K` runs case K alone and prints it as a
+//! scene file, to reproduce a finding with `hockle sim`.
 
 use hockle::rod::{DisturbanceKind, Fluid};
 use hockle::scenario::Scene;
@@ -181,6 +186,8 @@ enum Outcome {
 }
 
 struct CaseResult {
+    /// The case's number in the sweep.
+    case: usize,
     scene: Scene,
     outcome: Outcome,
     steps_done: u64,
@@ -215,6 +222,7 @@ fn kept_time(message: &str) -> Option<f64> {
 fn run_case(scene: &Scene, limit: usize) -> CaseResult {
     let start = Instant::now();
     let mut result = CaseResult {
+        case: 0,
         scene: scene.clone(),
         outcome: Outcome::Completed,
         steps_done: 0,
@@ -435,11 +443,24 @@ fn sweep() -> Vec<CaseResult> {
     let budget = env_usize("HOCKLE_STRESS_BUDGET").unwrap_or(BUDGET_NODE_STEPS);
     let mut rng = SplitMix(seed);
     let started = Instant::now();
+    let only = env_usize("HOCKLE_STRESS_ONLY");
     let mut results = Vec::with_capacity(cases);
-    for case in 0..cases {
+    for case in 0..cases.max(only.map_or(0, |k| k + 1)) {
+        // Every scene is drawn, so that case numbers do not depend on which ones run.
         let scene = random_scene(&mut rng, case);
+        if only.is_some_and(|k| k != case) {
+            continue;
+        }
+        if only.is_some() {
+            println!(
+                "case #{case} as a scene file (`hockle sim FILE --csv OUT.csv`):\n{}",
+                scene.to_toml_string().unwrap_or_else(|e| e.to_string())
+            );
+        }
         let limit = step_limit(&scene, budget);
-        results.push(run_case(&scene, limit));
+        let mut result = run_case(&scene, limit);
+        result.case = case;
+        results.push(result);
     }
     let wall = started.elapsed().as_secs_f64();
     println!("{}", summary(&results, seed, budget, wall));
@@ -458,22 +479,20 @@ fn summary(results: &[CaseResult], seed: u64, budget: usize, wall: f64) -> Strin
         .count();
     let reported: Vec<_> = results
         .iter()
-        .enumerate()
-        .filter_map(|(i, r)| match &r.outcome {
-            Outcome::Reported { step, message } => Some((i, r, *step, message)),
+        .filter_map(|r| match &r.outcome {
+            Outcome::Reported { step, message } => Some((r.case, r, *step, message)),
             _ => None,
         })
         .collect();
     let oob: Vec<_> = results
         .iter()
-        .enumerate()
+        .map(|r| (r.case, r))
         .filter(|(_, r)| r.out_of_bounds.is_some())
         .collect();
     let violations: Vec<_> = results
         .iter()
-        .enumerate()
-        .filter_map(|(i, r)| match &r.outcome {
-            Outcome::Violation(v) => Some((i, r, v)),
+        .filter_map(|r| match &r.outcome {
+            Outcome::Violation(v) => Some((r.case, r, v)),
             _ => None,
         })
         .collect();
@@ -617,8 +636,7 @@ fn summary(results: &[CaseResult], seed: u64, budget: usize, wall: f64) -> Strin
 fn list(results: &[CaseResult], pick: impl Fn(&CaseResult) -> Option<String>) -> Vec<String> {
     results
         .iter()
-        .enumerate()
-        .filter_map(|(i, r)| pick(r).map(|w| format!("  #{i} {}: {w}", describe(&r.scene))))
+        .filter_map(|r| pick(r).map(|w| format!("  #{} {}: {w}", r.case, describe(&r.scene))))
         .collect()
 }
 
