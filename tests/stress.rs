@@ -27,8 +27,10 @@
 //! its second half takes 20 iterations to a spurious root of the step equations (P = +582
 //! where the run without kept factors, or with the linear predictor, finds P = −5.3 from its
 //! slightly different history). The solver at the start of that day did the same, so it is
-//! a finding left open, outside the CI cases: a converged step is not checked against a
-//! jump of the energy. `HOCKLE_STRESS_ONLY=443` prints it as a scene file. (A
+//! a finding left open, outside the CI cases. A check of each step's energy against the
+//! clamps' work does not settle it: with coupling, ½q3²/C depends on the tension, which an
+//! impulsive start legitimately drives up (tried: it rejected the first substeps of this
+//! very case). `HOCKLE_STRESS_ONLY=443` prints it as a scene file. (A
 //! fresh-Jacobian chord without a bound on its first correction made #592 converge to a
 //! wrong root the same way; that bound is `FRESH_CHORD_REACH`.)
 //!
