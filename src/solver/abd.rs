@@ -371,7 +371,7 @@ fn back_substitute<const FUSED: bool, const C: usize, const R: usize>(s: &mut [[
 #[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
-    use crate::solver::dense_reference::dense_solve;
+    use crate::solver::dense_reference::assert_matches_dense;
 
     fn random() -> impl FnMut() -> f64 {
         let mut seed = 987654321u64;
@@ -405,7 +405,7 @@ mod tests {
     #[test]
     fn matches_dense_elimination_with_pivoting() {
         for intervals in [1, 2, 7] {
-            let (mut m, mut dense) = random_matrix(intervals);
+            let (mut m, dense) = random_matrix(intervals);
             let n = m.order();
             for i in 0..n {
                 for j in 0..n {
@@ -414,18 +414,9 @@ mod tests {
             }
             let b: Vec<f64> = (0..n).map(|i| (0.3 * i as f64).sin()).collect();
             let mut x = b.clone();
-            let mut y = b.clone();
             m.factor().unwrap();
             m.solve(&mut x);
-            dense_solve(&mut dense, &mut y);
-            for i in 0..n {
-                assert!(
-                    (x[i] - y[i]).abs() < 1e-9 * (1.0 + y[i].abs()),
-                    "N = {intervals}, {i}: {} vs {}",
-                    x[i],
-                    y[i]
-                );
-            }
+            assert_matches_dense(&x, dense, &b, &format!("N = {intervals}"));
         }
     }
 

@@ -185,7 +185,7 @@ impl BandedMatrix {
 #[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
-    use crate::solver::dense_reference::dense_solve;
+    use crate::solver::dense_reference::assert_matches_dense;
 
     #[test]
     fn matches_dense_elimination_with_pivoting() {
@@ -211,18 +211,9 @@ mod tests {
         }
         let b: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
         let mut x = b.clone();
-        let mut y = b.clone();
         m.factor().unwrap();
         m.solve(&mut x);
-        dense_solve(&mut dense, &mut y);
-        for i in 0..n {
-            assert!(
-                (x[i] - y[i]).abs() < 1e-9 * (1.0 + y[i].abs()),
-                "{i}: {} vs {}",
-                x[i],
-                y[i]
-            );
-        }
+        assert_matches_dense(&x, dense, &b, "banded");
     }
 
     #[test]

@@ -24,3 +24,16 @@ pub fn dense_solve(a: &mut [Vec<f64>], b: &mut [f64]) {
         b[k] = (b[k] - s) / a[k][k];
     }
 }
+
+/// Asserts that `x` equals the dense elimination's solution of `a y = b` to 1e-9 relative
+/// (the LU tests' common check); `what` names the case in the message.
+pub fn assert_matches_dense(x: &[f64], mut a: Vec<Vec<f64>>, b: &[f64], what: &str) {
+    let mut y = b.to_vec();
+    dense_solve(&mut a, &mut y);
+    for (i, (xi, yi)) in x.iter().zip(&y).enumerate() {
+        assert!(
+            (xi - yi).abs() < 1e-9 * (1.0 + yi.abs()),
+            "{what}, unknown {i}: {xi} vs {yi}"
+        );
+    }
+}
