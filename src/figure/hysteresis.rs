@@ -10,8 +10,8 @@
 
 use super::csv::SeriesCsv;
 use super::dynamic::{self, Sample, Transition};
-use super::plot::{self, BLACK_COLOR, Curve, LegendAt, Marker, Panel};
-use super::quasi_static::{P_LIMITS, TWO_PANELS};
+use super::plot::{self, BLACK_COLOR, Curve, Marker, Panel};
+use super::quasi_static::{TWO_PANELS, p_of_d_panel};
 use super::{FigureOptions, Outcome, equilibria};
 use crate::bench::SERIES_COLORS;
 use crate::equilibrium::BranchSet;
@@ -88,20 +88,15 @@ fn panel(tag: &str, case: &Case) -> Panel {
             label: Some(format!("delayed jump, d = {:.3}", s.d)),
         });
     }
-    Panel {
-        caption: format!(
+    p_of_d_panel(
+        format!(
             "Fig. 8({tag}): R = {}, rate 5e-2 m/s, up to d = 1.9 and back",
             case.twist
         ),
-        x_desc: "end shortening d".into(),
-        y_desc: "end tension P = f3 L²/(4π²A)".into(),
-        y_limits: Some(P_LIMITS),
         curves,
         markers,
         notes,
-        legend_at: LegendAt::LowerLeft,
-        ..Panel::default()
-    }
+    )
 }
 
 /// Fig. 8 (a) and (b) side by side, and the series table with the asterisks.

@@ -32,6 +32,16 @@ fn points(samples: &[Sample], y: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
 fn tension_panel(caption: String, samples: &[Sample], set: &BranchSet) -> Panel {
     let (mut curves, markers, notes) = plot::branch_layers(set, |p| p.p, RED);
     curves.push(Curve::solid(points(samples, |s| s.p), BLUE, "dynamic"));
+    p_of_d_panel(caption, curves, markers, notes)
+}
+
+/// A P(d) panel of the given layers: the axes, limits and legend place of Figs. 4–8.
+pub(super) fn p_of_d_panel(
+    caption: String,
+    curves: Vec<Curve>,
+    markers: Vec<plot::Marker>,
+    notes: Vec<plot::Note>,
+) -> Panel {
     Panel {
         caption,
         x_desc: "end shortening d".into(),
