@@ -171,6 +171,7 @@ fn sweep_scene(
     reuse: bool,
 ) -> Scene {
     let mut scene = Scene::default();
+    scene.numerics.dt_mode = crate::solver::DtMode::Fixed;
     scene.loading.twist_turns = twist;
     scene.loading.d_end = d_end;
     scene.disturbance.kind = kind;
@@ -493,6 +494,7 @@ const FIG7_SETTINGS: [Fig7Settings; 5] = [
 /// The Fig. 7 protocol (preset `fig7`, d up to 1.9 and back); error = max closure error.
 fn fig7(settings: Fig7Settings) -> Result<Record, BenchError> {
     let mut scene = Scene::preset("fig7")?;
+    scene.numerics.dt_mode = crate::solver::DtMode::Fixed;
     scene.loading.d_end = 1.9;
     scene.loading.return_sweep = true;
     scene.numerics.reuse_factors = settings.reuse;

@@ -25,6 +25,7 @@ use crate::observe::CSV_HEADER;
 use crate::rod::{DisturbanceKind, RodParams};
 use crate::scenario::{InvalidField, PRESET_NAMES, Scene, SceneError};
 use crate::simulation::Simulation;
+use crate::solver::DtMode;
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -112,6 +113,14 @@ pub struct SceneArgs {
     /// Generalized-α spectral radius ρ∞ in [0, 1] (1: no numerical dissipation).
     #[arg(long = "rho-inf", value_name = "RHO", allow_negative_numbers = true)]
     pub rho_inf: Option<f64>,
+    /// How steps are chosen: hybrid (steps of Δt, error-controlled substeps where one
+    /// fails), fixed (steps of Δt only, the paper's protocol) or adaptive (every step
+    /// error-controlled; Δt is the output interval).
+    #[arg(long = "dt-mode", value_name = "MODE", value_parser = parse_dt_mode)]
+    pub dt_mode: Option<DtMode>,
+    /// Tolerance of the adaptive steps' local error estimate (scaled units).
+    #[arg(long = "error-tol", value_name = "TOL", allow_negative_numbers = true)]
+    pub error_tol: Option<f64>,
     /// Random disturbance flow: planar, spatial or none (Appendix 5).
     #[arg(long, value_name = "KIND")]
     pub disturbance: Option<DisturbanceKind>,
@@ -121,6 +130,11 @@ pub struct SceneArgs {
     /// No progress bar or summary on stderr.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// Parses `--dt-mode`.
+fn parse_dt_mode(s: &str) -> Result<DtMode, String> {
+    s.parse()
 }
 
 /// The flag that overrides the scene key `key`, if that flag was given.
@@ -133,6 +147,7 @@ fn flag_for(args: &SceneArgs, key: &str) -> Option<&'static str> {
         "numerics.dt" => ("--dt", args.dt.is_some()),
         "rod.ds" | "rod.intervals" => ("--ds", args.ds.is_some()),
         "numerics.rho_inf" => ("--rho-inf", args.rho_inf.is_some()),
+        "numerics.error_tol" => ("--error-tol", args.error_tol.is_some()),
         _ => return None,
     };
     given.then_some(flag)
@@ -183,6 +198,12 @@ impl SceneArgs {
         }
         if let Some(rho) = self.rho_inf {
             scene.numerics.rho_inf = rho;
+        }
+        if let Some(mode) = self.dt_mode {
+            scene.numerics.dt_mode = mode;
+        }
+        if let Some(tol) = self.error_tol {
+            scene.numerics.error_tol = tol;
         }
         if let Some(kind) = self.disturbance {
             if kind != DisturbanceKind::None && scene.fluid.is_none() {

@@ -53,9 +53,17 @@ pub fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
     w * (theta / (2.0 * theta.sin()))
 }
 
-/// Rotation angle (rad) of `r`.
+/// Rotation angle (rad) of `r`, in [0, π]: atan2(sin θ, cos θ) from the skew and the trace
+/// parts, accurate to round-off at every angle (the arc cosine of the trace alone cannot
+/// tell angles below ~1e-8 from zero).
 pub fn rotation_angle(r: &Matrix3<f64>) -> f64 {
-    ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0).acos()
+    let sin2 = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    )
+    .norm();
+    (0.5 * sin2).atan2((r.trace() - 1.0) * 0.5)
 }
 
 /// Frames and positions of the rod at its nodes.
@@ -125,6 +133,18 @@ mod tests {
             let r = exp_so3(&x);
             assert!((r * r.transpose() - Matrix3::identity()).norm() < 1e-14);
             assert!((log_so3(&r) - x).norm() < 1e-9, "{x:?}");
+        }
+    }
+
+    #[test]
+    fn rotation_angle_is_accurate_at_small_and_large_angles() {
+        for angle in [0.0, 1e-14, 3e-10, 1e-6, 0.4, 2.0, 3.1, std::f64::consts::PI] {
+            let r = exp_so3(&(Vector3::new(0.3, -0.4, 0.866).normalize() * angle));
+            let got = rotation_angle(&r);
+            assert!(
+                (got - angle).abs() <= 1e-15 + 1e-12 * angle,
+                "{angle}: {got}"
+            );
         }
     }
 

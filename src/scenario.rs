@@ -231,7 +231,8 @@ impl LoadingSpec {
 }
 
 /// Checks the solver settings: Δt > 0, ρ∞ ∈ [0, 1], tolerance > 0, at least one Newton
-/// iteration, closure gain ∈ [0, 1], imperfection ≥ 0 (all finite).
+/// iteration, closure gain ∈ [0, 1], imperfection ≥ 0, 0 < dt_min ≤ dt_max, error
+/// tolerance > 0 (all finite).
 pub fn validate_numerics(n: &Numerics) -> Result<(), InvalidField> {
     if !(n.dt_s.is_finite() && n.dt_s > 0.0) {
         return Err(bad(
@@ -273,6 +274,27 @@ pub fn validate_numerics(n: &Numerics) -> Result<(), InvalidField> {
         return Err(bad(
             "numerics.imperfection",
             format!("{} must be a non-negative amplitude in m", n.imperfection_m),
+        ));
+    }
+    if !(n.dt_min_s.is_finite() && n.dt_min_s > 0.0) {
+        return Err(bad(
+            "numerics.dt_min",
+            format!("{} must be a positive time step in s", n.dt_min_s),
+        ));
+    }
+    if !(n.dt_max_s.is_finite() && n.dt_max_s >= n.dt_min_s) {
+        return Err(bad(
+            "numerics.dt_max",
+            format!(
+                "{} must be a time step in s no smaller than numerics.dt_min ({})",
+                n.dt_max_s, n.dt_min_s
+            ),
+        ));
+    }
+    if !(n.error_tol.is_finite() && n.error_tol > 0.0) {
+        return Err(bad(
+            "numerics.error_tol",
+            format!("{} must be a positive tolerance", n.error_tol),
         ));
     }
     Ok(())
@@ -412,6 +434,7 @@ impl Scene {
         scene.numerics.imperfection_m = amplitude_m;
         scene.numerics.newton_tol = 1e-12;
         scene.numerics.closure_gain = 0.0;
+        scene.numerics.dt_mode = crate::solver::DtMode::Fixed;
         scene
     }
 }

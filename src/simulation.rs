@@ -8,12 +8,14 @@
 //! (DESIGN.md §3 item 4, docs/numerics.md).
 
 use crate::analytic;
-use crate::geometry::{Centerline, exp_so3, log_so3, rotation_angle};
+use crate::geometry::{Centerline, exp_so3, log_so3};
 use crate::observe::{self, Normalization, Observables};
 use crate::rod::{DisturbanceKind, NodeState, RodState};
 use crate::scenario::Scene;
 use crate::snapshot::{Pose, RodSnapshot, SweepDirection};
-use crate::solver::{ClampMotion, RodSolver, StepFailure};
+use crate::solver::closure::{ClosureProjection, closure_error};
+use crate::solver::step_control::{StepController, Verdict};
+use crate::solver::{ClampMotion, DtMode, FailureCause, RodSolver};
 use nalgebra::{Matrix3, Vector3};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -44,9 +46,37 @@ pub enum SimError {
     /// The scene was refused.
     #[error("invalid scene: {0}")]
     Scene(String),
+    /// The consistent start of the history failed (the initial state is kept).
+    #[error("the initial state cannot be started: {0}")]
+    Start(FailureCause),
     /// The solver could not advance; the last good state is kept.
-    #[error("{0}")]
-    Solver(String),
+    #[error(transparent)]
+    Solver(#[from] StepFailure),
+}
+
+/// A step of [`Simulation::step`] that could not be taken. The simulation keeps the last
+/// good state: the one at `kept_time_s`, the end of the last accepted (sub)step.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "step {step} from t = {start_time_s:.6} s failed{} (substep {substep_s:.3e} s): {cause}; \
+     the last good state (t = {kept_time_s:.6} s) is kept",
+    match halvings { Some(k) => format!(" after {k} halvings"), None => String::new() }
+)]
+pub struct StepFailure {
+    /// The number of the step that failed (1 for the first step).
+    pub step: u64,
+    /// Time at which the step started (s).
+    pub start_time_s: f64,
+    /// Time of the state that is kept (s): the step's start or the end of its last accepted
+    /// substep.
+    pub kept_time_s: f64,
+    /// Length of the last substep tried (s).
+    pub substep_s: f64,
+    /// Halvings done before giving up (fixed steps); `None` for adaptive steps, which stop
+    /// below `numerics.dt_min`.
+    pub halvings: Option<u32>,
+    /// Why the last attempt failed.
+    pub cause: FailureCause,
 }
 
 /// What one call to [`Simulation::step`] did.
@@ -94,12 +124,27 @@ pub struct Simulation {
     last_iters: u32,
     rest_velocity: f64,
     rest_angular_velocity: f64,
+    /// Step-size controller of adaptive steps.
+    controller: StepController,
+    /// Work storage of the closure projection of adaptive steps.
+    projection: ClosureProjection,
+    /// Adaptive step attempts rejected so far.
+    rejected_steps: u64,
+    /// Fixed steps taken over by adaptive substeps ([`DtMode::Hybrid`]).
+    rescued_steps: u64,
 }
 
 /// Smallest end shortening the clamp is driven to (normalized). The straight rod, d → 0,
 /// is a singular point of inextensible kinematics (docs/numerics.md §7): a sweep back, or
 /// a target below this, stops here.
 pub const MIN_D_TARGET: f64 = 2e-3;
+
+/// The first adaptive step as a fraction of the output interval Δt (–): the controller
+/// grows it within a few steps where the motion allows.
+const FIRST_STEP_FRACTION: f64 = 0.1;
+
+/// Closure error the projection of adaptive steps leaves at most (–).
+pub const PROJECTION_TOL: f64 = 1e-12;
 
 /// Time in which the moving clamp reaches its set speed from rest (s). A smooth start keeps
 /// the lateral velocity that an inextensible, nearly straight rod needs bounded.
@@ -232,6 +277,13 @@ impl Simulation {
             last_iters: 0,
             rest_velocity: 1e-5 * rod.length_m / bending_time,
             rest_angular_velocity: 1e-5 / bending_time,
+            controller: StepController::new(
+                &scene.numerics,
+                FIRST_STEP_FRACTION * scene.numerics.dt_s,
+            ),
+            projection: ClosureProjection::new(nodes),
+            rejected_steps: 0,
+            rescued_steps: 0,
         };
         sim.fill_tangents(false);
         // The zero history of a rod at rest is consistent: the imperfection is the first
@@ -310,15 +362,26 @@ impl Simulation {
         let mut angular_velocity =
             Vector3::new(0.0, 0.0, 2.0 * PI * (r1 - self.rotation_turns) / h);
         // Closure correction toward the clamp pose at the current level.
-        let gain = self.scene.numerics.closure_gain;
+        // Adaptive steps project the far end onto the clamp instead. The hybrid mode keeps the
+        // correction but spreads it over the scene's Δt whatever the substep, so that neither
+        // halved substeps nor the adaptive ones that take over impose large corrective
+        // velocities (docs/numerics.md §11).
+        let (gain, horizon) = match self.scene.numerics.dt_mode {
+            DtMode::Fixed => (self.scene.numerics.closure_gain, h),
+            DtMode::Hybrid => (
+                self.scene.numerics.closure_gain,
+                self.scene.numerics.dt_s.max(h),
+            ),
+            DtMode::Adaptive => (0.0, h),
+        };
         if gain > 0.0 {
             let last = self.centerline.positions.len() - 1;
             let (p_c, frame_c) = self.clamp_pose(self.d, self.rotation_turns);
             let end_frame = self.centerline.frames[last];
             let e_p = p_c - self.centerline.positions[last];
-            velocity += end_frame * e_p * (gain / h);
+            velocity += end_frame * e_p * (gain / horizon);
             let e_r = -log_so3(&(frame_c * end_frame.transpose()));
-            angular_velocity += e_r * (gain / h);
+            angular_velocity += e_r * (gain / horizon);
         }
         (
             d1,
@@ -361,11 +424,74 @@ impl Simulation {
         self.solver.set_flow(&self.centerline, &self.flow, h);
     }
 
-    /// Advances one time step Δt with the current loading targets. A step whose Newton
-    /// iteration fails is retried as substeps of half the length, down to
-    /// Δt/2^max_halvings; if even that fails the error says which step and why, and the
-    /// last good state (the end of the last successful substep) is kept.
+    /// Advances one time step Δt with the current loading targets.
+    ///
+    /// With adaptive steps ([`crate::solver::DtMode::Adaptive`]) Δt is the output interval:
+    /// the state is advanced to the next multiple of Δt by as many error-controlled steps
+    /// as the motion needs, the last one cut to land on it (docs/numerics.md §11). With fixed
+    /// steps a step whose Newton iteration fails is retried as substeps of half the length,
+    /// down to Δt/2^max_halvings. If a step cannot be taken, the error says which step and
+    /// why ([`StepFailure`]), and the last good state (the end of the last accepted
+    /// substep) is kept.
     pub fn step(&mut self) -> Result<StepReport, SimError> {
+        if self.scene.numerics.is_adaptive() {
+            let target = (self.steps + 1) as f64 * self.scene.numerics.dt_s;
+            let report = self.advance_adaptive(target)?;
+            self.steps += 1;
+            return Ok(report);
+        }
+        self.step_fixed()
+    }
+
+    /// Advances `intervals` output intervals Δt at once: with adaptive steps the state goes
+    /// to the end time without landing on the times in between (the steps may be longer
+    /// than Δt up to `numerics.dt_max`); with fixed steps it is `intervals` calls of
+    /// [`Simulation::step`]. Stops early, after the interval in which it happens, when the
+    /// loading protocol is done. Returns the report of the whole advance.
+    pub fn step_intervals(&mut self, intervals: u64) -> Result<StepReport, SimError> {
+        let mut total = StepReport {
+            t: self.solver.time(),
+            newton_iters: 0,
+            substeps: 0,
+        };
+        if self.scene.numerics.is_adaptive() {
+            let dt = self.scene.numerics.dt_s;
+            let mut done = 0;
+            while done < intervals {
+                // Land on the protocol's end no later than an interval after it.
+                let chunk = if self.protocol_done() {
+                    1
+                } else {
+                    intervals - done
+                };
+                let target = (self.steps + chunk) as f64 * dt;
+                let report = self.advance_adaptive(target)?;
+                self.steps += chunk;
+                done += chunk;
+                total.t = report.t;
+                total.newton_iters += report.newton_iters;
+                total.substeps += report.substeps;
+                if self.protocol_done() {
+                    break;
+                }
+            }
+            return Ok(total);
+        }
+        for _ in 0..intervals {
+            let report = self.step()?;
+            total.t = report.t;
+            total.newton_iters += report.newton_iters;
+            total.substeps += report.substeps;
+            if self.protocol_done() {
+                break;
+            }
+        }
+        Ok(total)
+    }
+
+    /// The step of [`crate::solver::DtMode::Fixed`]: Δt, halved on failure.
+    fn step_fixed(&mut self) -> Result<StepReport, SimError> {
+        let start_time = self.solver.time();
         let dt = self.scene.numerics.dt_s;
         let max_halvings = self.scene.numerics.max_halvings;
         let mut remaining = dt;
@@ -389,7 +515,7 @@ impl Simulation {
                 let after = self.closure_of(&self.trial_centerline, d1, r1);
                 if after > self.scene.numerics.max_closure && after > before {
                     self.solver.restore_level();
-                    Err(StepFailure::ClosureGrowth {
+                    Err(FailureCause::ClosureGrowth {
                         closure: after,
                         limit: self.scene.numerics.max_closure,
                     })
@@ -406,19 +532,32 @@ impl Simulation {
                     std::mem::swap(&mut self.centerline, &mut self.trial_centerline);
                     self.after_substep(d1, r1);
                 }
-                Err(failure) => {
+                Err(cause) => {
+                    if halvings >= max_halvings && self.scene.numerics.dt_mode == DtMode::Hybrid {
+                        // Error-controlled substeps take over from where the halvings got.
+                        self.rescued_steps += 1;
+                        self.controller.restart_from(h);
+                        let target = start_time + dt;
+                        let rescue = self.advance_adaptive_from(target, start_time, self.steps + 1);
+                        let report = rescue?;
+                        self.steps += 1;
+                        self.last_iters = iters + report.newton_iters;
+                        return Ok(StepReport {
+                            t: report.t,
+                            newton_iters: iters + report.newton_iters,
+                            substeps: substeps + report.substeps,
+                        });
+                    }
                     if halvings >= max_halvings {
                         self.last_iters = iters;
-                        return Err(SimError::Solver(format!(
-                            "step {} at t = {:.6} s failed after {} halvings (substep {:.3e} s): {}; \
-                             the last good state (t = {:.6} s) is kept",
-                            self.steps + 1,
-                            self.solver.time(),
-                            halvings,
-                            h,
-                            failure,
-                            self.solver.time()
-                        )));
+                        return Err(SimError::Solver(StepFailure {
+                            step: self.steps + 1,
+                            start_time_s: start_time,
+                            kept_time_s: self.solver.time(),
+                            substep_s: h,
+                            halvings: Some(halvings),
+                            cause,
+                        }));
                     }
                     halvings += 1;
                     h *= 0.5;
@@ -432,6 +571,154 @@ impl Simulation {
             newton_iters: iters,
             substeps,
         })
+    }
+
+    /// Advances to time `target_s` by error-controlled steps (docs/numerics.md §11): each
+    /// converged step is judged by its local error estimate and its closure drift (the
+    /// larger of the two against `numerics.error_tol`), rejected and retried shorter when
+    /// too large, and on acceptance the far end is projected onto its clamp. Steps are cut
+    /// to land on `target_s`; such a cut does not shrink the controller's proposal.
+    fn advance_adaptive(&mut self, target_s: f64) -> Result<StepReport, SimError> {
+        self.advance_adaptive_from(target_s, self.solver.time(), self.steps + 1)
+    }
+
+    /// [`Simulation::advance_adaptive`] as part of step `step`, which started at
+    /// `start_time` (s), for the failure report.
+    fn advance_adaptive_from(
+        &mut self,
+        target_s: f64,
+        start_time: f64,
+        step: u64,
+    ) -> Result<StepReport, SimError> {
+        self.solver.set_adaptive(true);
+        let result = self.adaptive_substeps(target_s, start_time, step);
+        self.solver.set_adaptive(self.scene.numerics.is_adaptive());
+        result
+    }
+
+    fn adaptive_substeps(
+        &mut self,
+        target_s: f64,
+        start_time: f64,
+        step: u64,
+    ) -> Result<StepReport, SimError> {
+        let mut iters = 0;
+        let mut substeps = 0;
+        let budget = self.scene.numerics.max_substeps;
+        let mut last_cause = None;
+        while target_s - self.solver.time() > 1e-12 * self.scene.numerics.dt_s {
+            if substeps >= budget {
+                self.last_iters = iters;
+                return Err(SimError::Solver(StepFailure {
+                    step,
+                    start_time_s: start_time,
+                    kept_time_s: self.solver.time(),
+                    substep_s: self.controller.proposal(),
+                    halvings: None,
+                    cause: FailureCause::SubstepBudget { substeps },
+                }));
+            }
+            let remaining = target_s - self.solver.time();
+            let proposal = self.controller.proposal();
+            let mut h = if proposal >= remaining {
+                remaining
+            } else if proposal > 0.5 * remaining {
+                // Two similar steps instead of a long one and a sliver.
+                0.5 * remaining
+            } else {
+                proposal
+            };
+            loop {
+                let (d1, speed1, r1, motion) = self.plan_clamp(h);
+                self.draw_flow(h);
+                self.solver.save_level();
+                let verdict = match self.solver.advance(h, &motion) {
+                    Ok(it) => {
+                        iters += it;
+                        self.trial_centerline.reconstruct(
+                            self.solver.state().nodes.iter().map(|n| n.k),
+                            self.solver.ds(),
+                            &Matrix3::identity(),
+                            &Vector3::zeros(),
+                        );
+                        // The closure error the step added (the start may carry one from
+                        // fixed steps that a rescue takes over; the projection removes it).
+                        let drift = (self.closure_of(&self.trial_centerline, d1, r1)
+                            - self.closure_error())
+                        .max(0.0);
+                        let error = self.solver.local_error().max(drift);
+                        match self.controller.judge(h, error) {
+                            Verdict::Accept { .. } => match self.project_closure(d1, r1) {
+                                Ok(()) => None,
+                                Err(closure) => {
+                                    last_cause = Some(FailureCause::ProjectionFailed { closure });
+                                    Some(self.controller.failed(h))
+                                }
+                            },
+                            other => {
+                                last_cause = Some(FailureCause::ErrorTooLarge {
+                                    error,
+                                    tol: self.scene.numerics.error_tol,
+                                });
+                                Some(other)
+                            }
+                        }
+                    }
+                    Err(cause) => {
+                        last_cause = Some(cause);
+                        Some(self.controller.failed(h))
+                    }
+                };
+                match verdict {
+                    None => {
+                        substeps += 1;
+                        self.clamp_speed = speed1;
+                        std::mem::swap(&mut self.centerline, &mut self.trial_centerline);
+                        self.after_substep(d1, r1);
+                        break;
+                    }
+                    Some(Verdict::Retry { h: shorter }) => {
+                        self.solver.restore_level();
+                        self.rejected_steps += 1;
+                        h = shorter.min(remaining);
+                    }
+                    Some(_) => {
+                        self.solver.restore_level();
+                        self.last_iters = iters;
+                        return Err(SimError::Solver(StepFailure {
+                            step,
+                            start_time_s: start_time,
+                            kept_time_s: self.solver.time(),
+                            substep_s: h,
+                            halvings: None,
+                            cause: last_cause.unwrap_or(FailureCause::NonFinite),
+                        }));
+                    }
+                }
+            }
+        }
+        self.last_iters = iters;
+        Ok(StepReport {
+            t: self.solver.time(),
+            newton_iters: iters,
+            substeps: u32::try_from(substeps).unwrap_or(u32::MAX),
+        })
+    }
+
+    /// Projects the far end of the trial reconstruction (and the solver's curvature) onto
+    /// the clamp pose at end shortening `d` and rotation `turns`; `Err` with the closure
+    /// error left if it cannot.
+    fn project_closure(&mut self, d: f64, turns: f64) -> Result<(), f64> {
+        let (position, frame) = self.clamp_pose(d, turns);
+        let ds = self.solver.ds();
+        let length = self.scene.rod.length_m;
+        let projection = &mut self.projection;
+        let line = &mut self.trial_centerline;
+        self.solver
+            .correct_state(|nodes| {
+                projection.project(nodes, line, ds, length, &position, &frame, PROJECTION_TOL)
+            })
+            .map(|_| ())
     }
 
     fn after_substep(&mut self, d1: f64, r1: f64) {
@@ -478,9 +765,9 @@ impl Simulation {
                 axial_free: free,
                 ..ClampMotion::default()
             };
-            self.solver.start_consistently(&clamp).map_err(|e| {
-                SimError::Solver(format!("the initial state cannot be started: {e}"))
-            })?;
+            self.solver
+                .start_consistently(&clamp)
+                .map_err(SimError::Start)?;
         }
         Ok(())
     }
@@ -558,10 +845,30 @@ impl Simulation {
 
     /// Closure error of `line` against the clamp at end shortening `d` and rotation `turns`.
     fn closure_of(&self, line: &Centerline, d: f64, turns: f64) -> f64 {
-        let last = line.positions.len() - 1;
         let (p, frame) = self.clamp_pose(d, turns);
-        (p - line.positions[last]).norm() / self.scene.rod.length_m
-            + rotation_angle(&(frame * line.frames[last].transpose()))
+        closure_error(line, &p, &frame, self.scene.rod.length_m)
+    }
+
+    /// Adaptive step attempts rejected so far (error too large, Newton or projection
+    /// failed).
+    pub fn rejected_steps(&self) -> u64 {
+        self.rejected_steps
+    }
+
+    /// Fixed steps that failed and were taken over by adaptive substeps so far
+    /// ([`DtMode::Hybrid`]).
+    pub fn rescued_steps(&self) -> u64 {
+        self.rescued_steps
+    }
+
+    /// The length the adaptive controller proposes for the next step (s); Δt for fixed
+    /// steps.
+    pub fn proposed_step(&self) -> f64 {
+        if self.scene.numerics.is_adaptive() {
+            self.controller.proposal()
+        } else {
+            self.scene.numerics.dt_s
+        }
     }
 
     /// Observables of the current state.

@@ -42,8 +42,9 @@
 
 use hockle::rod::{DisturbanceKind, Fluid};
 use hockle::scenario::Scene;
-use hockle::simulation::{SimError, Simulation};
+use hockle::simulation::{SimError, Simulation, StepFailure};
 use hockle::snapshot::RodSnapshot;
+use hockle::solver::DtMode;
 use std::fmt::Write as _;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::Instant;
@@ -146,7 +147,18 @@ fn random_scene(rng: &mut SplitMix, case: usize) -> Scene {
     let amp = rng.log_uniform(1e-6, 1e-2);
     scene.disturbance.amplitude = edge(rng, 0.0, 1e-2, amp);
     scene.disturbance.seed = rng.next_u64();
+    scene.numerics.dt_mode = dt_mode();
     scene
+}
+
+/// The step mode of the sweep: `HOCKLE_STRESS_DT_MODE` (hybrid, adaptive or fixed); fixed
+/// in CI, where the other modes' error-controlled substeps would take minutes on the cases
+/// that fixed steps cannot run.
+fn dt_mode() -> DtMode {
+    std::env::var("HOCKLE_STRESS_DT_MODE")
+        .ok()
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or(DtMode::Fixed)
 }
 
 /// Steps a case is given: its whole protocol (and a few steps of rest after) if that fits the
@@ -216,11 +228,6 @@ fn state_picture(sim: &Simulation) -> RodSnapshot {
 }
 
 /// The time of the last good state that a failure message names ("… (t = 1.234 s) is kept").
-fn kept_time(message: &str) -> Option<f64> {
-    let tail = message.rsplit("(t = ").next()?;
-    tail.split(' ').next()?.parse().ok()
-}
-
 fn run_case(scene: &Scene, limit: usize) -> CaseResult {
     let start = Instant::now();
     let mut result = CaseResult {
@@ -330,9 +337,9 @@ fn run_steps(scene: &Scene, limit: usize, r: &mut CaseResult) -> Outcome {
                     ));
                 }
             }
-            Err(SimError::Solver(message)) => {
+            Err(SimError::Solver(failure)) => {
                 let step = steps_before + 1;
-                let outcome = check_failure(&sim, step, message, &before, t_before);
+                let outcome = check_failure(&sim, step, &failure, &before, t_before);
                 if matches!(outcome, Outcome::Reported { .. })
                     && scene.rod.intervals <= RETRY_MAX_INTERVALS
                 {
@@ -349,7 +356,7 @@ fn run_steps(scene: &Scene, limit: usize, r: &mut CaseResult) -> Outcome {
                         }
                         Err(SimError::Solver(m)) => {
                             if let Outcome::Violation(v) =
-                                check_failure(&sim, step, m, &before, t_before)
+                                check_failure(&sim, step, &m, &before, t_before)
                             {
                                 return Outcome::Violation(format!("retry after the report: {v}"));
                             }
@@ -378,11 +385,12 @@ fn run_steps(scene: &Scene, limit: usize, r: &mut CaseResult) -> Outcome {
 fn check_failure(
     sim: &Simulation,
     step: u64,
-    message: String,
+    failure: &StepFailure,
     before: &RodSnapshot,
     t_before: f64,
 ) -> Outcome {
-    if !message.contains(&format!("step {step} ")) {
+    let message = failure.to_string();
+    if failure.step != step || !message.contains(&format!("step {step} ")) {
         return Outcome::Violation(format!(
             "the failure report does not name step {step}: {message}"
         ));
@@ -400,11 +408,8 @@ fn check_failure(
     }
     let after = state_picture(sim);
     let t_after = sim.solver().time();
-    let Some(t_kept) = kept_time(&message) else {
-        return Outcome::Violation(format!("the failure report names no kept time: {message}"));
-    };
-    // The message prints t to 1e-6 s.
-    if (t_kept - t_after).abs() > 1e-6 {
+    let t_kept = failure.kept_time_s;
+    if t_kept != t_after || failure.start_time_s != t_before {
         return Outcome::Violation(format!(
             "the report says t = {t_kept} is kept but the solver is at t = {t_after}: {message}"
         ));
@@ -693,9 +698,23 @@ fn generator_covers_the_stress_ranges() {
 
 #[test]
 fn failure_messages_parse() {
-    let m = "step 3 at t = 0.200000 s failed after 6 halvings (substep 1.563e-3 s): Newton did \
-             not converge in 25 iterations (scaled residual 7.199e-1); the last good state \
-             (t = 0.212500 s) is kept";
-    assert_eq!(kept_time(m), Some(0.2125));
-    assert_eq!(reason(m), "Newton did not converge in 25 iterations");
+    let failure = StepFailure {
+        step: 3,
+        start_time_s: 0.2,
+        kept_time_s: 0.2125,
+        substep_s: 1.5625e-3,
+        halvings: Some(6),
+        cause: hockle::solver::FailureCause::NotConverged {
+            iterations: 25,
+            residual: 0.7199,
+        },
+    };
+    let m = failure.to_string();
+    assert_eq!(
+        m,
+        "step 3 from t = 0.200000 s failed after 6 halvings (substep 1.563e-3 s): Newton did \
+         not converge in 25 iterations (scaled residual 7.199e-1); the last good state \
+         (t = 0.212500 s) is kept"
+    );
+    assert_eq!(reason(&m), "Newton did not converge in 25 iterations");
 }

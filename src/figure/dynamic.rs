@@ -45,6 +45,8 @@ pub fn preset_scene(
     edit: impl FnOnce(&mut Scene),
 ) -> anyhow::Result<Scene> {
     let mut scene = Scene::preset(name).with_context(|| format!("cannot load preset '{name}'"))?;
+    // The paper's protocol: Table-1 steps, a failure reported where the paper's scheme has one.
+    scene.numerics.dt_mode = crate::solver::DtMode::Fixed;
     edit(&mut scene);
     if opts.reduced {
         scene.rod.intervals = RodParams::intervals_for_ds(scene.rod.length_m, REDUCED_DS_M)

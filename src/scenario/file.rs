@@ -71,6 +71,11 @@ struct NumericsSection {
     quadratic_predictor: Option<bool>,
     max_closure: Option<f64>,
     linear_solver: Option<String>,
+    dt_mode: Option<String>,
+    dt_min: Option<f64>,
+    dt_max: Option<f64>,
+    error_tol: Option<f64>,
+    max_substeps: Option<i64>,
 }
 
 /// Turns a serde error on one section into a [`SceneError`] naming the key path.
@@ -376,6 +381,29 @@ fn apply_numerics(
             .parse()
             .map_err(|reason| invalid(origin, "numerics.linear_solver", reason))?;
     }
+    if let Some(v) = n.dt_mode {
+        numerics.dt_mode = v
+            .parse()
+            .map_err(|reason| invalid(origin, "numerics.dt_mode", reason))?;
+    }
+    if let Some(v) = n.dt_min {
+        numerics.dt_min_s = v;
+    }
+    if let Some(v) = n.dt_max {
+        numerics.dt_max_s = v;
+    }
+    if let Some(v) = n.error_tol {
+        numerics.error_tol = v;
+    }
+    if let Some(v) = n.max_substeps {
+        numerics.max_substeps = u64::try_from(v).ok().filter(|&k| k >= 1).ok_or_else(|| {
+            invalid(
+                origin,
+                "numerics.max_substeps",
+                format!("{v} must be a positive number of substeps"),
+            )
+        })?;
+    }
     Ok(())
 }
 
@@ -496,6 +524,14 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     numerics.insert("quadratic_predictor".into(), n.quadratic_predictor.into());
     numerics.insert("max_closure".into(), n.max_closure.into());
     numerics.insert("linear_solver".into(), n.linear_solver.name().into());
+    numerics.insert("dt_mode".into(), n.dt_mode.name().into());
+    numerics.insert("dt_min".into(), n.dt_min_s.into());
+    numerics.insert("dt_max".into(), n.dt_max_s.into());
+    numerics.insert("error_tol".into(), n.error_tol.into());
+    numerics.insert(
+        "max_substeps".into(),
+        Value::Integer(i64::try_from(n.max_substeps).unwrap_or(i64::MAX)),
+    );
 
     let mut top = Table::new();
     top.insert("name".into(), scene.name.clone().into());

@@ -3,7 +3,7 @@
 //! matrix, no allocation after construction.
 
 /// Why a banded solve failed.
-#[derive(Debug, thiserror::Error, PartialEq)]
+#[derive(Clone, Copy, Debug, thiserror::Error, PartialEq)]
 pub enum BandedError {
     /// A zero pivot was met: the matrix is singular to working precision.
     #[error("the Newton matrix is singular (zero pivot in column {column})")]

@@ -299,6 +299,40 @@ impl StepProblem<'_> {
         r
     }
 
+    /// The inertial part of the Newton matrix applied to `e` (SI, 12 per node; the force
+    /// entries are not read), in the scaled rows of [`StepProblem::residual`]: the rows
+    /// with a time derivative get `α_m/(γh)` times their rate's coefficient — κ̇ in the
+    /// compatibility rows, Ī ω̇ and m v̇ in the momentum rows, each as the interval mean —
+    /// and the algebraic rows (inextensibility, clamps) get zero. Solving the Newton matrix
+    /// with this right-hand side filters a local error estimate (docs/numerics.md §11).
+    pub fn inertial_times(&self, e: &[f64], out: &mut [f64]) {
+        let nodes = self.nodes();
+        let last = nodes - 1;
+        let c = self.constitutive;
+        let cm = self.alpha.rate_weight(self.h);
+        let inv_row = self.scales.row.map(|r| 1.0 / r);
+        out[0..6].fill(0.0);
+        let tail = 6 + NODE_DOF * last;
+        out[tail..tail + 6].fill(0.0);
+        for iv in 0..last {
+            let (a, b) = (iv, iv + 1);
+            let ea = &e[NODE_DOF * a..NODE_DOF * (a + 1)];
+            let eb = &e[NODE_DOF * b..NODE_DOF * (b + 1)];
+            let ibar = (c.inertia[a] + c.inertia[b]) * 0.5;
+            let mbar = 0.5 * (c.mass[a] + c.mass[b]);
+            let row = 6 + NODE_DOF * iv;
+            for k in 0..3 {
+                let v = 0.5 * (ea[k] + eb[k]);
+                let w = 0.5 * (ea[3 + k] + eb[3 + k]);
+                let kap = 0.5 * (ea[6 + k] + eb[6 + k]);
+                out[row + k] = 0.0;
+                out[row + 3 + k] = cm * kap * inv_row[1];
+                out[row + 6 + k] = cm * ibar[k] * w * inv_row[2];
+                out[row + 9 + k] = cm * mbar * v * inv_row[3];
+            }
+        }
+    }
+
     /// Scaled residual of the whole step at unknowns `x` (unscaled, SI) into `out`.
     pub fn residual(&self, x: &[f64], out: &mut [f64]) {
         // No Jacobian: the matrix type only fills in the generic parameter.

@@ -5,13 +5,15 @@
 
 pub mod abd;
 pub mod banded;
+pub mod closure;
 #[cfg(test)]
 mod dense_reference;
 pub mod discretization;
 pub mod generalized_alpha;
 pub mod numerics;
+pub mod step_control;
 pub mod stepper;
 
 pub use generalized_alpha::GeneralizedAlpha;
-pub use numerics::{LinearSolver, Numerics};
-pub use stepper::{ClampMotion, RodSolver, SolverStats, StepFailure};
+pub use numerics::{DtMode, LinearSolver, Numerics};
+pub use stepper::{ClampMotion, FailureCause, Level, RodSolver, SolverStats};

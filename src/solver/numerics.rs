@@ -1,11 +1,26 @@
 //! Parameters of the discretization and the nonlinear solve (DESIGN.md §3).
 
 /// Time step, dissipation and Newton settings. Defaults: the paper's Table 1 step
-/// (Δt = 0.1 s) and WHOI Cable's default dissipation (ρ∞ = 0.5).
+/// (Δt = 0.1 s) with error-controlled substeps where it fails ([`DtMode::Hybrid`]) and
+/// WHOI Cable's default dissipation (ρ∞ = 0.5); [`Numerics::table1`] is the paper's
+/// protocol with fixed steps only.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Numerics {
-    /// Time step Δt (s).
+    /// Time step Δt (s): the step itself in [`DtMode::Fixed`]; the output interval (the time
+    /// grid that `Simulation::step` advances by and outputs are written on) in
+    /// [`DtMode::Adaptive`].
     pub dt_s: f64,
+    /// How the step length is chosen.
+    pub dt_mode: DtMode,
+    /// Smallest step the adaptive controller may take before it reports a failure (s).
+    pub dt_min_s: f64,
+    /// Largest step the adaptive controller may take (s).
+    pub dt_max_s: f64,
+    /// Tolerance of the adaptive controller on the local error estimate, in the scaled
+    /// units of the unknowns (docs/numerics.md §11) (–).
+    pub error_tol: f64,
+    /// Most adaptive substeps within one Δt before the step is reported as failed (–).
+    pub max_substeps: u64,
     /// Spectral radius at infinity of the generalized-α scheme, ρ∞ ∈ [0, 1]
     /// (1: no numerical dissipation).
     pub rho_inf: f64,
@@ -30,6 +45,47 @@ pub struct Numerics {
     pub quadratic_predictor: bool,
     /// How the Newton matrix is factored and solved.
     pub linear_solver: LinearSolver,
+}
+
+/// How the time step is chosen (docs/numerics.md §11).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DtMode {
+    /// Steps chosen by a local error estimate and a PI controller between `dt_min` and
+    /// `dt_max`, cut to land on the output times (multiples of `dt`); the far end is
+    /// projected onto its clamp after each step.
+    Adaptive,
+    /// Steps of `dt`, halved up to `max_halvings` times when Newton fails (the paper's
+    /// protocol with its Table-1 Δt); a step that still fails is reported.
+    Fixed,
+    /// [`DtMode::Fixed`], but a step that fails after its halvings is taken over by
+    /// [`DtMode::Adaptive`] substeps to the end of that Δt instead of being reported: the
+    /// paper's steps wherever they work, error control where they do not (a fast start, a
+    /// snap).
+    #[default]
+    Hybrid,
+}
+
+impl DtMode {
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            DtMode::Adaptive => "adaptive",
+            DtMode::Fixed => "fixed",
+            DtMode::Hybrid => "hybrid",
+        }
+    }
+}
+
+impl std::str::FromStr for DtMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "adaptive" => Ok(DtMode::Adaptive),
+            "fixed" => Ok(DtMode::Fixed),
+            "hybrid" => Ok(DtMode::Hybrid),
+            other => Err(format!("'{other}' is not one of hybrid, adaptive, fixed")),
+        }
+    }
 }
 
 /// The linear solver of the Newton iteration. Both are Gaussian elimination with partial
@@ -70,6 +126,11 @@ impl Default for Numerics {
     fn default() -> Self {
         Numerics {
             dt_s: 0.1,
+            dt_mode: DtMode::Hybrid,
+            dt_min_s: 1e-9,
+            dt_max_s: 1.0,
+            error_tol: 1e-3,
+            max_substeps: 20_000,
             rho_inf: 0.5,
             newton_tol: 1e-10,
             max_newton_iters: 25,
@@ -81,5 +142,21 @@ impl Default for Numerics {
             quadratic_predictor: true,
             linear_solver: LinearSolver::Block,
         }
+    }
+}
+
+impl Numerics {
+    /// The paper's protocol: fixed steps of Table 1's Δt = 0.1 s (the other settings as in
+    /// [`Numerics::default`]).
+    pub fn table1() -> Self {
+        Numerics {
+            dt_mode: DtMode::Fixed,
+            ..Numerics::default()
+        }
+    }
+
+    /// True for [`DtMode::Adaptive`] (every step error-controlled).
+    pub fn is_adaptive(&self) -> bool {
+        self.dt_mode == DtMode::Adaptive
     }
 }

@@ -12,8 +12,8 @@ use crate::rod::{Constitutive, Fluid, NodeState, RodParams, RodState};
 use nalgebra::Vector3;
 
 /// Why one attempt at a (sub)step failed.
-#[derive(Debug, thiserror::Error, PartialEq)]
-pub enum StepFailure {
+#[derive(Clone, Copy, Debug, thiserror::Error, PartialEq)]
+pub enum FailureCause {
     /// The Newton matrix had a zero pivot.
     #[error(transparent)]
     Singular(#[from] BandedError),
@@ -43,6 +43,30 @@ pub enum StepFailure {
         /// The allowed closure error, `numerics.max_closure` (–).
         limit: f64,
     },
+    /// The step converged but its local error estimate stayed above the tolerance at the
+    /// smallest step allowed (adaptive steps, docs/numerics.md §11).
+    #[error("the local error estimate {error:.3e} stays above the tolerance {tol:.1e}")]
+    ErrorTooLarge {
+        /// The scaled local error estimate of the last attempt (–).
+        error: f64,
+        /// `numerics.error_tol` (–).
+        tol: f64,
+    },
+    /// The adaptive substeps of one Δt used up `numerics.max_substeps` (a motion faster
+    /// than the scene can follow in bounded work; the last good state is kept).
+    #[error(
+        "{substeps} adaptive substeps did not reach the end of the step (numerics.max_substeps)"
+    )]
+    SubstepBudget {
+        /// Substeps taken (–).
+        substeps: u64,
+    },
+    /// The far end could not be projected onto its clamp pose (adaptive steps).
+    #[error("the closure projection did not converge (closure error {closure:.3e})")]
+    ProjectionFailed {
+        /// Closure error left after the projection's iterations (–).
+        closure: f64,
+    },
 }
 
 /// Prescribed motion of the moving clamp over one step, body components of its frame.
@@ -67,43 +91,88 @@ pub struct RodSolver {
     numerics: Numerics,
     alpha: GeneralizedAlpha,
     scales: Scales,
-    /// State at the current time level (f extrapolated to this level).
-    state: RodState,
-    /// Rates of (v, ω, κ) at the current level.
-    rates: Vec<[f64; 9]>,
-    /// Change of those rates over the last step divided by its length, for the predictor.
-    accel: Vec<[f64; 9]>,
-    /// Force at the last step's α level, and the time it belongs to.
-    f_alpha: Vec<Vector3<f64>>,
-    /// Rate of change of the α-level force over the last step (N/s), for the predictor.
-    f_alpha_rate: Vec<Vector3<f64>>,
-    /// Second divided difference of the α-level force over the last two steps (N/s²).
-    f_alpha_accel: Vec<Vector3<f64>>,
-    f_alpha_time: Option<f64>,
-    /// The α-level time of the step before (for the divided differences).
-    f_alpha_time_prev: Option<f64>,
-    /// Current time (s).
-    time_s: f64,
+    /// The current time level with its history.
+    level: Level,
     /// A saved level to return to when a converged step is rejected by the caller.
-    backup: SavedLevel,
+    backup: Level,
+    /// Local error estimate of the last step (when estimated; NaN before the first).
+    local_error: f64,
+    /// Whether steps estimate their local error (adaptive steps).
+    estimate_error: bool,
     // Work storage.
     y0: Vec<[f64; 9]>,
     flow_body: Vec<Vector3<f64>>,
     work: NewtonWork,
 }
 
-/// A copy of the solver's level (state, history, force history, time).
-#[derive(Clone, Debug, Default)]
-struct SavedLevel {
-    state: Vec<NodeState>,
+/// One time level of the solver: the state with its generalized-α history (the rates and
+/// their change, the α-level force and its divided differences, the time). Step rejection
+/// and rollback copy whole levels with [`Level::copy_from`], which allocates nothing.
+#[derive(Clone, Debug)]
+pub struct Level {
+    /// State at this time level (f extrapolated to this level).
+    state: RodState,
+    /// Rates of (v, ω, κ) at this level.
     rates: Vec<[f64; 9]>,
+    /// Change of those rates over the last step divided by its length, for the predictor.
     accel: Vec<[f64; 9]>,
+    /// Force at the last step's α level (N).
     f_alpha: Vec<Vector3<f64>>,
+    /// Rate of change of the α-level force over the last step (N/s), for the predictor.
     f_alpha_rate: Vec<Vector3<f64>>,
+    /// Second divided difference of the α-level force over the last two steps (N/s²).
     f_alpha_accel: Vec<Vector3<f64>>,
+    /// The α-level time of the last step (s).
     f_alpha_time: Option<f64>,
+    /// The α-level time of the step before (for the divided differences) (s).
     f_alpha_time_prev: Option<f64>,
+    /// Length of the step that ended at this level (s); `None` at the start.
+    h_last: Option<f64>,
+    /// Time of this level (s).
     time_s: f64,
+}
+
+impl Level {
+    /// The level of `state` at rest (zero rates, no force history) at time 0.
+    fn at_rest(state: RodState) -> Self {
+        let nodes = state.nodes.len();
+        Level {
+            f_alpha: state.nodes.iter().map(|n| n.f).collect(),
+            state,
+            rates: vec![[0.0; 9]; nodes],
+            accel: vec![[0.0; 9]; nodes],
+            f_alpha_rate: vec![Vector3::zeros(); nodes],
+            f_alpha_accel: vec![Vector3::zeros(); nodes],
+            f_alpha_time: None,
+            f_alpha_time_prev: None,
+            h_last: None,
+            time_s: 0.0,
+        }
+    }
+
+    /// Makes this level a copy of `other` (of the same grid) without allocating.
+    pub fn copy_from(&mut self, other: &Level) {
+        self.state.nodes.copy_from_slice(&other.state.nodes);
+        self.rates.copy_from_slice(&other.rates);
+        self.accel.copy_from_slice(&other.accel);
+        self.f_alpha.copy_from_slice(&other.f_alpha);
+        self.f_alpha_rate.copy_from_slice(&other.f_alpha_rate);
+        self.f_alpha_accel.copy_from_slice(&other.f_alpha_accel);
+        self.f_alpha_time = other.f_alpha_time;
+        self.f_alpha_time_prev = other.f_alpha_time_prev;
+        self.h_last = other.h_last;
+        self.time_s = other.time_s;
+    }
+
+    /// The state at this level.
+    pub fn state(&self) -> &RodState {
+        &self.state
+    }
+
+    /// Time of this level (s).
+    pub fn time(&self) -> f64 {
+        self.time_s
+    }
 }
 
 /// The Newton matrix in the storage of the chosen [`LinearSolver`].
@@ -158,6 +227,9 @@ struct NewtonWork {
     jac: Option<NewtonMatrix>,
     /// The step length `jac` holds valid LU factors for (from an earlier iteration or step).
     factored_for: Option<f64>,
+    /// Relative difference of step lengths within which kept factors are tried (0: the
+    /// same length only).
+    factor_slack: f64,
     /// Work counters.
     stats: SolverStats,
 }
@@ -172,6 +244,24 @@ pub struct SolverStats {
     /// Steps whose chord iterations with kept factors did not converge fast enough.
     pub chord_fallbacks: u64,
 }
+
+impl NewtonWork {
+    /// Whether the kept factors may serve chord iterations of a step of length `h`: those of
+    /// the same length, or (adaptive steps) of a length within `factor_slack` of it — the
+    /// chord's contraction test decides whether they are good enough.
+    fn factors_fit(&self, h: f64) -> bool {
+        match self.factored_for {
+            Some(hf) if self.factor_slack == 0.0 => hf == h,
+            Some(hf) => (h / hf - 1.0).abs() <= self.factor_slack,
+            None => false,
+        }
+    }
+}
+
+/// Relative change of the step length within which adaptive steps keep their LU factors:
+/// the Newton matrix's inertial part scales with 1/h, so factors of a step 20 % longer or
+/// shorter contract the chord iteration by about 0.2 per iteration.
+const ADAPTIVE_FACTOR_SLACK: f64 = 0.2;
 
 /// Chord iterations tried with kept factors before a fresh Jacobian is formed.
 const CHORD_ITERATIONS: u32 = 8;
@@ -234,9 +324,9 @@ fn newton(
     tol: f64,
     max_iters: u32,
     reuse: bool,
-) -> Result<u32, StepFailure> {
+) -> Result<u32, FailureCause> {
     let mut iterations = 0u32;
-    if reuse && w.factored_for == Some(problem.h) {
+    if reuse && w.factors_fit(problem.h) {
         w.x_trial.copy_from_slice(&w.x);
         if let Some(done) = chord(problem, w, tol, f64::INFINITY, &mut iterations) {
             w.stats.iterations += u64::from(done);
@@ -290,20 +380,20 @@ fn full_newton(
     tol: f64,
     max_iters: u32,
     iterations: &mut u32,
-) -> Result<u32, StepFailure> {
+) -> Result<u32, FailureCause> {
     let Some(jac) = w.jac.as_mut() else {
-        return Err(StepFailure::NonFinite);
+        return Err(FailureCause::NonFinite);
     };
     let start = *iterations;
     jac.assemble(problem, &w.x, &mut w.res);
     let mut rnorm = two_norm(&w.res);
     if !rnorm.is_finite() {
-        return Err(StepFailure::NonFinite);
+        return Err(FailureCause::NonFinite);
     }
     let mut previous_step = f64::INFINITY;
     loop {
         if *iterations - start >= max_iters {
-            return Err(StepFailure::NotConverged {
+            return Err(FailureCause::NotConverged {
                 iterations: *iterations,
                 residual: rnorm,
             });
@@ -315,7 +405,7 @@ fn full_newton(
         jac.solve(&mut w.dx);
         let step_norm = inf_norm(&w.dx);
         if !step_norm.is_finite() {
-            return Err(StepFailure::NonFinite);
+            return Err(FailureCause::NonFinite);
         }
         let columns = problem.scales.node_columns();
         for node in w.dx.chunks_exact_mut(NODE_DOF) {
@@ -338,7 +428,7 @@ fn full_newton(
             }
             lambda *= 0.5;
             if lambda < 1e-8 {
-                return Err(StepFailure::Stalled { residual: rnorm });
+                return Err(FailureCause::Stalled { residual: rnorm });
             }
         }
         std::mem::swap(&mut w.x, &mut w.x_trial);
@@ -391,6 +481,23 @@ fn inf_norm(v: &[f64]) -> f64 {
     largest + poison.iter().sum::<f64>()
 }
 
+/// Largest |x_i| over the velocity v and curvature κ entries of each node; NaN if any of
+/// those is NaN (docs/numerics.md §11). Left out: the force, the inextensibility
+/// constraint's multiplier, which near the straight rod responds to a change of shape with
+/// a gain that grows without bound; and the angular velocity ω, whose fastest modes are
+/// the rotary-inertia ones (~1e5 rad/s on the Table-1 grid, I ≈ 5e-11 kg m) that carry no
+/// shape: the shape is κ, and ω enters it only through the compatibility rows.
+fn kinematic_norm(x: &[f64]) -> f64 {
+    let mut worst = 0.0f64;
+    for node in x.chunks_exact(NODE_DOF) {
+        for &a in node[0..3].iter().chain(&node[6..9]) {
+            let a = a.abs();
+            worst = if a > worst || a.is_nan() { a } else { worst };
+        }
+    }
+    worst
+}
+
 /// Euclidean norm, the merit function of the line search.
 fn two_norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
@@ -412,7 +519,7 @@ impl RodSolver {
             rod.reference_bending_stiffness(),
             rod.mass_per_length.at(0.5 * rod.length_m),
         );
-        let f_alpha = state.nodes.iter().map(|n| n.f).collect();
+        let level = Level::at_rest(state);
         RodSolver {
             constitutive,
             ds: rod.ds(),
@@ -421,26 +528,10 @@ impl RodSolver {
             numerics: numerics.clone(),
             alpha: GeneralizedAlpha::new(numerics.rho_inf),
             scales,
-            state,
-            rates: vec![[0.0; 9]; nodes],
-            accel: vec![[0.0; 9]; nodes],
-            backup: SavedLevel {
-                state: vec![NodeState::default(); nodes],
-                rates: vec![[0.0; 9]; nodes],
-                accel: vec![[0.0; 9]; nodes],
-                f_alpha: vec![Vector3::zeros(); nodes],
-                f_alpha_rate: vec![Vector3::zeros(); nodes],
-                f_alpha_accel: vec![Vector3::zeros(); nodes],
-                f_alpha_time: None,
-                f_alpha_time_prev: None,
-                time_s: 0.0,
-            },
-            f_alpha,
-            f_alpha_rate: vec![Vector3::zeros(); nodes],
-            f_alpha_accel: vec![Vector3::zeros(); nodes],
-            f_alpha_time: None,
-            f_alpha_time_prev: None,
-            time_s: 0.0,
+            backup: level.clone(),
+            level,
+            local_error: f64::NAN,
+            estimate_error: numerics.is_adaptive(),
             y0: vec![[0.0; 9]; nodes],
             flow_body: vec![Vector3::zeros(); nodes - 1],
             work: NewtonWork {
@@ -451,6 +542,11 @@ impl RodSolver {
                 res_trial: vec![0.0; n],
                 jac: Some(NewtonMatrix::new(numerics.linear_solver, rod.intervals)),
                 factored_for: None,
+                factor_slack: if numerics.is_adaptive() {
+                    ADAPTIVE_FACTOR_SLACK
+                } else {
+                    0.0
+                },
                 stats: SolverStats::default(),
             },
         }
@@ -458,12 +554,12 @@ impl RodSolver {
 
     /// The state at the current time level.
     pub fn state(&self) -> &RodState {
-        &self.state
+        &self.level.state
     }
 
     /// Current time (s).
     pub fn time(&self) -> f64 {
-        self.time_s
+        self.level.time_s
     }
 
     /// The sampled constitutive law.
@@ -488,7 +584,7 @@ impl RodSolver {
         let lead = self.alpha.alpha_f * h;
         let mut prev = Vector3::zeros();
         for (j, u) in flow.iter().enumerate() {
-            let w = self.state.nodes[j].w;
+            let w = self.level.state.nodes[j].w;
             let frame = exp_so3(&(-w * lead)) * centerline.frames[j];
             let body = frame * u;
             if j > 0 {
@@ -511,7 +607,7 @@ impl RodSolver {
             fluid: self.fluid.as_ref(),
             flow_body: &self.flow_body,
             y0: &self.y0,
-            ydot0: &self.rates,
+            ydot0: &self.level.rates,
             alpha: self.alpha,
             h,
             clamp_velocity: clamp.velocity,
@@ -563,7 +659,7 @@ impl RodSolver {
     }
 
     fn load_old_level(&mut self) {
-        for (y, n) in self.y0.iter_mut().zip(&self.state.nodes) {
+        for (y, n) in self.y0.iter_mut().zip(&self.level.state.nodes) {
             y[0..3].copy_from_slice(n.v.as_slice());
             y[3..6].copy_from_slice(n.w.as_slice());
             y[6..9].copy_from_slice(n.k.as_slice());
@@ -572,7 +668,7 @@ impl RodSolver {
 
     /// Advances the state by one step `h` (s) with the clamp motion `clamp`. On failure the
     /// state is unchanged. Returns the Newton iterations used.
-    pub fn advance(&mut self, h: f64, clamp: &ClampMotion) -> Result<u32, StepFailure> {
+    pub fn advance(&mut self, h: f64, clamp: &ClampMotion) -> Result<u32, FailureCause> {
         self.load_old_level();
         let mut work = std::mem::take(&mut self.work);
         // Where the motion changes abruptly (the clamp starting, a snap) the quadratic term
@@ -582,7 +678,7 @@ impl RodSolver {
         } else {
             &[false]
         };
-        let mut result = Err(StepFailure::NonFinite);
+        let mut result = Err(FailureCause::NonFinite);
         for &quadratic in predictors {
             self.predict(h, quadratic, &mut work.x);
             result = newton(
@@ -597,10 +693,66 @@ impl RodSolver {
             }
         }
         if result.is_ok() {
+            if self.estimate_error {
+                self.local_error = self.error_estimate(&self.problem(h, clamp), &mut work);
+            }
             self.commit(h, &work.x);
         }
         self.work = work;
         result
+    }
+
+    /// Whether each step estimates its local error ([`RodSolver::local_error`]) and keeps
+    /// LU factors across steps of slightly different lengths: on for adaptive steps, off
+    /// for fixed ones (which then run exactly as without it).
+    pub fn set_adaptive(&mut self, on: bool) {
+        self.estimate_error = on;
+        self.work.factor_slack = if on { ADAPTIVE_FACTOR_SLACK } else { 0.0 };
+    }
+
+    /// The local error estimate of the last step taken by [`RodSolver::advance`] while
+    /// [`RodSolver::set_adaptive`] is on (NaN before), scaled like the unknowns
+    /// (docs/numerics.md §11) (–).
+    pub fn local_error(&self) -> f64 {
+        self.local_error
+    }
+
+    /// The local error estimate of a converged step `h` whose unknowns are in `w.x`, before
+    /// it is committed (docs/numerics.md §11). The raw estimate is the difference between
+    /// the converged (v, ω, κ) and their quadratic extrapolation from the history: exactly
+    /// γh²(a¹ − a⁰), a¹ and a⁰ the mean rate changes of this and the last step, scaled by
+    /// 2h/(h + h₋₁) to ≈ γh³ y‴. Without history (the first step) the extrapolation is
+    /// linear and the estimate O(h²): the controller starts cautiously. The raw estimate is
+    /// then filtered by the Newton matrix J = (α_m/γh) M + K: ẽ = J⁻¹ (α_m/γh) M e, which
+    /// leaves resolved components as they are, damps those the step does not resolve
+    /// (stiff, |hλ| ≫ 1, and damped by ρ∞ < 1) and makes the estimate satisfy the
+    /// linearized constraints, with the force's response included. Returned in the
+    /// scaled max-norm.
+    fn error_estimate(&self, problem: &StepProblem<'_>, w: &mut NewtonWork) -> f64 {
+        let ga = self.alpha;
+        let h = problem.h;
+        let lv = &self.level;
+        let midpoint_scale = match lv.h_last {
+            Some(h_last) => 2.0 * h / (h + h_last),
+            None => 1.0,
+        };
+        for j in 0..lv.state.nodes.len() {
+            let x = &w.x[NODE_DOF * j..NODE_DOF * (j + 1)];
+            let e = &mut w.dx[NODE_DOF * j..NODE_DOF * (j + 1)];
+            for c in 0..9 {
+                let old_rate = lv.rates[j][c];
+                let new_rate = ga.rate(x[c], self.y0[j][c], old_rate, h);
+                let change = (new_rate - old_rate) / h - lv.accel[j][c];
+                e[c] = ga.gamma * h * h * change * midpoint_scale;
+            }
+            e[9..12].fill(0.0);
+        }
+        let Some(jac) = w.jac.as_ref() else {
+            return f64::NAN;
+        };
+        problem.inertial_times(&w.dx, &mut w.res);
+        jac.solve(&mut w.res);
+        kinematic_norm(&w.res)
     }
 
     /// Writes the predictor of a step `h` into `x`: the old level advanced with the old
@@ -610,20 +762,21 @@ impl RodSolver {
     /// chord iterations to remove instead of O(h²).
     fn predict(&self, h: f64, quadratic: bool, x_all: &mut [f64]) {
         let gamma_h2 = self.alpha.gamma * h * h;
-        let f_curve = match (self.f_alpha_time, self.f_alpha_time_prev) {
+        let f_curve = match (self.level.f_alpha_time, self.level.f_alpha_time_prev) {
             (Some(t1), Some(t0)) if quadratic => h * (h + (t1 - t0)),
             _ => 0.0,
         };
-        for j in 0..self.state.nodes.len() {
+        for j in 0..self.level.state.nodes.len() {
             let x = &mut x_all[NODE_DOF * j..NODE_DOF * (j + 1)];
             for (c, xc) in x[0..9].iter_mut().enumerate() {
-                *xc = self.y0[j][c] + h * self.rates[j][c];
+                *xc = self.y0[j][c] + h * self.level.rates[j][c];
                 if quadratic {
-                    *xc += gamma_h2 * self.accel[j][c];
+                    *xc += gamma_h2 * self.level.accel[j][c];
                 }
             }
-            let f_guess =
-                self.f_alpha[j] + self.f_alpha_rate[j] * h + self.f_alpha_accel[j] * f_curve;
+            let f_guess = self.level.f_alpha[j]
+                + self.level.f_alpha_rate[j] * h
+                + self.level.f_alpha_accel[j] * f_curve;
             x[9..12].copy_from_slice(f_guess.as_slice());
         }
     }
@@ -634,9 +787,9 @@ impl RodSolver {
     /// tolerance into the rates); the state itself is left at t = 0. For a
     /// rod in equilibrium this gives zero rates; for a rod released out of equilibrium it
     /// gives its initial accelerations, without which the first steps lose an order.
-    pub fn start_consistently(&mut self, clamp: &ClampMotion) -> Result<(), StepFailure> {
+    pub fn start_consistently(&mut self, clamp: &ClampMotion) -> Result<(), FailureCause> {
         let saved_alpha = self.alpha;
-        let saved_state = self.state.clone();
+        let saved_state = self.level.state.clone();
         self.alpha = GeneralizedAlpha {
             alpha_f: 1.0,
             alpha_m: 1.0,
@@ -646,23 +799,25 @@ impl RodSolver {
         let result = self.advance(h0, clamp);
         self.alpha = saved_alpha;
         if result.is_ok() {
-            let forces: Vec<Vector3<f64>> = self.state.nodes.iter().map(|n| n.f).collect();
-            self.state = saved_state;
-            for (node, f) in self.state.nodes.iter_mut().zip(&forces) {
+            let forces: Vec<Vector3<f64>> = self.level.state.nodes.iter().map(|n| n.f).collect();
+            self.level.state = saved_state;
+            for (node, f) in self.level.state.nodes.iter_mut().zip(&forces) {
                 node.f = *f;
             }
-            self.f_alpha = forces;
-            self.f_alpha_rate.fill(Vector3::zeros());
-            self.f_alpha_accel.fill(Vector3::zeros());
-            self.accel.iter_mut().for_each(|a| *a = [0.0; 9]);
-            self.f_alpha_time = None;
-            self.f_alpha_time_prev = None;
-            self.time_s = 0.0;
+            self.level.f_alpha = forces;
+            self.level.f_alpha_rate.fill(Vector3::zeros());
+            self.level.f_alpha_accel.fill(Vector3::zeros());
+            self.level.accel.iter_mut().for_each(|a| *a = [0.0; 9]);
+            self.level.f_alpha_time = None;
+            self.level.f_alpha_time_prev = None;
+            self.level.h_last = None;
+            self.level.time_s = 0.0;
         } else {
-            self.state = saved_state;
-            self.rates.iter_mut().for_each(|r| *r = [0.0; 9]);
-            self.accel.iter_mut().for_each(|a| *a = [0.0; 9]);
-            self.time_s = 0.0;
+            self.level.state = saved_state;
+            self.level.rates.iter_mut().for_each(|r| *r = [0.0; 9]);
+            self.level.accel.iter_mut().for_each(|a| *a = [0.0; 9]);
+            self.level.h_last = None;
+            self.level.time_s = 0.0;
         }
         result.map(|_| ())
     }
@@ -670,72 +825,67 @@ impl RodSolver {
     /// Takes the converged unknowns in `x` as the new time level.
     fn commit(&mut self, h: f64, x_new: &[f64]) {
         let ga = self.alpha;
-        let t_new = self.time_s + h;
-        let tau = self.time_s + ga.alpha_f * h;
-        for j in 0..self.state.nodes.len() {
+        let t_new = self.level.time_s + h;
+        let tau = self.level.time_s + ga.alpha_f * h;
+        for j in 0..self.level.state.nodes.len() {
             let x = &x_new[NODE_DOF * j..NODE_DOF * (j + 1)];
-            for (c, rate) in self.rates[j].iter_mut().enumerate() {
+            for (c, rate) in self.level.rates[j].iter_mut().enumerate() {
                 let new = ga.rate(x[c], self.y0[j][c], *rate, h);
-                self.accel[j][c] = (new - *rate) / h;
+                self.level.accel[j][c] = (new - *rate) / h;
                 *rate = new;
             }
             let f_new = Vector3::new(x[9], x[10], x[11]);
             // The force lives at the α level; extrapolate linearly to the new level from the
             // previous step's α-level force (second order; no error is fed back).
-            let rate = match self.f_alpha_time {
+            let rate = match self.level.f_alpha_time {
                 Some(tau_prev) if tau - tau_prev > 0.0 => {
-                    (f_new - self.f_alpha[j]) / (tau - tau_prev)
+                    (f_new - self.level.f_alpha[j]) / (tau - tau_prev)
                 }
                 _ => Vector3::zeros(),
             };
-            self.f_alpha_accel[j] = match self.f_alpha_time_prev {
+            self.level.f_alpha_accel[j] = match self.level.f_alpha_time_prev {
                 Some(tau_pp) if tau - tau_pp > 0.0 => {
-                    (rate - self.f_alpha_rate[j]) / (tau - tau_pp)
+                    (rate - self.level.f_alpha_rate[j]) / (tau - tau_pp)
                 }
                 _ => Vector3::zeros(),
             };
-            self.f_alpha_rate[j] = rate;
+            self.level.f_alpha_rate[j] = rate;
             let f_at_new = f_new + rate * (t_new - tau);
-            self.f_alpha[j] = f_new;
-            self.state.nodes[j] = NodeState {
+            self.level.f_alpha[j] = f_new;
+            self.level.state.nodes[j] = NodeState {
                 v: Vector3::new(x[0], x[1], x[2]),
                 w: Vector3::new(x[3], x[4], x[5]),
                 k: Vector3::new(x[6], x[7], x[8]),
                 f: f_at_new,
             };
         }
-        self.f_alpha_time_prev = self.f_alpha_time;
-        self.f_alpha_time = Some(tau);
-        self.time_s = t_new;
+        self.level.f_alpha_time_prev = self.level.f_alpha_time;
+        self.level.f_alpha_time = Some(tau);
+        self.level.h_last = Some(h);
+        self.level.time_s = t_new;
     }
 
     /// Saves the current level (no allocation), to come back to with
     /// [`RodSolver::restore_level`].
     pub fn save_level(&mut self) {
-        let b = &mut self.backup;
-        b.state.copy_from_slice(&self.state.nodes);
-        b.rates.copy_from_slice(&self.rates);
-        b.accel.copy_from_slice(&self.accel);
-        b.f_alpha.copy_from_slice(&self.f_alpha);
-        b.f_alpha_rate.copy_from_slice(&self.f_alpha_rate);
-        b.f_alpha_accel.copy_from_slice(&self.f_alpha_accel);
-        b.f_alpha_time = self.f_alpha_time;
-        b.f_alpha_time_prev = self.f_alpha_time_prev;
-        b.time_s = self.time_s;
+        self.backup.copy_from(&self.level);
     }
 
     /// Returns to the level saved by [`RodSolver::save_level`] (undoes accepted steps).
     pub fn restore_level(&mut self) {
-        let b = &self.backup;
-        self.state.nodes.copy_from_slice(&b.state);
-        self.rates.copy_from_slice(&b.rates);
-        self.accel.copy_from_slice(&b.accel);
-        self.f_alpha.copy_from_slice(&b.f_alpha);
-        self.f_alpha_rate.copy_from_slice(&b.f_alpha_rate);
-        self.f_alpha_accel.copy_from_slice(&b.f_alpha_accel);
-        self.f_alpha_time = b.f_alpha_time;
-        self.f_alpha_time_prev = b.f_alpha_time_prev;
-        self.time_s = b.time_s;
+        self.level.copy_from(&self.backup);
+    }
+
+    /// The current level with its history.
+    pub fn level(&self) -> &Level {
+        &self.level
+    }
+
+    /// Applies a position-level correction `correct` to the node values of the current
+    /// level (the closure projection of [`super::closure`]); the rates and the force
+    /// history are kept, so the next step starts from the corrected state.
+    pub fn correct_state<R>(&mut self, correct: impl FnOnce(&mut [NodeState]) -> R) -> R {
+        correct(&mut self.level.state.nodes)
     }
 
     /// Work counters of the Newton iteration so far.
@@ -755,8 +905,8 @@ impl RodSolver {
 
     /// The unknown vector a step would start from (the current level), for tests.
     pub fn current_unknowns(&self) -> Vec<f64> {
-        let mut x = vec![0.0; NODE_DOF * self.state.nodes.len()];
-        for (j, n) in self.state.nodes.iter().enumerate() {
+        let mut x = vec![0.0; NODE_DOF * self.level.state.nodes.len()];
+        for (j, n) in self.level.state.nodes.iter().enumerate() {
             let a = n.to_array();
             x[NODE_DOF * j..NODE_DOF * (j + 1)].copy_from_slice(&a);
         }

@@ -1,0 +1,181 @@
+//! Exact closure at the position level (docs/numerics.md §11): after an adaptive step, the
+//! nodal curvature is corrected by the smallest change (least squares over the nodes) that
+//! puts the far end, reconstructed from the fixed clamp by eq. 31 and 36 (§6), exactly on the
+//! moving clamp's pose. The step enforces the clamp only at the velocity level (eq. 8–9 with
+//! velocity boundary rows), so without this projection the pose drifts by the step's local
+//! error and is pulled back only by the Baumgarte term of §4.
+//!
+//! The six closure conditions are solved by Gauss–Newton: a change δκ_{i+½} of the curvature
+//! of interval i turns everything beyond it by the inertial rotation vector
+//! φ = Δs L_{i+½}ᵀ δκ_{i+½} about the interval's midpoint m_i, which moves the far end by
+//! φ × (R_N − m_i) and turns its frame by φ (first order; the exponential's derivative is
+//! taken at the midpoint, which is exact to O(Δs²|κ|²)). A nodal κ_j enters the two
+//! intervals beside it with weight ½. The minimum-norm correction is δκ_j = J_jᵀ λ with
+//! (Σ_j J_j J_jᵀ) λ = e, e the six-component pose error.
+
+use crate::geometry::{Centerline, exp_so3, log_so3, rotation_angle, skew};
+use crate::rod::NodeState;
+use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3, Vector6};
+
+/// Gauss–Newton iterations allowed per projection.
+const MAX_ITERATIONS: u32 = 10;
+
+/// Work storage of the closure projection (allocated once per grid).
+#[derive(Clone, Debug)]
+pub struct ClosureProjection {
+    /// Sensitivity of the far end's pose (position, rotation) to each node's curvature.
+    node_jacobians: Vec<SMatrix<f64, 6, 3>>,
+    /// The same per interval (work).
+    interval_jacobians: Vec<SMatrix<f64, 6, 3>>,
+}
+
+/// Closure error of the far end of `line` against the pose (`position`, `frame`):
+/// |Δx|/`length_m` plus the rotation angle (rad) between the two frames (–).
+pub fn closure_error(
+    line: &Centerline,
+    position: &Vector3<f64>,
+    frame: &Matrix3<f64>,
+    length_m: f64,
+) -> f64 {
+    let last = line.positions.len() - 1;
+    (position - line.positions[last]).norm() / length_m
+        + rotation_angle(&(frame * line.frames[last].transpose()))
+}
+
+impl ClosureProjection {
+    /// Storage for a grid of `nodes` nodes.
+    pub fn new(nodes: usize) -> Self {
+        ClosureProjection {
+            node_jacobians: vec![SMatrix::zeros(); nodes],
+            interval_jacobians: vec![SMatrix::zeros(); nodes.saturating_sub(1)],
+        }
+    }
+
+    /// Corrects the curvature of `nodes` (grid spacing `ds`, m) so that the far end of the
+    /// rod reconstructed from the fixed clamp at the origin meets the pose (`position`,
+    /// `frame`: `body_from_inertial`) to a closure error below `tol` (–). `line` must hold
+    /// the reconstruction of `nodes` on entry and holds that of the corrected curvature on
+    /// return. Returns the closure error left, or `Err` with it if the iterations did not
+    /// bring it below `tol`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn project(
+        &mut self,
+        nodes: &mut [NodeState],
+        line: &mut Centerline,
+        ds: f64,
+        length_m: f64,
+        position: &Vector3<f64>,
+        frame: &Matrix3<f64>,
+        tol: f64,
+    ) -> Result<f64, f64> {
+        let last = nodes.len() - 1;
+        let mut error = closure_error(line, position, frame, length_m);
+        for _ in 0..MAX_ITERATIONS {
+            if error < tol {
+                return Ok(error);
+            }
+            let end = line.positions[last];
+            let mut e = Vector6::zeros();
+            e.fixed_rows_mut::<3>(0).copy_from(&(position - end));
+            e.fixed_rows_mut::<3>(3)
+                .copy_from(&log_so3(&(frame.transpose() * line.frames[last])));
+            for (i, jac) in self.interval_jacobians.iter_mut().enumerate() {
+                let mid_k = (nodes[i].k + nodes[i + 1].k) * 0.5;
+                let frame_mid = exp_so3(&(-mid_k * (0.5 * ds))) * line.frames[i];
+                let turn = frame_mid.transpose() * ds;
+                let arm = end - (line.positions[i] + line.positions[i + 1]) * 0.5;
+                jac.fixed_view_mut::<3, 3>(0, 0)
+                    .copy_from(&(-skew(&arm) * turn));
+                jac.fixed_view_mut::<3, 3>(3, 0).copy_from(&turn);
+            }
+            let mut normal = Matrix6::zeros();
+            for (j, jac) in self.node_jacobians.iter_mut().enumerate() {
+                let left = j.checked_sub(1).map(|i| self.interval_jacobians[i]);
+                let right = self.interval_jacobians.get(j).copied();
+                *jac = (left.unwrap_or_else(SMatrix::zeros) + right.unwrap_or_else(SMatrix::zeros))
+                    * 0.5;
+                normal += *jac * jac.transpose();
+            }
+            let Some(chol) = normal.cholesky() else {
+                return Err(error);
+            };
+            let lambda = chol.solve(&e);
+            for (node, jac) in nodes.iter_mut().zip(&self.node_jacobians) {
+                node.k += jac.transpose() * lambda;
+            }
+            line.reconstruct(
+                nodes.iter().map(|n| n.k),
+                ds,
+                &Matrix3::identity(),
+                &Vector3::zeros(),
+            );
+            let next = closure_error(line, position, frame, length_m);
+            if !(next.is_finite()) {
+                return Err(next);
+            }
+            error = next;
+        }
+        if error < tol { Ok(error) } else { Err(error) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    /// A bent, twisted rod whose far end is moved off its reconstruction: the projection
+    /// puts it back to round-off with a small change of curvature.
+    #[test]
+    fn projection_closes_a_spatial_rod_to_round_off() {
+        let n = 100;
+        let ds = 1.0 / n as f64;
+        let mut nodes: Vec<NodeState> = (0..=n)
+            .map(|i| {
+                let s = i as f64 * ds;
+                NodeState {
+                    k: Vector3::new(3.0 * (PI * s).sin(), 5.0 * s, 2.0 * PI),
+                    ..NodeState::default()
+                }
+            })
+            .collect();
+        let mut line = Centerline::with_nodes(n + 1);
+        line.reconstruct(
+            nodes.iter().map(|n| n.k),
+            ds,
+            &Matrix3::identity(),
+            &Vector3::zeros(),
+        );
+        let target_position = line.positions[n] + Vector3::new(2e-3, -1e-3, 1.5e-3);
+        let target_frame = exp_so3(&Vector3::new(1e-3, -2e-3, 3e-3)) * line.frames[n];
+        let before: Vec<Vector3<f64>> = nodes.iter().map(|n| n.k).collect();
+        let mut projection = ClosureProjection::new(n + 1);
+        let left = projection
+            .project(
+                &mut nodes,
+                &mut line,
+                ds,
+                1.0,
+                &target_position,
+                &target_frame,
+                1e-13,
+            )
+            .expect("converges");
+        assert!(left < 1e-13, "{left}");
+        // The check is independent of the projection's own bookkeeping.
+        let mut fresh = Centerline::with_nodes(n + 1);
+        fresh.reconstruct(
+            nodes.iter().map(|n| n.k),
+            ds,
+            &Matrix3::identity(),
+            &Vector3::zeros(),
+        );
+        assert!(closure_error(&fresh, &target_position, &target_frame, 1.0) < 1e-13);
+        let change = nodes
+            .iter()
+            .zip(&before)
+            .map(|(n, k)| (n.k - k).norm())
+            .fold(0.0, f64::max);
+        assert!(change < 0.1, "largest curvature change {change} 1/m");
+    }
+}

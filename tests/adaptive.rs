@@ -1,0 +1,207 @@
+//! Step modes (docs/numerics.md §11): the typed failure report of fixed steps, the hybrid
+//! mode's error-controlled substeps where fixed steps fail, adaptive steps' exact closure,
+//! the substep budget, and the scene and command-line keys.
+
+use clap::Parser;
+use hockle::cli::{Cli, Command};
+use hockle::scenario::Scene;
+use hockle::simulation::{SimError, Simulation};
+use hockle::solver::{DtMode, FailureCause};
+
+/// The Table-1 scene compressed at 0.2 m/s (the largest rate of the viewer's slider) to
+/// d = 0.3: fixed Table-1 steps cannot start it.
+fn fast_start(mode: DtMode) -> Scene {
+    let mut scene = Scene::default();
+    scene.loading.rate_m_per_s = 0.2;
+    scene.loading.d_end = 0.3;
+    scene.numerics.dt_mode = mode;
+    scene
+}
+
+#[test]
+fn fixed_steps_report_a_fast_start_as_a_typed_failure() {
+    let mut sim = Simulation::new(&fast_start(DtMode::Fixed)).expect("scene");
+    let before = sim.solver().state().clone();
+    match sim.step() {
+        Err(SimError::Solver(failure)) => {
+            assert_eq!(failure.step, 1);
+            assert_eq!(failure.start_time_s, 0.0);
+            assert_eq!(failure.halvings, Some(6));
+            assert!(
+                (failure.substep_s - 0.1 / 64.0).abs() < 1e-15,
+                "{failure:?}"
+            );
+            // The kept state is the end of the last accepted substep, or the start.
+            assert_eq!(failure.kept_time_s, sim.solver().time());
+            if failure.kept_time_s == 0.0 {
+                assert_eq!(sim.solver().state(), &before);
+            }
+            assert!(sim.solver().state().is_finite());
+            assert!(
+                matches!(
+                    failure.cause,
+                    FailureCause::NotConverged { .. }
+                        | FailureCause::ClosureGrowth { .. }
+                        | FailureCause::Stalled { .. }
+                ),
+                "{failure:?}"
+            );
+            assert_eq!(sim.steps(), 0, "the failed step is not counted");
+        }
+        other => panic!("expected a reported failure, got {other:?}"),
+    }
+}
+
+#[test]
+fn hybrid_steps_run_the_fast_start_that_fixed_steps_cannot() {
+    let scene = fast_start(DtMode::Hybrid);
+    let mut sim = Simulation::new(&scene).expect("scene");
+    let mut worst_after_rescue = 0.0f64;
+    while !sim.protocol_done() {
+        let rescued = sim.rescued_steps();
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+        assert!(sim.solver().state().is_finite());
+        if sim.rescued_steps() > rescued {
+            // A rescued step ends on the clamp: its substeps project the far end.
+            worst_after_rescue = worst_after_rescue.max(sim.closure_error());
+        }
+        assert!(sim.steps() < 200, "the protocol should end in ~20 steps");
+    }
+    assert!(
+        sim.rescued_steps() >= 1,
+        "the start needs error-controlled substeps"
+    );
+    assert!((sim.end_shortening() - 0.3).abs() < 1e-12);
+    let obs = sim.observables();
+    assert!(obs.end_tension.is_finite() && obs.strain_energy.is_finite());
+    assert!(
+        worst_after_rescue < 1e-9,
+        "closure after a rescued step {worst_after_rescue:e}"
+    );
+}
+
+#[test]
+fn adaptive_steps_keep_the_far_end_on_its_clamp_to_round_off() {
+    let mut scene = Scene::default();
+    scene.numerics.dt_mode = DtMode::Adaptive;
+    scene.loading.rate_m_per_s = 0.05;
+    let mut sim = Simulation::new(&scene).expect("scene");
+    let mut worst = 0.0f64;
+    let mut substeps = 0;
+    for _ in 0..10 {
+        let report = sim.step().unwrap_or_else(|e| panic!("{e}"));
+        substeps += report.substeps;
+        worst = worst.max(sim.closure_error());
+        // Outputs land on the multiples of Δt.
+        assert!(
+            (report.t - sim.steps() as f64 * 0.1).abs() < 1e-12,
+            "{}",
+            report.t
+        );
+    }
+    assert!(worst < 1e-9, "closure error {worst:e}");
+    assert!(
+        substeps > 10,
+        "the start is resolved by substeps ({substeps})"
+    );
+    assert!(sim.end_shortening() > 0.0);
+}
+
+#[test]
+fn a_spent_substep_budget_is_reported_and_the_run_goes_on_from_the_last_good_state() {
+    let mut scene = fast_start(DtMode::Hybrid);
+    scene.numerics.max_substeps = 30;
+    let mut sim = Simulation::new(&scene).expect("scene");
+    match sim.step() {
+        Err(SimError::Solver(failure)) => {
+            assert_eq!(failure.step, 1);
+            assert_eq!(failure.halvings, None);
+            assert_eq!(
+                failure.cause,
+                FailureCause::SubstepBudget { substeps: 30 },
+                "{failure}"
+            );
+            assert_eq!(failure.kept_time_s, sim.solver().time());
+            assert!(failure.kept_time_s > 0.0 && failure.kept_time_s < 0.1);
+            assert!(failure.to_string().contains("numerics.max_substeps"));
+        }
+        other => panic!("expected the budget to run out, got {other:?}"),
+    }
+    assert!(sim.solver().state().is_finite());
+    // As the viewer does after a failure: a larger budget and Play go on from there.
+    let t_kept = sim.solver().time();
+    let mut bigger = Simulation::new(&fast_start(DtMode::Hybrid)).expect("scene");
+    bigger.step().expect("the full budget starts it");
+    assert!(bigger.solver().time() > t_kept);
+}
+
+#[test]
+fn step_mode_keys_and_flags_are_read_and_bad_values_named() {
+    let scene = Scene::from_toml_str(
+        "[numerics]\ndt_mode = \"adaptive\"\nerror_tol = 1e-5\ndt_min = 1e-8\ndt_max = 0.5\nmax_substeps = 7\n",
+        "test",
+    )
+    .expect("valid");
+    let n = &scene.numerics;
+    assert_eq!(n.dt_mode, DtMode::Adaptive);
+    assert_eq!(
+        (n.error_tol, n.dt_min_s, n.dt_max_s, n.max_substeps),
+        (1e-5, 1e-8, 0.5, 7)
+    );
+    let back = Scene::from_toml_str(&scene.to_toml_string().expect("toml"), "round trip")
+        .expect("round trip");
+    assert_eq!(back.numerics, scene.numerics);
+    for (text, key) in [
+        ("dt_mode = \"fast\"", "numerics.dt_mode"),
+        ("error_tol = 0.0", "numerics.error_tol"),
+        ("dt_min = -1.0", "numerics.dt_min"),
+        ("dt_min = 1.0\ndt_max = 0.1", "numerics.dt_max"),
+        ("max_substeps = 0", "numerics.max_substeps"),
+    ] {
+        let e = Scene::from_toml_str(&format!("[numerics]\n{text}\n"), "test")
+            .expect_err(text)
+            .to_string();
+        assert!(e.contains(key), "{text}: {e}");
+    }
+    assert_eq!(Scene::default().numerics.dt_mode, DtMode::Hybrid);
+    assert_eq!(
+        Scene::preset("fig7").expect("preset").numerics.dt_mode,
+        DtMode::Hybrid
+    );
+    let cli = Cli::try_parse_from([
+        "hockle",
+        "sim",
+        "--dt-mode",
+        "fixed",
+        "--error-tol",
+        "1e-4",
+        "--csv",
+        "out.csv",
+    ])
+    .expect("parses");
+    match cli.into_command() {
+        Command::Sim(args) => {
+            let scene = args.scene.resolve().expect("scene");
+            assert_eq!(scene.numerics.dt_mode, DtMode::Fixed);
+            assert_eq!(scene.numerics.error_tol, 1e-4);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        Cli::try_parse_from(["hockle", "sim", "--dt-mode", "quick", "--csv", "o.csv"]).is_err()
+    );
+    let e = Cli::try_parse_from(["hockle", "sim", "--error-tol", "-1", "--csv", "o.csv"])
+        .expect("parses")
+        .into_command();
+    match e {
+        Command::Sim(args) => {
+            let err = args
+                .scene
+                .resolve()
+                .expect_err("negative tolerance")
+                .to_string();
+            assert!(err.contains("--error-tol"), "{err}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
