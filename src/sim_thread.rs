@@ -11,6 +11,12 @@
 //!   commands still take effect at once.
 //! - A failed step is published as [`SimFrame::error`] with the last good snapshot; the
 //!   worker pauses and keeps taking commands.
+//! - Every command handled is counted and the count published with the next frame
+//!   ([`SimFrame::commands_handled`]); [`SimHandle::commands_sent`] counts the other end. When
+//!   the two agree the frame reflects every command sent, and the viewer shows the worker's
+//!   state (targets, speed, paused) rather than what it asked for.
+//! - Pacing holds simulated time to wall time × speed; a solver that falls behind by more than
+//!   [`MAX_PACING_LAG`] is not allowed to catch up in a burst later (the anchor moves).
 //!
 //! The worker is generic over [`RodModel`] so that the command/snapshot layer can be tested
 //! without the solver (and the viewer run on demo geometry); [`Simulation`] implements it.
@@ -19,7 +25,7 @@ use crate::observe::Observables;
 use crate::scenario::Scene;
 use crate::simulation::{Loading, Simulation, StepReport};
 use crate::snapshot::{RodSnapshot, SweepDirection};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
@@ -103,9 +109,10 @@ pub enum Command {
     /// Advance exactly one step (while paused).
     Step,
     /// Target speed: simulated seconds per wall-clock second; `f64::INFINITY` (or ≤ 0) runs
-    /// as fast as the solver can.
+    /// as fast as the solver can. NaN is ignored.
     SetSpeed(f64),
-    /// Start over from this scene (a new model).
+    /// Start over from this scene (a new model): playing, at the speed the worker was started
+    /// with, the readouts (steps, ms/step, real-time factor) cleared.
     Reset(Box<Scene>),
     /// Keep every K-th step's snapshot in the history (for recording a PNG sequence);
     /// `None` stops.
@@ -121,13 +128,16 @@ pub struct SimStats {
     pub steps: u64,
     /// Wall-clock time per step, exponentially averaged (ms).
     pub ms_per_step: f64,
-    /// Simulated time per wall-clock time while running, pacing and UI included,
-    /// exponentially averaged over recent steps (–).
+    /// Simulated time per wall-clock time while running, pacing and UI included: Δt over the
+    /// exponentially averaged wall time per step (–).
     pub real_time_factor: f64,
     /// Paused (by the user or by an error).
     pub paused: bool,
     /// The rod is at rest and the worker sleeps.
     pub at_rest: bool,
+    /// Target speed: simulated seconds per wall-clock second; `f64::INFINITY` when running as
+    /// fast as the solver can.
+    pub speed: f64,
 }
 
 /// One published frame.
@@ -139,8 +149,13 @@ pub struct SimFrame {
     pub stats: SimStats,
     /// The live targets at this frame.
     pub loading: Loading,
+    /// The tension–torsion coupling k_c (–) in force.
+    pub coupling: f64,
     /// The last solver (or reset) error, kept until the next successful step or reset.
     pub error: Option<String>,
+    /// Commands the worker has handled since it started (every command counts, ignored
+    /// ones too); equal to [`SimHandle::commands_sent`] once the frame reflects them all.
+    pub commands_handled: u64,
 }
 
 /// One step's entry in the history (every step is recorded, even when frames are dropped).
@@ -186,11 +201,12 @@ pub struct SimHandle {
     tx: Sender<Command>,
     shared: Arc<Shared>,
     join: Option<JoinHandle<()>>,
+    sent: AtomicU64,
 }
 
 impl SimHandle {
-    /// Starts the worker on [`Simulation`] for `scene`, playing. `wake` is called after
-    /// every publication (e.g. `egui::Context::request_repaint`).
+    /// Starts the worker on [`Simulation`] for `scene`, playing as fast as it can. `wake` is
+    /// called after every publication (e.g. `egui::Context::request_repaint`).
     ///
     /// # Errors
     /// The scene is refused, or no thread can be started.
@@ -198,12 +214,26 @@ impl SimHandle {
         scene: Scene,
         wake: Box<dyn Fn() + Send>,
     ) -> Result<Self, SimThreadError> {
-        let factory: ModelFactory<Simulation> =
-            Box::new(|s: &Scene| Simulation::new(s).map_err(|e| e.to_string()));
-        Self::spawn(scene, factory, wake)
+        Self::spawn_simulation_paced(scene, wake, f64::INFINITY)
     }
 
-    /// Starts the worker on the model `factory` builds from `scene`, playing.
+    /// [`Self::spawn_simulation`] at `speed` simulated seconds per wall second from the first
+    /// step on (`f64::INFINITY`: as fast as possible); [`Command::Reset`] returns to it.
+    ///
+    /// # Errors
+    /// The scene is refused, or no thread can be started.
+    pub fn spawn_simulation_paced(
+        scene: Scene,
+        wake: Box<dyn Fn() + Send>,
+        speed: f64,
+    ) -> Result<Self, SimThreadError> {
+        let factory: ModelFactory<Simulation> =
+            Box::new(|s: &Scene| Simulation::new(s).map_err(|e| e.to_string()));
+        Self::spawn_paced(scene, factory, wake, speed)
+    }
+
+    /// Starts the worker on the model `factory` builds from `scene`, playing as fast as it
+    /// can.
     ///
     /// # Errors
     /// The factory fails, or no thread can be started.
@@ -212,6 +242,21 @@ impl SimHandle {
         factory: ModelFactory<M>,
         wake: Box<dyn Fn() + Send>,
     ) -> Result<Self, SimThreadError> {
+        Self::spawn_paced(scene, factory, wake, f64::INFINITY)
+    }
+
+    /// [`Self::spawn`] at `speed` simulated seconds per wall second from the first step on
+    /// (`f64::INFINITY` or ≤ 0: as fast as possible); [`Command::Reset`] returns to it.
+    ///
+    /// # Errors
+    /// The factory fails, or no thread can be started.
+    pub fn spawn_paced<M: RodModel>(
+        scene: Scene,
+        factory: ModelFactory<M>,
+        wake: Box<dyn Fn() + Send>,
+        speed: f64,
+    ) -> Result<Self, SimThreadError> {
+        let speed = effective_speed(speed);
         let model = factory(&scene).map_err(SimThreadError::Model)?;
         let (tx, rx) = mpsc::channel();
         let last = Arc::new(model.snapshot());
@@ -222,8 +267,13 @@ impl SimHandle {
             rx,
             shared: shared.clone(),
             wake,
-            stats: SimStats::default(),
-            speed: f64::INFINITY,
+            stats: SimStats {
+                speed,
+                ..SimStats::default()
+            },
+            default_speed: speed,
+            coupling: scene.rod.coupling,
+            handled: 0,
             error: None,
             record_every: None,
             pending_reset: false,
@@ -231,6 +281,7 @@ impl SimHandle {
             run_started: None,
             last,
             last_step_end: None,
+            wall_per_step_s: 0.0,
         };
         worker.restart();
         let join = std::thread::Builder::new()
@@ -240,12 +291,22 @@ impl SimHandle {
             tx,
             shared,
             join: Some(join),
+            sent: AtomicU64::new(0),
         })
     }
 
     /// Queues a command (never blocks). Returns false when the worker has ended.
     pub fn send(&self, cmd: Command) -> bool {
-        self.tx.send(cmd).is_ok()
+        let ok = self.tx.send(cmd).is_ok();
+        if ok {
+            self.sent.fetch_add(1, Ordering::AcqRel);
+        }
+        ok
+    }
+
+    /// Commands queued by [`Self::send`] so far (compare with [`SimFrame::commands_handled`]).
+    pub fn commands_sent(&self) -> u64 {
+        self.sent.load(Ordering::Acquire)
     }
 
     /// Takes the newest frame published since the last call, if any.
@@ -282,6 +343,16 @@ impl Drop for SimHandle {
 /// At most this many history entries are kept when the UI does not drain them.
 const HISTORY_CAP: usize = 200_000;
 
+/// How far the solver may fall behind the paced schedule before the schedule is moved (so a
+/// slow stretch is not followed by a burst at full speed).
+pub const MAX_PACING_LAG: Duration = Duration::from_millis(250);
+
+/// The speed a requested `speed` means: non-positive and infinite values run as fast as
+/// possible (`f64::INFINITY`).
+fn effective_speed(speed: f64) -> f64 {
+    if speed > 0.0 { speed } else { f64::INFINITY }
+}
+
 struct Worker<M: RodModel> {
     model: M,
     factory: ModelFactory<M>,
@@ -289,7 +360,12 @@ struct Worker<M: RodModel> {
     shared: Arc<Shared>,
     wake: Box<dyn Fn() + Send>,
     stats: SimStats,
-    speed: f64,
+    /// The speed set at spawn; a reset returns to it.
+    default_speed: f64,
+    /// The coupling k_c in force.
+    coupling: f64,
+    /// Commands handled so far.
+    handled: u64,
     error: Option<String>,
     record_every: Option<usize>,
     pending_reset: bool,
@@ -300,6 +376,8 @@ struct Worker<M: RodModel> {
     last: Arc<RodSnapshot>,
     /// End of the previous step while running (for the real-time factor).
     last_step_end: Option<Instant>,
+    /// Wall time between step ends while running, exponentially averaged (s).
+    wall_per_step_s: f64,
 }
 
 enum Flow {
@@ -359,16 +437,24 @@ impl<M: RodModel> Worker<M> {
 
     /// How long to wait before the next step to hold the target speed.
     fn pacing_wait(&mut self) -> Option<Duration> {
-        if !(self.speed.is_finite() && self.speed > 0.0) || self.stats.paused {
+        let speed = self.stats.speed;
+        if !(speed.is_finite() && speed > 0.0) || self.stats.paused {
             return None;
         }
         let t = self.last.observables.t;
-        let (start, t0) = *self.run_started.get_or_insert((Instant::now(), t));
-        let due = Duration::from_secs_f64(((t - t0) / self.speed).max(0.0));
-        due.checked_sub(start.elapsed())
+        let now = Instant::now();
+        let (start, t0) = *self.run_started.get_or_insert((now, t));
+        let due = start + Duration::from_secs_f64(((t - t0) / speed).max(0.0));
+        if now > due + MAX_PACING_LAG {
+            // Behind schedule: start a new schedule here instead of catching up later.
+            self.run_started = Some((now, t));
+            return None;
+        }
+        due.checked_duration_since(now)
     }
 
     fn handle(&mut self, cmd: Command) -> Flow {
+        self.handled += 1;
         let loading = self.model.loading_mut();
         match cmd {
             Command::SetDTarget(d) if d.is_finite() => {
@@ -376,7 +462,10 @@ impl<M: RodModel> Worker<M> {
                 loading.queue.clear();
             }
             Command::SetTwistTarget(r) if r.is_finite() => loading.twist_target_turns = r,
-            Command::SetCoupling(k) if k.is_finite() => self.model.set_coupling(k),
+            Command::SetCoupling(k) if k.is_finite() => {
+                self.model.set_coupling(k);
+                self.coupling = k;
+            }
             Command::SetRate(v) if v.is_finite() && v > 0.0 => loading.rate_m_per_s = v,
             Command::Sweep {
                 d_end,
@@ -391,14 +480,21 @@ impl<M: RodModel> Worker<M> {
                 self.error = None;
             }
             Command::Step => self.step_requested = true,
-            Command::SetSpeed(s) => {
-                self.speed = if s > 0.0 { s } else { f64::INFINITY };
+            Command::SetSpeed(s) if !s.is_nan() => {
+                self.stats.speed = effective_speed(s);
                 self.run_started = None;
             }
             Command::Reset(scene) => match (self.factory)(&scene) {
                 Ok(model) => {
                     self.model = model;
+                    self.coupling = scene.rod.coupling;
                     self.error = None;
+                    self.step_requested = false;
+                    self.wall_per_step_s = 0.0;
+                    self.stats = SimStats {
+                        speed: self.default_speed,
+                        ..SimStats::default()
+                    };
                     self.restart();
                     return Flow::Continue;
                 }
@@ -406,8 +502,8 @@ impl<M: RodModel> Worker<M> {
             },
             Command::Record(k) => self.record_every = k.filter(|&k| k > 0),
             Command::Shutdown => return Flow::Stop,
-            // Non-finite or non-positive values: ignored.
-            _ => return Flow::Continue,
+            // Non-finite or non-positive values: ignored, but the count is published.
+            _ => {}
         }
         self.run_started = None;
         self.publish(None);
@@ -431,13 +527,15 @@ impl<M: RodModel> Worker<M> {
                 let dt = self.model.time_step_s();
                 let now = Instant::now();
                 if let Some(prev) = self.last_step_end {
+                    // Average the wall time per step, not its inverse: one step taken at once
+                    // after a wait must not read as a burst of a thousand times real time.
                     let wall = now.duration_since(prev).as_secs_f64().max(1e-9);
-                    let rtf = dt / wall;
-                    self.stats.real_time_factor = if self.stats.real_time_factor > 0.0 {
-                        0.9 * self.stats.real_time_factor + 0.1 * rtf
+                    self.wall_per_step_s = if self.wall_per_step_s > 0.0 {
+                        0.9 * self.wall_per_step_s + 0.1 * wall
                     } else {
-                        rtf
+                        wall
                     };
+                    self.stats.real_time_factor = dt / self.wall_per_step_s;
                 }
                 self.last_step_end = Some(now);
                 let snap = Arc::new(self.model.snapshot());
@@ -486,7 +584,9 @@ impl<M: RodModel> Worker<M> {
             snapshot: self.last.clone(),
             stats: self.stats.clone(),
             loading: self.model.loading().clone(),
+            coupling: self.coupling,
             error: self.error.clone(),
+            commands_handled: self.handled,
         };
         *lock(&self.shared.latest) = Some(Arc::new(frame));
         if !self.shared.wake_pending.swap(true, Ordering::AcqRel) {

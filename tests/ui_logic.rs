@@ -239,13 +239,25 @@ fn reset_to_a_preset_restarts_time() {
     wait_app(&mut app, "time advancing", |f| {
         f.snapshot.observables.t > 0.5
     });
+    let t_before = app.frame.as_ref().map_or(0.0, |f| f.snapshot.observables.t);
     let fig7 = hockle::ui::presets::preset("fig7").expect("preset");
     app.controls = Controls::from_scene(&fig7);
-    app.send_all(vec![Command::Pause, Command::Reset(Box::new(fig7))]);
+    // Reset plays (as at launch); pause right after to look at the restarted run.
+    app.send_all(vec![Command::Reset(Box::new(fig7)), Command::Pause]);
+    let sent = app.sim.commands_sent();
     let f = wait_app(&mut app, "reset", |f| {
-        f.stats.steps == 0 && f.snapshot.observables.t == 0.0
+        f.commands_handled == sent && f.stats.paused
     });
-    assert_eq!(f.snapshot.observables.twist, 1.0);
+    let dt = scene.numerics.dt_s;
+    assert!(f.snapshot.observables.t < t_before, "time restarted");
+    assert!(
+        (f.snapshot.observables.t - f.stats.steps as f64 * dt).abs() < 1e-9,
+        "steps counted from the reset"
+    );
+    assert!(f.error.is_none());
+    // The panel shows what the worker does: paused, twist R = 1 of fig7.
+    assert!(app.controls.paused);
+    assert_eq!(app.controls.twist_target_turns, 1.0);
 }
 
 #[test]

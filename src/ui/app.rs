@@ -59,8 +59,6 @@ pub struct ViewerApp {
     /// The 3-D view (absent without a GPU, e.g. in window-free tests).
     pub viewport: Option<Viewport3d>,
     recording: Option<Recording>,
-    /// Copy the worker's targets into the controls at the next frame (start, reset).
-    sync_controls: bool,
     screenshot_requested: bool,
     screenshots: usize,
 }
@@ -82,7 +80,6 @@ impl ViewerApp {
             export_status: String::new(),
             viewport,
             recording: None,
-            sync_controls: true,
             screenshot_requested: false,
             screenshots: 0,
         }
@@ -107,11 +104,10 @@ impl ViewerApp {
         }
         match self.sim.take_latest() {
             Some(f) => {
-                if self.sync_controls {
-                    self.controls.d_target = f.loading.d_target;
-                    self.controls.twist_target_turns = f.loading.twist_target_turns;
-                    self.controls.rate_m_per_s = f.loading.rate_m_per_s;
-                    self.sync_controls = false;
+                // Show what the worker does, once it has seen every command sent: a frame
+                // older than the last command would undo the change on screen.
+                if f.commands_handled == self.sim.commands_sent() {
+                    self.controls.sync_from(&f);
                 }
                 self.frame = Some(f);
                 true
@@ -156,7 +152,6 @@ impl ViewerApp {
                             Ok(scene) => {
                                 self.controls = Controls::from_scene(&scene);
                                 self.rod = scene.rod.clone();
-                                self.sync_controls = true;
                                 cmds.push(Command::Reset(Box::new(scene)));
                                 if let Some(v) = self.viewport.as_mut() {
                                     v.request_fit();

@@ -2,7 +2,7 @@
 //! `Ui` and the state it edits and returns the commands for the worker; none touches the
 //! window or the GPU.
 
-use super::controls::Controls;
+use super::controls::{Controls, SPEED_RANGE};
 use super::presets;
 use crate::render::color::ColorScale;
 use crate::render::{ColorBy, ColorRange};
@@ -13,7 +13,7 @@ pub fn scene_ui(ui: &mut egui::Ui, selected: &mut String) -> Option<String> {
     ui.heading("Scene");
     let mut reset = None;
     ui.horizontal(|ui| {
-        egui::ComboBox::from_id_salt("preset")
+        let combo = egui::ComboBox::from_id_salt("preset")
             .selected_text(selected.as_str())
             .show_ui(ui, |ui| {
                 for name in presets::preset_names() {
@@ -25,6 +25,9 @@ pub fn scene_ui(ui: &mut egui::Ui, selected: &mut String) -> Option<String> {
                     }
                 }
             });
+        combo
+            .response
+            .widget_info(|| egui::WidgetInfo::labeled(egui::Role::ComboBox, true, "preset"));
         if ui.button("Reset").clicked() {
             reset = Some(selected.clone());
         }
@@ -32,30 +35,30 @@ pub fn scene_ui(ui: &mut egui::Ui, selected: &mut String) -> Option<String> {
     reset
 }
 
+/// A slider that leaves a value set from elsewhere (the worker's state, possibly outside
+/// the range) as it is, and clamps only what the user drags or types.
+fn slider<'a>(
+    value: &'a mut f64,
+    range: std::ops::RangeInclusive<f64>,
+    text: &str,
+) -> egui::Slider<'a> {
+    egui::Slider::new(value, range)
+        .text(text)
+        .clamping(egui::SliderClamping::Edits)
+}
+
 /// Live controls; returns the commands their changes call for.
 pub fn controls_ui(ui: &mut egui::Ui, c: &mut Controls) -> Vec<Command> {
     let old = c.clone();
     let mut extra = Vec::new();
     ui.heading("Live controls");
+    ui.add(slider(&mut c.d_target, 0.0..=1.95, "d target").fixed_decimals(3));
+    ui.add(slider(&mut c.twist_target_turns, -5.0..=5.0, "twist R (turns)").fixed_decimals(2));
+    ui.add(slider(&mut c.coupling, -0.5..=0.5, "coupling k_c").fixed_decimals(3));
     ui.add(
-        egui::Slider::new(&mut c.d_target, 0.0..=1.95)
-            .text("d target")
-            .fixed_decimals(3),
-    );
-    ui.add(
-        egui::Slider::new(&mut c.twist_target_turns, -5.0..=5.0)
-            .text("twist R (turns)")
-            .fixed_decimals(2),
-    );
-    ui.add(
-        egui::Slider::new(&mut c.coupling, -0.5..=0.5)
-            .text("coupling k_c")
-            .fixed_decimals(3),
-    );
-    ui.add(
-        egui::Slider::new(&mut c.rate_m_per_s, 1e-4..=0.2)
+        slider(&mut c.rate_m_per_s, 1e-4..=0.2, "rate (m/s)")
             .logarithmic(true)
-            .text("rate (m/s)"),
+            .max_decimals(5),
     );
     ui.horizontal(|ui| {
         ui.add(
@@ -83,12 +86,14 @@ pub fn controls_ui(ui: &mut egui::Ui, c: &mut Controls) -> Vec<Command> {
             extra.push(Command::Step);
         }
     });
-    ui.add(
-        egui::Slider::new(&mut c.speed, 0.0..=100.0)
+    ui.add_enabled(
+        !c.max_speed,
+        slider(&mut c.speed, SPEED_RANGE, "speed (× real time)")
             .logarithmic(true)
-            .max_decimals(2)
-            .text("speed (× real time, 0 = max)"),
+            .max_decimals(2),
     );
+    ui.checkbox(&mut c.max_speed, "as fast as possible")
+        .on_hover_text("ignore the speed slider and step as fast as the solver can");
     // A sweep sets the target itself; do not also send SetDTarget (it would clear the queue).
     let mut out = c.commands_since(&old);
     if !extra.is_empty() {
@@ -132,11 +137,25 @@ pub fn readouts_ui(ui: &mut egui::Ui, frame: Option<&SimFrame>) {
             cell(ui, "closure", format!("{:.2e}", o.closure_error));
             cell(ui, "Newton", format!("{}", o.newton_iters));
             ui.end_row();
-            cell(ui, "ms/step", format!("{:.2}", f.stats.ms_per_step));
+            // No step since the start or the last reset: nothing measured yet.
+            let measured = f.stats.steps > 0;
+            cell(
+                ui,
+                "ms/step",
+                if measured {
+                    format!("{:.2}", f.stats.ms_per_step)
+                } else {
+                    "–".into()
+                },
+            );
             cell(
                 ui,
                 "× real time",
-                format!("{:.1}", f.stats.real_time_factor),
+                if measured && f.stats.real_time_factor > 0.0 {
+                    format!("{:.1}", f.stats.real_time_factor)
+                } else {
+                    "–".into()
+                },
             );
             ui.end_row();
         });
@@ -259,8 +278,9 @@ pub fn export_ui(
     ui.heading("Export");
     let mut action = None;
     ui.horizontal(|ui| {
-        ui.label("folder");
-        ui.add_enabled(!recording, egui::TextEdit::singleline(&mut e.folder));
+        let label = ui.label("folder");
+        ui.add_enabled(!recording, egui::TextEdit::singleline(&mut e.folder))
+            .labelled_by(label.id);
     });
     ui.add_enabled_ui(!recording, |ui| {
         ui.horizontal(|ui| {

@@ -4,6 +4,7 @@
 
 use super::ViewOptions;
 use super::app::ViewerApp;
+use super::controls::DEFAULT_SPEED;
 use super::demo::DemoModel;
 use super::viewport::Viewport3d;
 use crate::render::{GpuContext, Renderer};
@@ -15,7 +16,7 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::time::{Duration, Instant};
 use winit::application::ApplicationHandler;
-use winit::event::WindowEvent;
+use winit::event::{StartCause, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop, EventLoopProxy};
 use winit::window::{Window, WindowId};
 
@@ -112,11 +113,12 @@ impl WindowApp {
             // The loop may be gone at shutdown; nothing to do then.
             let _ = proxy.send_event(Wake);
         });
+        let speed = DEFAULT_SPEED;
         let sim = if self.opts.demo {
             let factory: ModelFactory<DemoModel> = Box::new(|s: &Scene| Ok(DemoModel::new(s)));
-            SimHandle::spawn(self.scene.clone(), factory, wake)?
+            SimHandle::spawn_paced(self.scene.clone(), factory, wake, speed)?
         } else {
-            SimHandle::spawn_simulation(self.scene.clone(), wake)?
+            SimHandle::spawn_simulation_paced(self.scene.clone(), wake, speed)?
         };
         let app = ViewerApp::new(&self.scene, sim, Some(viewport));
         self.running = Some(Running {
@@ -236,6 +238,17 @@ fn save_color_image(img: &egui::ColorImage, path: &PathBuf) -> Result<(), String
 }
 
 impl ApplicationHandler<Wake> for WindowApp {
+    fn new_events(&mut self, _event_loop: &ActiveEventLoop, cause: StartCause) {
+        // egui asked for a frame after a delay (`request_repaint_after`: the equilibrium
+        // debounce, animations, tooltips): draw it when the delay is up, without waiting for
+        // the next input event.
+        if let StartCause::ResumeTimeReached { .. } = cause
+            && let Some(r) = &self.running
+        {
+            r.window.request_redraw();
+        }
+    }
+
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
         if self.running.is_none()
             && let Err(e) = self.start(event_loop)
