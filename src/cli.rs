@@ -303,6 +303,9 @@ pub struct RenderArgs {
     /// Stop after this many frames.
     #[arg(long = "max-frames", value_name = "N")]
     pub max_frames: Option<u64>,
+    /// Camera: `fixed` (one camera framing the whole run) or `follow` (tracks the rod).
+    #[arg(long, value_name = "fixed|follow", default_value = "fixed")]
+    pub camera: crate::render::headless::CameraMode,
 }
 
 /// `hockle bench`: the work–precision study ([`crate::bench`]).

@@ -29,6 +29,7 @@ fn main() -> ExitCode {
                     size: (args.size.width, args.size.height),
                     quiet: args.scene.quiet,
                     max_frames,
+                    camera: args.camera,
                 },
             )
         },

@@ -305,7 +305,8 @@ fn the_twisting_clamp_visibly_turns() {
         ..side_view()
     };
     // The clamp's a1 face is marked blue; seen from −y it faces away at R = 0 (a1 = +y at
-    // the end) and toward the camera after half a turn (a1 = −y).
+    // the end) and toward the camera after half a turn (a1 = −y). The jaw is 1.4 r thick
+    // along the rod, so its marked face shows ~140 px here.
     let blue = |turns: f64, renderer: &mut hockle::render::Renderer| {
         let snap = synthetic::straight(1.0, 100, turns);
         let img = snapshot_image(renderer, &snap, (640, 360), &view).expect("render");
@@ -316,7 +317,7 @@ fn the_twisting_clamp_visibly_turns() {
     let (b0, b_half) = (blue(0.0, &mut renderer), blue(0.5, &mut renderer));
     assert!(b0 < 20, "marked face hidden at R = 0 ({b0} px)");
     assert!(
-        b_half > 200,
+        b_half > 80,
         "marked face turned toward the camera at R = 1/2 ({b_half} px)"
     );
 }

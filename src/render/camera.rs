@@ -89,6 +89,86 @@ impl OrbitCamera {
         self.distance_m = radius / half.sin() * 1.02;
     }
 
+    /// Keeps the direction and sets target and distance so that the corners of the box
+    /// `[min, max]` project inside an image of `aspect` = width / height, leaving `margin`
+    /// (a fraction of each side, e.g. 0.05) free on every side. Tighter than [`Self::fit`],
+    /// which frames the box's bounding sphere.
+    pub fn fit_box(&mut self, min: Vec3, max: Vec3, aspect: f32, margin: f32) {
+        let corners: Vec<Vec3> = (0..8)
+            .map(|k| {
+                Vec3::new(
+                    if k & 1 == 0 { min.x } else { max.x },
+                    if k & 2 == 0 { min.y } else { max.y },
+                    if k & 4 == 0 { min.z } else { max.z },
+                )
+            })
+            .collect();
+        self.fit_points(&corners, aspect, margin);
+    }
+
+    /// Keeps the direction and sets target and distance so that every point of `points`
+    /// projects inside an image of `aspect` = width / height, leaving `margin` (a fraction of
+    /// each side) free on every side; the projected points are centred. No points: unchanged.
+    pub fn fit_points(&mut self, points: &[Vec3], aspect: f32, margin: f32) {
+        let corners = points;
+        let Some((min, max)) = bounds(points.iter().copied()) else {
+            return;
+        };
+        self.target = 0.5 * (min + max);
+        let radius = (0.5 * (max - min).length()).max(1e-3);
+        let limit = (1.0 - 2.0 * margin.clamp(0.0, 0.45)).max(0.1);
+        // Half-extents of the projected corners in normalized device coordinates.
+        let extent = |cam: &OrbitCamera| {
+            let m = cam.clip_from_world(aspect);
+            let (mut lo, mut hi) = (glam::Vec2::splat(f32::MAX), glam::Vec2::splat(f32::MIN));
+            for c in corners {
+                let q = m * c.extend(1.0);
+                if q.w <= 1e-6 {
+                    return None;
+                }
+                let ndc = glam::Vec2::new(q.x / q.w, q.y / q.w);
+                lo = lo.min(ndc);
+                hi = hi.max(ndc);
+            }
+            Some((lo, hi))
+        };
+        // Centre the projected box, then bisect on the distance (twice: re-centring changes
+        // the extent a little under perspective).
+        for _ in 0..2 {
+            let (mut near, mut far) = (radius * 0.2, radius * 200.0);
+            for _ in 0..40 {
+                let mid = 0.5 * (near + far);
+                self.distance_m = mid;
+                let fits = extent(self).is_some_and(|(lo, hi)| {
+                    lo.min_element() >= -limit && hi.max_element() <= limit
+                });
+                if fits {
+                    far = mid;
+                } else {
+                    near = mid;
+                }
+            }
+            self.distance_m = far;
+            if let Some((lo, hi)) = extent(self) {
+                // Pan by the centre's offset (NDC spans 2 per side: a fraction of the height).
+                let c = 0.5 * (lo + hi);
+                self.pan(-c.x * 0.5 * aspect, c.y * 0.5);
+            }
+        }
+    }
+
+    /// This camera for an image of `out_aspect` that shows at least what it shows in an
+    /// image of `view_aspect` (width / height): the same eye and target; the vertical field
+    /// of view widened when the new image is narrower.
+    pub fn for_aspect(&self, view_aspect: f32, out_aspect: f32) -> OrbitCamera {
+        let mut cam = *self;
+        if out_aspect > 0.0 && view_aspect > out_aspect {
+            let half = (self.fov_y_rad * 0.5).tan() * view_aspect / out_aspect;
+            cam.fov_y_rad = (2.0 * half.atan()).min(170f32.to_radians());
+        }
+        cam
+    }
+
     /// Pixel coordinates (x right, y down) of world point `p` in an image of `size`, or
     /// `None` behind the camera.
     pub fn project(&self, p: Vec3, size: (u32, u32)) -> Option<(f32, f32)> {
@@ -131,6 +211,61 @@ mod tests {
         }
         let (cx, cy) = cam.project(0.5 * (lo + hi), (1600, 900)).expect("front");
         assert!((cx - 800.0).abs() < 1.0 && (cy - 450.0).abs() < 1.0);
+    }
+
+    #[test]
+    fn fit_box_fills_the_image_with_the_margin() {
+        let mut cam = OrbitCamera {
+            yaw_rad: -std::f32::consts::FRAC_PI_2,
+            pitch_rad: 0.3,
+            ..OrbitCamera::default()
+        };
+        let (lo, hi) = (Vec3::new(-0.9, -0.1, -0.3), Vec3::new(1.0, 0.2, 0.3));
+        let size = (640, 360);
+        cam.fit_box(lo, hi, 640.0 / 360.0, 0.05);
+        let (mut x0, mut x1, mut y0, mut y1) = (f32::MAX, f32::MIN, f32::MAX, f32::MIN);
+        for k in 0..8 {
+            let p = Vec3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            );
+            let (px, py) = cam.project(p, size).expect("front");
+            (x0, x1, y0, y1) = (x0.min(px), x1.max(px), y0.min(py), y1.max(py));
+        }
+        // Inside the margin, and touching it on at least one axis.
+        assert!(
+            x0 >= 31.0 && x1 <= 609.0 && y0 >= 17.0 && y1 <= 343.0,
+            "{x0} {x1} {y0} {y1}"
+        );
+        assert!(
+            x0 < 40.0 || y0 < 26.0,
+            "fills the frame: {x0} {x1} {y0} {y1}"
+        );
+        assert!(((x0 + x1) * 0.5 - 320.0).abs() < 4.0 && ((y0 + y1) * 0.5 - 180.0).abs() < 4.0);
+    }
+
+    #[test]
+    fn for_aspect_keeps_what_the_view_shows() {
+        let cam = OrbitCamera::default();
+        // A portrait view recorded landscape: unchanged (a wider image shows more).
+        assert_eq!(cam.for_aspect(0.8, 16.0 / 9.0), cam);
+        // A landscape view recorded portrait: points at the view's side edges stay inside.
+        let narrow = cam.for_aspect(16.0 / 9.0, 0.75);
+        let view = (1600, 900);
+        let out = (600, 800);
+        let right = cam.eye() + (cam.target - cam.eye()).normalize();
+        let fwd = (cam.target - cam.eye()).normalize();
+        let side = fwd.cross(Vec3::Z).normalize();
+        let half_w = (cam.fov_y_rad * 0.5).tan() * 16.0 / 9.0 * 0.98;
+        let p = right + side * half_w;
+        let (px, _) = cam.project(p, view).expect("front");
+        assert!(px > 1500.0, "{px}: at the view's right edge");
+        let (qx, _) = narrow.project(p, out).expect("front");
+        assert!(
+            (0.0..600.0).contains(&qx),
+            "{qx}: inside the narrower image"
+        );
     }
 
     #[test]

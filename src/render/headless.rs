@@ -1,5 +1,12 @@
 //! Headless rendering: single snapshots to images, and whole simulations to PNG sequences
 //! with the matching observables CSV (`hockle render`).
+//!
+//! Framing of a run: the scene is turned so that the clamp axis (fixed → moving clamp) lies
+//! along +x, the image's long side, and looked at from −y, slightly from above, with the
+//! ground grid under the rod. By default ([`CameraMode::Fixed`]) the run is simulated first,
+//! keeping the snapshots of the frames to render (about 15 kB each at N = 100), and one
+//! camera frames the box the rod and clamps swept over the whole run; with
+//! [`CameraMode::Follow`] the camera tracks each frame's box, smoothed.
 
 use super::RenderError;
 use super::camera::OrbitCamera;
@@ -14,7 +21,7 @@ use crate::sim_thread::RodModel;
 use crate::simulation::Simulation;
 use crate::snapshot::RodSnapshot;
 use anyhow::Context;
-use glam::Vec3;
+use glam::{Quat, Vec3};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -31,6 +38,8 @@ pub struct RenderOptions {
     pub quiet: bool,
     /// Stop after this many frames even if the protocol is not done.
     pub max_frames: Option<usize>,
+    /// How the camera is pointed.
+    pub camera: CameraMode,
 }
 
 impl Default for RenderOptions {
@@ -41,8 +50,179 @@ impl Default for RenderOptions {
             size: (1280, 720),
             quiet: false,
             max_frames: None,
+            camera: CameraMode::Fixed,
         }
     }
+}
+
+/// How `hockle render` points its camera.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CameraMode {
+    /// One camera for the whole run, framing the box the rod swept over the run.
+    #[default]
+    Fixed,
+    /// A camera that tracks each frame's rod, smoothed from frame to frame.
+    Follow,
+}
+
+impl std::str::FromStr for CameraMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "fixed" => Ok(CameraMode::Fixed),
+            "follow" => Ok(CameraMode::Follow),
+            _ => Err(format!("invalid camera {s:?}: expected fixed or follow")),
+        }
+    }
+}
+
+/// Direction of the run cameras: azimuth and elevation (rad). From −y turned 44° toward +x
+/// and 34° up: the clamp axis (+x) runs across the frame, foreshortened a little, so that the
+/// loops rising from it and the hairpins lying flat (d > 1) both fill more of the frame (at
+/// 640×360 the fig6 rod's larger side spans a median 35 % of the frame, 22–26 % seen
+/// square-on from −y).
+const RUN_YAW_RAD: f32 = -std::f32::consts::FRAC_PI_2 + 0.77;
+const RUN_PITCH_RAD: f32 = 0.60;
+/// Drawn tube radius of run frames per rod length: a little thicker than the viewer's, so
+/// the stripes stay readable in small frames.
+const RUN_TUBE_RADIUS_PER_LENGTH: f32 = 0.02;
+/// Free border of a run frame, as a fraction of each side.
+const RUN_MARGIN: f32 = 0.025;
+/// Weight of the new frame's camera in [`CameraMode::Follow`] (the rest is the previous).
+const FOLLOW_WEIGHT: f32 = 0.25;
+
+/// The rotation that lays the clamp axis of `snap` (fixed → moving clamp) along +x: the
+/// shortest arc (a vertical axis is turned about y, so the x–z buckling plane stays the x–z
+/// plane), then half a turn about x, so that the loops of the presets rise from the ground
+/// instead of hanging toward it.
+pub fn axis_to_x(snap: &RodSnapshot) -> Quat {
+    let p0 = Vec3::from(snap.fixed_clamp.position.map(|x| x as f32));
+    let p1 = Vec3::from(snap.moving_clamp.position.map(|x| x as f32));
+    let axis = (p1 - p0).normalize_or(Vec3::Z);
+    let arc = if axis.dot(Vec3::X) < -0.9999 {
+        Quat::from_rotation_z(std::f32::consts::PI)
+    } else {
+        Quat::from_rotation_arc(axis, Vec3::X)
+    };
+    Quat::from_rotation_x(std::f32::consts::PI) * arc
+}
+
+/// `snap` with every position and frame turned by `rot` (body components such as κ and f
+/// are unchanged).
+pub fn rotated(snap: &RodSnapshot, rot: Quat) -> RodSnapshot {
+    let q = glam::DQuat::from_xyzw(
+        f64::from(rot.x),
+        f64::from(rot.y),
+        f64::from(rot.z),
+        f64::from(rot.w),
+    )
+    .normalize();
+    let v = |a: [f64; 3]| (q * glam::DVec3::from(a)).to_array();
+    let pose = |p: &crate::snapshot::Pose| crate::snapshot::Pose {
+        position: v(p.position),
+        axes: p.axes.map(v),
+    };
+    RodSnapshot {
+        centerline: snap.centerline.iter().map(|&p| v(p)).collect(),
+        frames: snap.frames.iter().map(|f| f.map(v)).collect(),
+        fixed_clamp: pose(&snap.fixed_clamp),
+        moving_clamp: pose(&snap.moving_clamp),
+        ..snap.clone()
+    }
+}
+
+/// Points that outline the tube and the clamps of `snap` (m): every other centerline node
+/// and the clamp positions, each with its six neighbours at the clamp blocks' half size.
+fn outline(snap: &RodSnapshot) -> Vec<Vec3> {
+    let r = 2.6
+        * mesh::tube_radius_m(
+            snap,
+            &MeshOptions {
+                tube_radius_per_length: RUN_TUBE_RADIUS_PER_LENGTH,
+                ..MeshOptions::default()
+            },
+        );
+    let n = snap.centerline.len();
+    snap.centerline
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| i % 2 == 0 || i + 1 == n)
+        .map(|(_, p)| p)
+        .chain([&snap.fixed_clamp.position, &snap.moving_clamp.position])
+        .filter(|p| p.iter().all(|x| x.is_finite()))
+        .map(|p| Vec3::from(p.map(|x| x as f32)))
+        .flat_map(|p| [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z].map(|d| p + r * d))
+        .collect()
+}
+
+/// The run camera showing every point of `points` in an image of `size`.
+fn run_camera(points: &[Vec3], size: (u32, u32)) -> OrbitCamera {
+    let mut cam = OrbitCamera {
+        yaw_rad: RUN_YAW_RAD,
+        pitch_rad: RUN_PITCH_RAD,
+        ..OrbitCamera::default()
+    };
+    cam.fit_points(points, size.0 as f32 / size.1.max(1) as f32, RUN_MARGIN);
+    cam
+}
+
+/// The cameras of a run's frames (already turned by [`axis_to_x`]) in images of `size` and
+/// the ground under all of them: one camera for all under [`CameraMode::Fixed`], framing
+/// every frame's rod and clamps; one per frame under [`CameraMode::Follow`].
+pub fn run_cameras(frames: &[RodSnapshot], size: (u32, u32), mode: CameraMode) -> RunView {
+    let outlines: Vec<Vec<Vec3>> = frames.iter().map(outline).collect();
+    let all: Vec<Vec3> = outlines.iter().flatten().copied().collect();
+    let Some((lo, hi)) = super::camera::bounds(all.iter().copied()) else {
+        return RunView {
+            cameras: vec![OrbitCamera::default(); frames.len()],
+            ground_z_m: 0.0,
+            grid_box: (Vec3::ZERO, Vec3::ZERO),
+        };
+    };
+    let l = frames.first().map_or(1.0, |f| f.length_m as f32);
+    let ground_z_m = lo.z - 0.05 * l;
+    let cameras = match mode {
+        CameraMode::Fixed => vec![run_camera(&all, size); frames.len()],
+        CameraMode::Follow => {
+            let mut out: Vec<OrbitCamera> = Vec::with_capacity(frames.len());
+            for pts in &outlines {
+                let want = if pts.is_empty() {
+                    out.last().copied().unwrap_or_default()
+                } else {
+                    run_camera(pts, size)
+                };
+                let cam = match out.last() {
+                    None => want,
+                    Some(prev) => OrbitCamera {
+                        target: prev.target.lerp(want.target, FOLLOW_WEIGHT),
+                        // Smoothed, but never closer than this frame needs.
+                        distance_m: (prev.distance_m
+                            + FOLLOW_WEIGHT * (want.distance_m - prev.distance_m))
+                            .max(want.distance_m),
+                        ..want
+                    },
+                };
+                out.push(cam);
+            }
+            out
+        }
+    };
+    RunView {
+        cameras,
+        ground_z_m,
+        grid_box: (lo, hi),
+    }
+}
+
+/// The cameras and the ground of a run's frames ([`run_cameras`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunView {
+    /// One camera per frame (all equal under [`CameraMode::Fixed`]).
+    pub cameras: Vec<OrbitCamera>,
+    /// Height of the ground grid under the whole run (m).
+    pub ground_z_m: f32,
+    /// The box the grid is laid under: what the run swept (m).
+    pub grid_box: (Vec3, Vec3),
 }
 
 /// Parses a frame size `WxH` (also `W×H`), e.g. for `--size 1280x720`.
@@ -142,36 +322,6 @@ pub fn render_snapshot_to_image(
     snapshot_image(&mut renderer, snap, size, settings)
 }
 
-/// A fixed camera and ground for a whole run, so the view does not jump from frame to frame:
-/// frames a sphere about the axis between the fixed clamp and the farthest the moving
-/// clamp travels (end shortening up to `d_max`): centred midway, with radius half that span
-/// plus 0.15 L for the loops to the side (at least 0.55 L, where the straight rod just fits).
-pub fn run_view(first: &RodSnapshot, size: (u32, u32), d_max: f64) -> ViewSettings {
-    let p0 = Vec3::from(first.fixed_clamp.position.map(|x| x as f32));
-    let p1 = Vec3::from(first.moving_clamp.position.map(|x| x as f32));
-    let l = first.length_m as f32;
-    let axis = (p1 - p0).normalize_or(Vec3::Z);
-    let start = first.observables.d as f32;
-    // The moving clamp travels along the axis by (d − d0)·L toward (and past) the fixed one.
-    let far = p1 - axis * ((d_max as f32).max(start) - start) * l;
-    let (lo, hi) = (p0.min(p1).min(far), p0.max(p1).max(far));
-    let center = 0.5 * (lo + hi);
-    let r = (0.5 * (hi - lo).length() + 0.15 * l).max(0.55 * l);
-    let mut cam = OrbitCamera::default();
-    // `fit` frames the bounding sphere of the box: a cube of half-side r/√3 has radius r.
-    let half = Vec3::splat(r / 3f32.sqrt());
-    let aspect = size.0 as f32 / size.1.max(1) as f32;
-    cam.fit(center - half, center + half, aspect);
-    ViewSettings {
-        camera: Some(cam),
-        mesh: MeshOptions {
-            ground_z_m: Some(lo.z.min(center.z - 0.3 * l) - 0.05 * l),
-            ..MeshOptions::default()
-        },
-        ..ViewSettings::default()
-    }
-}
-
 /// Estimated number of time steps of the scene's protocol (for the progress bar).
 fn estimated_steps(scene: &Scene) -> u64 {
     let l = &scene.loading;
@@ -235,32 +385,26 @@ pub fn run_render_with<M: RodModel>(
         bar
     };
 
-    let writer = PngWriter::new(4)?;
-
+    // Simulate first, keeping the frames' snapshots turned to the run view: the fixed camera
+    // frames what the whole run sweeps.
     let first = sim.snapshot();
-    let view = run_view(&first, opts.size, scene.loading.d_end);
-    let result = (|| -> anyhow::Result<usize> {
-        let mut frames = 0usize;
+    let rot = axis_to_x(&first);
+    let mut frames: Vec<RodSnapshot> = Vec::new();
+    let simulated = (|| -> anyhow::Result<()> {
         let mut step = 0usize;
         let mut snap = first;
         loop {
             if step.is_multiple_of(every) {
-                let img = snapshot_image(&mut renderer, &snap, opts.size, &view)?;
-                let path = opts.out_dir.join(format!("frame_{frames:06}.png"));
-                if !writer.send(path, img) {
-                    // The writer stopped on an error; it is reported by finish().
-                    anyhow::bail!("the PNG writer stopped");
-                }
                 writeln!(csv, "{}", snap.observables.csv_row())?;
-                frames += 1;
-                bar.set_message(format!("d = {:.3}", snap.observables.d));
+                frames.push(rotated(&snap, rot));
+                bar.set_message(format!("simulating, d = {:.3}", snap.observables.d));
                 bar.inc(1);
-                if opts.max_frames.is_some_and(|m| frames >= m) {
-                    return Ok(frames);
+                if opts.max_frames.is_some_and(|m| frames.len() >= m) {
+                    return Ok(());
                 }
             }
             if sim.protocol_done() {
-                return Ok(frames);
+                return Ok(());
             }
             sim.step().map_err(|e| {
                 anyhow::anyhow!("the solver failed at t = {:.4} s: {e}", snap.observables.t)
@@ -269,13 +413,42 @@ pub fn run_render_with<M: RodModel>(
             snap = sim.snapshot();
         }
     })();
-    let encoded = writer.finish();
     csv.flush().context("cannot write observables.csv")?;
+
+    // Render what was simulated (also the frames before a solver failure).
+    let run = run_cameras(&frames, opts.size, opts.camera);
+    bar.set_length(frames.len() as u64);
+    bar.set_position(0);
+    bar.set_message("rendering");
+    let writer = PngWriter::new(4)?;
+    let rendered = (|| -> anyhow::Result<usize> {
+        for (i, (snap, camera)) in frames.iter().zip(&run.cameras).enumerate() {
+            let view = ViewSettings {
+                camera: Some(*camera),
+                mesh: MeshOptions {
+                    ground_z_m: Some(run.ground_z_m),
+                    grid_box: Some(run.grid_box),
+                    tube_radius_per_length: RUN_TUBE_RADIUS_PER_LENGTH,
+                    ..MeshOptions::default()
+                },
+                ..ViewSettings::default()
+            };
+            let img = snapshot_image(&mut renderer, snap, opts.size, &view)?;
+            let path = opts.out_dir.join(format!("frame_{i:06}.png"));
+            if !writer.send(path, img) {
+                // The writer stopped on an error; it is reported by finish().
+                anyhow::bail!("the PNG writer stopped");
+            }
+            bar.inc(1);
+        }
+        Ok(frames.len())
+    })();
+    let encoded = writer.finish();
     bar.finish_and_clear();
-    let frames = match (result, encoded) {
-        (_, Err(e)) => return Err(e.into()),
-        (Err(e), Ok(_)) => return Err(e),
-        (Ok(frames), Ok(_)) => frames,
+    let frames = match (simulated, rendered, encoded) {
+        (_, _, Err(e)) => return Err(e.into()),
+        (_, Err(e), Ok(_)) | (Err(e), Ok(_), Ok(_)) => return Err(e),
+        (Ok(()), Ok(frames), Ok(_)) => frames,
     };
     if !opts.quiet {
         eprintln!(

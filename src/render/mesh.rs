@@ -50,6 +50,9 @@ pub struct MeshOptions {
     pub grid: bool,
     /// Height of the ground grid (m); `None`: just below the rod's bounding box.
     pub ground_z_m: Option<f32>,
+    /// The box (m) the ground grid is laid under; `None`: this frame's bounds. A fixed box
+    /// keeps the grid in place while the rod moves (the frames of a run).
+    pub grid_box: Option<(Vec3, Vec3)>,
 }
 
 impl Default for MeshOptions {
@@ -61,6 +64,7 @@ impl Default for MeshOptions {
             clamps: true,
             grid: true,
             ground_z_m: None,
+            grid_box: None,
         }
     }
 }
@@ -109,16 +113,15 @@ pub fn build(snap: &RodSnapshot, opts: &MeshOptions) -> SceneMesh {
         tube(snap, n, radius, &scale, &mut mesh);
     }
     if opts.clamps {
-        let half = Vec3::new(2.6 * radius, 2.6 * radius, 2.0 * radius);
-        clamp_block(&snap.fixed_clamp, -1.0, half, &mut mesh);
-        clamp_block(&snap.moving_clamp, 1.0, half, &mut mesh);
+        clamp_block(&snap.fixed_clamp, -1.0, radius, &mut mesh);
+        clamp_block(&snap.moving_clamp, 1.0, radius, &mut mesh);
     }
     let pts = mesh.surface_vertices.iter().map(|v| Vec3::from(v.position));
     mesh.bounds = super::camera::bounds(pts).unwrap_or((Vec3::ZERO, Vec3::ZERO));
     if opts.grid {
         grid(
             snap.length_m as f32,
-            mesh.bounds,
+            opts.grid_box.unwrap_or(mesh.bounds),
             opts.ground_z_m,
             &mut mesh,
         );
@@ -190,15 +193,20 @@ fn tube(snap: &RodSnapshot, n: usize, radius: f32, scale: &ColorScale, mesh: &mu
 const CLAMP_GREY: [f32; 3] = [0.30, 0.32, 0.36];
 const CLAMP_MARK: [f32; 3] = [0.05, 0.45, 0.80];
 
-/// A box with half extents `half` along (a1, a2, a3) whose face at the clamp position is
-/// flush with the rod end; `outward` = −1 puts it behind s = 0, +1 beyond s = L.
-fn clamp_block(pose: &Pose, outward: f32, half: Vec3, mesh: &mut SceneMesh) {
+/// A clamp jaw: a flat box (half extents 2.6 r × 2.6 r × 0.7 r along a1, a2, a3 for the tube
+/// radius r) around the rod's last 1.2 r, ending 0.2 r past the rod's end face so the end cap
+/// is hidden. It sits on the rod's own side of the clamp (`outward` = −1 at s = 0, +1 at
+/// s = L points away from the rod): when the clamps pass each other (d ≥ 1) the other leg of
+/// the rod, which leaves the clamp position on the outer side, does not run through it.
+fn clamp_block(pose: &Pose, outward: f32, radius: f32, mesh: &mut SceneMesh) {
     let p = v3(pose.position);
     let [a1, a2, a3] = pose.axes.map(v3);
     if !(p.is_finite() && a1.is_finite() && a2.is_finite() && a3.is_finite()) {
         return;
     }
-    let center = p + outward * half.z * a3;
+    let half = Vec3::new(2.6 * radius, 2.6 * radius, 0.7 * radius);
+    // Spans from 1.2 r inside the rod to 0.2 r outside its end face.
+    let center = p - outward * 0.5 * radius * a3;
     let axes = [a1 * half.x, a2 * half.y, a3 * half.z];
     // Faces: (normal axis, sign).
     for (k, sign) in [
