@@ -315,3 +315,96 @@ fn recording_writes_every_kth_step_as_png_with_matching_csv_rows() {
         assert_eq!((img.width(), img.height()), (160, 120));
     }
 }
+
+/// The 3-D view's camera is the user's: after an orbit and a zoom, a rod that grows out of
+/// the view (a sweep past d = 1) does not refit it; "follow" tracks the rod; a fit frames
+/// the path the moving clamp will travel.
+#[test]
+fn the_view_never_refits_behind_the_users_back() {
+    use hockle::render::synthetic;
+    use hockle::ui::panels::ViewChoice;
+    use hockle::ui::viewport::{Viewport3d, run_extent};
+    let Some(renderer) = render_support::renderer_or_skip("viewport_camera") else {
+        return;
+    };
+    let device = renderer.gpu().device.clone();
+    let egui_renderer = egui::mutex::RwLock::new(egui_wgpu::Renderer::new(
+        &device,
+        wgpu::TextureFormat::Rgba8Unorm,
+        egui_wgpu::RendererOptions::default(),
+    ));
+    let mut v = Viewport3d::new(renderer);
+    let ctx = egui::Context::default();
+    let show = |v: &mut Viewport3d, snap: &Arc<RodSnapshot>, view: &ViewChoice| {
+        let raw = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(640.0, 400.0),
+            )),
+            ..Default::default()
+        };
+        let mut out = ctx.run_ui(raw, |ui| {
+            egui::CentralPanel::default().show(ui, |ui| {
+                v.show(ui, snap, view, &egui_renderer, 1.9);
+            });
+        });
+        out.textures_delta.clear();
+    };
+    let view = ViewChoice::default();
+    let straight = Arc::new(synthetic::straight(1.0, 50, 0.0));
+    show(&mut v, &straight, &view);
+    let fitted = v.camera;
+    // The first fit frames the moving clamp's path to d = 1.9 (0.9 L past the fixed clamp).
+    let bounds = (glam::Vec3::ZERO, glam::Vec3::ZERO);
+    let (lo, hi) = run_extent(&straight, bounds, 1.9);
+    assert!((hi - lo).max_element() > 1.8, "{lo} {hi}");
+    // The user orbits and zooms; a much bigger rod arrives: the camera stays.
+    v.camera.orbit(0.4, 0.1);
+    v.camera.zoom(0.5);
+    let user = v.camera;
+    assert_ne!(user, fitted);
+    let mut big = synthetic::straight(3.0, 50, 0.0);
+    big.observables.t = 1.0;
+    let big = Arc::new(big);
+    for _ in 0..3 {
+        show(&mut v, &big, &view);
+    }
+    assert_eq!(v.camera, user, "the camera was refitted");
+    // "follow" moves toward the rod, keeping the user's direction.
+    let follow = ViewChoice {
+        follow: true,
+        ..view
+    };
+    for _ in 0..30 {
+        show(&mut v, &big, &follow);
+    }
+    assert_ne!(v.camera.distance_m, user.distance_m);
+    assert_eq!(
+        (v.camera.yaw_rad, v.camera.pitch_rad),
+        (user.yaw_rad, user.pitch_rad)
+    );
+    // A fit on request moves it again.
+    let before = v.camera;
+    v.request_fit();
+    show(&mut v, &big, &view);
+    assert_ne!(v.camera, before, "Fit view did nothing");
+}
+
+/// Record PNGs use the view's camera: the same camera when the image is wider than the view,
+/// widened (never narrowed) when it is narrower.
+#[test]
+fn recorded_frames_use_the_views_camera() {
+    let Some(renderer) = render_support::renderer_or_skip("export_camera") else {
+        return;
+    };
+    let v = hockle::ui::viewport::Viewport3d::new(renderer);
+    // Before any draw the view counts as 16:9.
+    assert_eq!(v.export_camera((1280, 720)), v.camera);
+    assert_eq!(v.export_camera((1920, 720)), v.camera);
+    let narrow = v.export_camera((600, 800));
+    assert!(narrow.fov_y_rad > v.camera.fov_y_rad);
+    assert_eq!(
+        (narrow.target, narrow.distance_m),
+        (v.camera.target, v.camera.distance_m)
+    );
+}

@@ -207,7 +207,11 @@ impl ViewerApp {
         }
         egui::CentralPanel::default().show(ui, |ui| {
             match (self.viewport.as_mut(), self.frame.as_ref(), egui_renderer) {
-                (Some(v), Some(f), Some(r)) => v.show(ui, &f.snapshot, &self.view, r),
+                (Some(v), Some(f), Some(r)) => {
+                    let l = &f.loading;
+                    let d_max = l.queue.iter().fold(l.d_target, |a, &b| a.max(b));
+                    v.show(ui, &f.snapshot, &self.view, r, d_max);
+                }
                 _ => {
                     ui.label("no 3-D view");
                 }
@@ -273,7 +277,7 @@ impl ViewerApp {
             return;
         };
         let settings = ViewSettings {
-            camera: Some(view.camera),
+            camera: Some(view.export_camera(rec.size)),
             mesh: view.mesh_options(&self.view),
             legend: true,
             stripes: self.view.stripes,

@@ -182,6 +182,9 @@ pub struct ViewChoice {
     pub clamps: bool,
     /// Colour range: automatic per frame, or locked.
     pub range: ColorRange,
+    /// The camera tracks the rod (otherwise it moves only when the user moves it or asks
+    /// for a fit).
+    pub follow: bool,
 }
 
 impl Default for ViewChoice {
@@ -192,6 +195,7 @@ impl Default for ViewChoice {
             grid: true,
             clamps: true,
             range: ColorRange::Auto,
+            follow: false,
         }
     }
 }
@@ -229,7 +233,14 @@ pub fn view_ui(ui: &mut egui::Ui, v: &mut ViewChoice, current: Option<ColorScale
         ui.checkbox(&mut v.grid, "grid");
         ui.checkbox(&mut v.clamps, "clamps");
     });
-    let fit = ui.button("Fit view (F)").clicked();
+    let fit = ui
+        .horizontal(|ui| {
+            let fit = ui.button("Fit view (F)").clicked();
+            ui.checkbox(&mut v.follow, "follow")
+                .on_hover_text("keep the rod in view as it moves (the direction stays yours)");
+            fit
+        })
+        .inner;
     ui.small("drag: orbit · right/middle drag or shift: pan · wheel: zoom");
     fit
 }

@@ -1,6 +1,11 @@
 //! The 3-D view inside the egui layout: the rod renderer draws into its own offscreen MSAA
 //! target, whose resolved texture egui shows as an image; mouse input drives the orbit
 //! camera; a colour bar with its range is painted over it by egui.
+//!
+//! The camera is the user's: it is fitted at the start, on a reset and on request (Fit view,
+//! F, double-click) to the rod and the path its moving clamp will travel, and never refitted
+//! behind the user's back; the "follow" view option tracks the rod instead (keeping the
+//! user's direction).
 
 use super::panels::ViewChoice;
 use crate::render::Renderer;
@@ -28,10 +33,9 @@ pub struct Viewport3d {
     texture: Option<egui::TextureId>,
     drawn: Option<Drawn>,
     fit_pending: bool,
-    /// Rod bounds (m) when the view was last fitted: when the rod grows out of them (a
-    /// sweep past d = 1 moves the clamp below the fixed one) the view is fitted again.
-    fitted_bounds: Option<(glam::Vec3, glam::Vec3)>,
     ground_z_m: Option<f32>,
+    /// Size of the last drawn view (px).
+    view_size: (u32, u32),
     scale: Option<ColorScale>,
     /// Number of 3-D frames drawn (for tests and the status line).
     pub frames_drawn: u64,
@@ -48,8 +52,8 @@ impl Viewport3d {
             texture: None,
             drawn: None,
             fit_pending: true,
-            fitted_bounds: None,
             ground_z_m: None,
+            view_size: (16, 9),
             scale: None,
             frames_drawn: 0,
             last_draw_ms: 0.0,
@@ -72,6 +76,13 @@ impl Viewport3d {
         &mut self.renderer
     }
 
+    /// The camera for an exported image of `size`: the view's own camera, widened where the
+    /// image is narrower than the view, so the image shows at least what the view shows.
+    pub fn export_camera(&self, size: (u32, u32)) -> OrbitCamera {
+        let aspect = |s: (u32, u32)| s.0 as f32 / s.1.max(1) as f32;
+        self.camera.for_aspect(aspect(self.view_size), aspect(size))
+    }
+
     /// Mesh options of `view`.
     pub fn mesh_options(&self, view: &ViewChoice) -> MeshOptions {
         MeshOptions {
@@ -84,13 +95,15 @@ impl Viewport3d {
         }
     }
 
-    /// Shows the view in all of `ui`'s remaining space.
+    /// Shows the view in all of `ui`'s remaining space; `d_max` (normalized by L) is the
+    /// farthest end shortening the loading will reach, framed by a fit.
     pub fn show(
         &mut self,
         ui: &mut egui::Ui,
         snap: &Arc<RodSnapshot>,
         view: &ViewChoice,
         egui_renderer: &RwLock<egui_wgpu::Renderer>,
+        d_max: f64,
     ) {
         let rect = ui.available_rect_before_wrap();
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
@@ -101,7 +114,8 @@ impl Viewport3d {
             ((rect.height() * ppp).round() as u32).max(1),
         );
         let aspect = size.0 as f32 / size.1 as f32;
-        if self.fit_pending {
+        self.view_size = size;
+        if self.fit_pending || view.follow {
             let m = mesh::build(
                 snap,
                 &MeshOptions {
@@ -109,10 +123,28 @@ impl Viewport3d {
                     ..MeshOptions::default()
                 },
             );
-            self.camera.fit(m.bounds.0, m.bounds.1, aspect);
-            self.ground_z_m = Some(m.bounds.0.z - 0.1 * snap.length_m as f32);
+            let (lo, hi) = if view.follow {
+                m.bounds
+            } else {
+                run_extent(snap, m.bounds, d_max)
+            };
+            let mut fitted = self.camera;
+            fitted.fit_box(lo, hi, aspect, 0.04);
+            if self.fit_pending {
+                self.camera = fitted;
+                self.ground_z_m = Some(lo.z - 0.05 * snap.length_m as f32);
+            } else {
+                // Follow: ease toward the rod's box; the direction stays the user's.
+                let w = 0.2;
+                self.camera.target = self.camera.target.lerp(fitted.target, w);
+                self.camera.distance_m += w * (fitted.distance_m - self.camera.distance_m);
+                if (self.camera.distance_m - fitted.distance_m).abs() > 1e-3 * fitted.distance_m
+                    || (self.camera.target - fitted.target).length() > 1e-3 * fitted.distance_m
+                {
+                    ui.ctx().request_repaint();
+                }
+            }
             self.fit_pending = false;
-            self.fitted_bounds = Some(m.bounds);
         }
         let now = Drawn {
             snapshot: Arc::as_ptr(snap),
@@ -124,14 +156,6 @@ impl Viewport3d {
             let t0 = std::time::Instant::now();
             let opts = self.mesh_options(view);
             let m = mesh::build(snap, &opts);
-            // Follow a rod that has grown out of the fitted view: refit at the next draw.
-            let margin = glam::Vec3::splat(0.1 * snap.length_m as f32);
-            if let Some((lo, hi)) = self.fitted_bounds
-                && (m.bounds.0.cmplt(lo - margin).any() || m.bounds.1.cmpgt(hi + margin).any())
-            {
-                self.fit_pending = true;
-                ui.ctx().request_repaint();
-            }
             // Lower the ground if the rod goes below it; never jump up.
             let lowest = m.bounds.0.z - 0.05 * snap.length_m as f32;
             if self.ground_z_m.is_some_and(|g| lowest < g) {
@@ -212,6 +236,28 @@ impl Viewport3d {
             self.request_fit();
         }
     }
+}
+
+/// The box a fit frames: the rod's `bounds` and the segment its moving clamp travels along
+/// the clamp axis up to end shortening `d_max`, widened by 0.3 L across the axis for the
+/// loops that form on the way (m).
+pub fn run_extent(
+    snap: &RodSnapshot,
+    bounds: (glam::Vec3, glam::Vec3),
+    d_max: f64,
+) -> (glam::Vec3, glam::Vec3) {
+    let v = |p: [f64; 3]| glam::Vec3::from(p.map(|x| x as f32));
+    let (p0, p1) = (v(snap.fixed_clamp.position), v(snap.moving_clamp.position));
+    let l = snap.length_m as f32;
+    let axis = (p1 - p0).normalize_or(glam::Vec3::Z);
+    let d_now = snap.observables.d as f32;
+    let far = p1 - axis * ((d_max as f32).max(d_now) - d_now) * l;
+    if !far.is_finite() {
+        return bounds;
+    }
+    let across = glam::Vec3::splat(0.3 * l) * (glam::Vec3::ONE - axis.abs());
+    let (lo, hi) = (p0.min(p1).min(far) - across, p0.max(p1).max(far) + across);
+    (bounds.0.min(lo), bounds.1.max(hi))
 }
 
 /// A vertical colour bar with its range and unit at the right edge of `rect`.
