@@ -57,10 +57,46 @@ impl ColorBy {
     }
 }
 
+impl ColorBy {
+    /// The smallest half-range (signed modes) or maximum (magnitudes) an automatic range
+    /// takes, from the field's physical scale, so round-off is not stretched to full
+    /// saturation: one turn per rod length (2π/L) for bending and twist; the bending energy
+    /// density of that curvature, 2π²A/L², for the strain-energy density; a tenth of the
+    /// Euler load 4π²A/L² for the tension. The bending stiffness A is read from the
+    /// snapshot's own normalization (U = E L / (4π² A), E = ∫ S_e ds); while the rod holds
+    /// no strain energy the energy and tension modes have no floor. 0 for
+    /// [`ColorBy::Plain`].
+    pub fn physical_floor(self, snap: &RodSnapshot) -> f64 {
+        let l = snap.length_m;
+        if !(l.is_finite() && l > 0.0) {
+            return 0.0;
+        }
+        let stiffness = || {
+            let n = snap.energy_density.len();
+            if n < 2 {
+                return None;
+            }
+            let ds = l / (n - 1) as f64;
+            let e: f64 = crate::observe::trapezoid(snap.energy_density.iter().copied(), ds);
+            let u = snap.observables.strain_energy;
+            let a = e * l / (4.0 * std::f64::consts::PI.powi(2) * u);
+            (u.abs() > 1e-9 && a.is_finite() && a > 0.0).then_some(a)
+        };
+        let pi = std::f64::consts::PI;
+        match self {
+            ColorBy::Plain => 0.0,
+            ColorBy::Bending | ColorBy::Twist => 2.0 * pi / l,
+            ColorBy::Energy => stiffness().map_or(0.0, |a| 2.0 * pi * pi * a / (l * l)),
+            ColorBy::Tension => stiffness().map_or(0.0, |a| 0.1 * 4.0 * pi * pi * a / (l * l)),
+        }
+    }
+}
+
 /// How the colour range is chosen.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum ColorRange {
-    /// From the snapshot's own minimum and maximum (symmetric about 0 for signed modes).
+    /// From the snapshot's own minimum and maximum (symmetric about 0 for signed modes),
+    /// widened to the field's [`ColorBy::physical_floor`].
     #[default]
     Auto,
     /// A fixed range (min, max) in the mode's unit.
@@ -94,13 +130,14 @@ impl ColorScale {
                         hi = hi.max(v);
                     }
                 }
+                let floor = mode.physical_floor(snap);
                 if !lo.is_finite() {
-                    (0.0, 1.0)
+                    (0.0, floor.max(1.0))
                 } else if mode.is_signed() {
-                    let m = lo.abs().max(hi.abs());
+                    let m = lo.abs().max(hi.abs()).max(floor);
                     (-m, m)
                 } else {
-                    (lo.min(0.0), hi)
+                    (lo.min(0.0), hi.max(floor))
                 }
             }
         };
