@@ -313,3 +313,74 @@ fn the_p_d_plot_renders_branches_pending_and_errors_headlessly() {
         }
     }
 }
+
+/// The branch plots shipped for the presets (src/ui/preset_branches/) are the reduced trace
+/// of the Table-1 rod at their (R, k_c), to plotting precision. `HOCKLE_UPDATE_BRANCHES=1`
+/// rewrites them.
+#[test]
+fn shipped_preset_branches_match_a_fresh_reduced_trace() {
+    use hockle::ui::equilibria::{SHIPPED, reduced_trace};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/ui/preset_branches");
+    let update = std::env::var("HOCKLE_UPDATE_BRANCHES").is_ok_and(|v| v == "1");
+    let names = ["r0_kc0", "r1_kc0", "r0_kc0.1"];
+    for (&(twist, coupling, text), name) in SHIPPED.iter().zip(names) {
+        let rod = RodParams {
+            coupling,
+            ..hockle::scenario::Scene::default().rod
+        };
+        let set = reduced_trace(&rod, twist).expect("trace");
+        let fresh = branch_plot(&set, P_CLIP);
+        if update {
+            std::fs::write(dir.join(format!("{name}.txt")), fresh.to_text()).expect("write");
+            continue;
+        }
+        let shipped = BranchPlot::from_text(text).expect("the shipped file parses");
+        assert_eq!(shipped.runs.len(), fresh.runs.len(), "{name}: runs");
+        for (a, b) in shipped.runs.iter().zip(&fresh.runs) {
+            assert_eq!(
+                (a.branch, a.stable, a.points.len()),
+                (b.branch, b.stable, b.points.len())
+            );
+            for (p, q) in a.points.iter().zip(&b.points) {
+                assert!(
+                    (p[0] - q[0]).abs() < 1e-5 && (p[1] - q[1]).abs() < 1e-5 * (1.0 + q[1].abs()),
+                    "{name}: {p:?} vs {q:?}"
+                );
+            }
+        }
+        assert_eq!(
+            shipped.bifurcations.len(),
+            fresh.bifurcations.len(),
+            "{name}"
+        );
+        assert_eq!(
+            shipped.labels.iter().map(|l| &l.0).collect::<Vec<_>>(),
+            fresh.labels.iter().map(|l| &l.0).collect::<Vec<_>>()
+        );
+    }
+}
+
+/// A preset's branches are there on the first frame: seeded from the shipped plots, no trace.
+#[test]
+fn preset_branches_are_ready_without_tracing() {
+    let tracer: Arc<TraceFn> = Arc::new(|_, _| Err("should not trace".into()));
+    let mut eq = Equilibria::with_tracer(tracer);
+    let rod = hockle::scenario::Scene::preset("fig7").expect("preset").rod;
+    assert_eq!(eq.seed_shipped(&rod), 3);
+    let now = Instant::now();
+    let status = eq.update(&rod, 1.0, 0.0, now);
+    let BranchStatus::Ready(plot) = status else {
+        panic!("not ready: {status:?}");
+    };
+    assert!(
+        plot.runs.len() >= 3 && !plot.bifurcations.is_empty(),
+        "{plot:?}"
+    );
+    assert_eq!(eq.traces_run(), 0);
+    // Another rod gets none.
+    let other = RodParams {
+        length_m: 2.0,
+        ..rod
+    };
+    assert_eq!(eq.seed_shipped(&other), 0);
+}

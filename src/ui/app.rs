@@ -66,6 +66,8 @@ pub struct ViewerApp {
 impl ViewerApp {
     /// A viewer for `scene` driven by `sim`.
     pub fn new(scene: &Scene, sim: SimHandle, viewport: Option<Viewport3d>) -> Self {
+        let mut equilibria = Equilibria::new();
+        equilibria.seed_shipped(&scene.rod);
         ViewerApp {
             sim,
             frame: None,
@@ -73,7 +75,7 @@ impl ViewerApp {
             rows: Vec::new(),
             controls: Controls::from_scene(scene),
             rod: scene.rod.clone(),
-            equilibria: Equilibria::new(),
+            equilibria,
             preset: scene.name.clone(),
             view: ViewChoice::default(),
             export: ExportChoice::default(),
@@ -152,6 +154,7 @@ impl ViewerApp {
                             Ok(scene) => {
                                 self.controls = Controls::from_scene(&scene);
                                 self.rod = scene.rod.clone();
+                                self.equilibria.seed_shipped(&scene.rod);
                                 cmds.push(Command::Reset(Box::new(scene)));
                                 if let Some(v) = self.viewport.as_mut() {
                                     v.request_fit();

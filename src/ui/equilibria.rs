@@ -6,6 +6,11 @@
 //! that is cached is shown at once; one that is not is requested once it has stayed unchanged
 //! for [`DEBOUNCE`] (so dragging a slider does not queue a trace per pixel). The worker takes
 //! only the newest request waiting in its channel, so a stale request never delays a new one.
+//!
+//! The presets' branches ship with the viewer ([`SHIPPED`], text files in
+//! `src/ui/preset_branches/`, written by [`BranchPlot::to_text`] from the reduced trace and
+//! checked against a fresh one by `tests/ui_equilibria.rs`): [`Equilibria::seed_shipped`]
+//! puts them in the cache, so a preset shows its branches on its first frame.
 
 use crate::equilibrium::{self, BranchSet, ContinuationOptions, SpecialKind};
 use crate::rod::RodParams;
@@ -135,6 +140,73 @@ pub fn branch_plot(set: &BranchSet, p_clip: f64) -> BranchPlot {
     out
 }
 
+impl BranchPlot {
+    /// The plot data as text, one item a line: `run BRANCH STABLE(0|1) d p d p …`,
+    /// `bif d p`, `label NAME d p` (numbers to 7 significant digits).
+    pub fn to_text(&self) -> String {
+        use std::fmt::Write as _;
+        let mut out = String::new();
+        for r in &self.runs {
+            let _ = write!(out, "run {} {}", r.branch, u8::from(r.stable));
+            for [d, p] in &r.points {
+                let _ = write!(out, " {d:.6e} {p:.6e}");
+            }
+            out.push('\n');
+        }
+        for [d, p] in &self.bifurcations {
+            let _ = writeln!(out, "bif {d:.6e} {p:.6e}");
+        }
+        for (name, [d, p]) in &self.labels {
+            let _ = writeln!(out, "label {name} {d:.6e} {p:.6e}");
+        }
+        out
+    }
+
+    /// Parses [`Self::to_text`]'s form; `None` on any malformed line.
+    pub fn from_text(text: &str) -> Option<BranchPlot> {
+        let mut out = BranchPlot::default();
+        let pairs = |words: &[&str]| -> Option<Vec<[f64; 2]>> {
+            if words.len() % 2 != 0 {
+                return None;
+            }
+            words
+                .chunks(2)
+                .map(|c| Some([c[0].parse().ok()?, c[1].parse().ok()?]))
+                .collect()
+        };
+        for line in text.lines().filter(|l| !l.trim().is_empty()) {
+            let words: Vec<&str> = line.split_whitespace().collect();
+            match words.as_slice() {
+                ["run", branch, stable, rest @ ..] => out.runs.push(BranchRun {
+                    branch: branch.parse().ok()?,
+                    stable: match *stable {
+                        "1" => true,
+                        "0" => false,
+                        _ => return None,
+                    },
+                    points: pairs(rest)?,
+                }),
+                ["bif", rest @ ..] => out.bifurcations.push(*pairs(rest)?.first()?),
+                ["label", name, rest @ ..] => {
+                    out.labels
+                        .push(((*name).to_string(), *pairs(rest)?.first()?));
+                }
+                _ => return None,
+            }
+        }
+        Some(out)
+    }
+}
+
+/// The branch plots shipped for the presets' rod (Table 1, `Scene::default().rod`): (twist R
+/// in turns, coupling k_c, the plot's text). R = 0 serves `default`, `fig4`, `fig6` and
+/// `fig8a`; R = 1 `fig7` and `fig8b`; k_c = 0.1 `fig10`.
+pub const SHIPPED: &[(f64, f64, &str)] = &[
+    (0.0, 0.0, include_str!("preset_branches/r0_kc0.txt")),
+    (1.0, 0.0, include_str!("preset_branches/r1_kc0.txt")),
+    (0.0, 0.1, include_str!("preset_branches/r0_kc0.1.txt")),
+];
+
 /// What the overlay has for the live targets.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum BranchStatus {
@@ -224,6 +296,47 @@ impl Equilibria {
         }
     }
 
+    /// Makes `rod` (its coupling ignored) the rod the cache holds branches of; a new rod
+    /// empties the cache and drops answers still coming for the old one.
+    fn set_rod(&mut self, rod: &RodParams) {
+        let base = RodParams {
+            coupling: 0.0,
+            ..rod.clone()
+        };
+        if self.rod.as_ref() != Some(&base) {
+            self.rod = Some(base);
+            self.generation += 1;
+            self.cache.clear();
+            self.in_flight = None;
+        }
+    }
+
+    /// When `rod` (its coupling ignored) is the presets' rod (Table 1), puts the shipped
+    /// branch plots ([`SHIPPED`]) in the cache; returns how many were added.
+    pub fn seed_shipped(&mut self, rod: &RodParams) -> usize {
+        let table1 = RodParams {
+            coupling: 0.0,
+            ..crate::scenario::Scene::default().rod
+        };
+        let base = RodParams {
+            coupling: 0.0,
+            ..rod.clone()
+        };
+        if base != table1 {
+            return 0;
+        }
+        self.set_rod(rod);
+        let mut added = 0;
+        for &(twist, coupling, text) in SHIPPED {
+            if let Some(plot) = BranchPlot::from_text(text) {
+                self.cache
+                    .insert(key_of(twist, coupling), Ok(Arc::new(plot)));
+                added += 1;
+            }
+        }
+        added
+    }
+
     /// Number of traces the worker has run (cache hits run none).
     pub fn traces_run(&self) -> usize {
         self.traces.load(Ordering::Relaxed)
@@ -257,16 +370,7 @@ impl Equilibria {
         coupling: f64,
         now: Instant,
     ) -> BranchStatus {
-        let base = RodParams {
-            coupling: 0.0,
-            ..rod.clone()
-        };
-        if self.rod.as_ref() != Some(&base) {
-            self.rod = Some(base);
-            self.generation += 1;
-            self.cache.clear();
-            self.in_flight = None;
-        }
+        self.set_rod(rod);
         while let Ok(done) = self.results.try_recv() {
             if done.generation == self.generation {
                 if self.in_flight == Some(done.key) {
