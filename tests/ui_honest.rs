@@ -292,3 +292,19 @@ fn pause_play_follows_the_worker_after_an_error_and_after_reset() {
     assert!(h.query_by_label_contains("Play retries").is_none());
     assert!(f.stats.steps < 100, "steps counted from the reset");
 }
+
+#[test]
+fn every_preset_has_a_teaching_text_shown_in_the_panel() {
+    for name in hockle::ui::presets::preset_names() {
+        let text = hockle::ui::presets::teaching_text(name).unwrap_or_else(|| panic!("{name}"));
+        assert!(text.len() > 80, "{name}: {text}");
+    }
+    assert!(hockle::ui::presets::teaching_text("my_scene").is_none());
+    let mut h = harness(demo_sim());
+    settle(&mut h);
+    let text = hockle::ui::presets::teaching_text("default").expect("text");
+    assert!(
+        h.query_by_label(text).is_some(),
+        "the default scene's text is shown"
+    );
+}

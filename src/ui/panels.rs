@@ -8,7 +8,8 @@ use crate::render::color::ColorScale;
 use crate::render::{ColorBy, ColorRange};
 use crate::sim_thread::{Command, SimFrame};
 
-/// Scene picker: returns the chosen preset's name when "Reset" is pressed.
+/// Scene picker and the preset's teaching text (what to watch for); returns the chosen
+/// preset's name when one is picked or "Reset" is pressed.
 pub fn scene_ui(ui: &mut egui::Ui, selected: &mut String) -> Option<String> {
     ui.heading("Scene");
     let mut reset = None;
@@ -32,6 +33,9 @@ pub fn scene_ui(ui: &mut egui::Ui, selected: &mut String) -> Option<String> {
             reset = Some(selected.clone());
         }
     });
+    if let Some(text) = presets::teaching_text(selected) {
+        ui.label(egui::RichText::new(text).small().italics());
+    }
     reset
 }
 
