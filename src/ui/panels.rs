@@ -34,7 +34,7 @@ pub fn scene_ui(ui: &mut egui::Ui, selected: &mut String) -> Option<String> {
         }
     });
     if let Some(text) = presets::teaching_text(selected) {
-        ui.label(egui::RichText::new(text).small().italics());
+        ui.label(egui::RichText::new(text).italics());
     }
     reset
 }
