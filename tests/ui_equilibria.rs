@@ -384,3 +384,50 @@ fn preset_branches_are_ready_without_tracing() {
     };
     assert_eq!(eq.seed_shipped(&other), 0);
 }
+
+/// Two stages: the preview is shown as soon as it is there, then replaced by the refinement;
+/// a failing refinement keeps the preview.
+#[test]
+fn a_preview_is_shown_first_and_replaced_by_the_refinement() {
+    let rod = RodParams::default();
+    let wait_for = |eq: &mut Equilibria, twist: f64, pred: &dyn Fn(&BranchStatus) -> bool| {
+        let t0 = Instant::now();
+        loop {
+            let s = eq.update(&rod, twist, 0.0, Instant::now() + DEBOUNCE);
+            if pred(&s) {
+                return s;
+            }
+            assert!(t0.elapsed() < Duration::from_secs(10), "stuck at {s:?}");
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    };
+    let (gate_tx, gate_rx) = mpsc::channel::<()>();
+    let gate = Mutex::new(gate_rx);
+    let preview: Arc<TraceFn> = Arc::new(|_, _| {
+        let mut set = two_branches();
+        set.branches.truncate(1);
+        Ok(set)
+    });
+    let refine: Arc<TraceFn> = Arc::new(move |_, twist| {
+        let _ = gate.lock().map(|g| g.recv_timeout(Duration::from_secs(5)));
+        if twist > 1.5 {
+            Err("refinement failed".into())
+        } else {
+            Ok(two_branches())
+        }
+    });
+    let mut eq = Equilibria::with_stages(vec![preview, refine]);
+    let ready_with = |n: usize| move |s: &BranchStatus| matches!(s, BranchStatus::Ready(p) if p.runs.iter().map(|r| r.branch).max() == Some(n - 1));
+    eq.update(&rod, 1.0, 0.0, Instant::now());
+    wait_for(&mut eq, 1.0, &ready_with(1));
+    gate_tx.send(()).expect("gate");
+    wait_for(&mut eq, 1.0, &ready_with(2));
+    // A failing refinement keeps the preview.
+    eq.update(&rod, 2.0, 0.0, Instant::now());
+    wait_for(&mut eq, 2.0, &ready_with(1));
+    gate_tx.send(()).expect("gate");
+    std::thread::sleep(Duration::from_millis(100));
+    let s = eq.update(&rod, 2.0, 0.0, Instant::now() + DEBOUNCE);
+    assert!(ready_with(1)(&s), "{s:?}");
+    assert_eq!(eq.traces_run(), 4);
+}

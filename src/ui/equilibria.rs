@@ -34,9 +34,26 @@ const KEY_QUANTUM: f64 = 1e-6;
 /// error as text.
 pub type TraceFn = dyn Fn(&RodParams, f64) -> Result<BranchSet, String> + Send + Sync;
 
-/// The tracer the viewer uses: [`equilibrium::trace`] with [`ContinuationOptions::reduced`].
+/// The tracer the viewer refines with: [`equilibrium::trace`] with [`ContinuationOptions::reduced`].
 pub fn reduced_trace(rod: &RodParams, twist_turns: f64) -> Result<BranchSet, String> {
     equilibrium::trace(rod, twist_turns, &ContinuationOptions::reduced())
+        .map(|(set, _)| set)
+        .map_err(|e| e.to_string())
+}
+
+/// A coarser trace than [`reduced_trace`] (half the RK4 steps, twice the sampling
+/// distances), about twice as fast: the viewer shows it first and replaces it by the reduced
+/// trace when that is done. It may miss bifurcation points the reduced trace finds.
+pub fn preview_trace(rod: &RodParams, twist_turns: f64) -> Result<BranchSet, String> {
+    let opts = ContinuationOptions {
+        steps: 100,
+        initial_step: 0.03,
+        max_step: 0.12,
+        d_resolution: 0.08,
+        p_resolution: 0.4,
+        ..ContinuationOptions::reduced()
+    };
+    equilibrium::trace(rod, twist_turns, &opts)
         .map(|(set, _)| set)
         .map_err(|e| e.to_string())
 }
@@ -239,6 +256,8 @@ struct Job {
 struct Done {
     key: Key,
     generation: u64,
+    /// The last stage's answer (no refinement follows).
+    last: bool,
     result: Result<Arc<BranchPlot>, String>,
 }
 
@@ -265,20 +284,28 @@ impl Default for Equilibria {
 }
 
 impl Equilibria {
-    /// A worker tracing with [`reduced_trace`].
+    /// A worker tracing each request first with [`preview_trace`], then, unless a newer
+    /// request is waiting, with [`reduced_trace`] (which replaces the preview).
     pub fn new() -> Self {
-        Self::with_tracer(Arc::new(reduced_trace))
+        Self::with_stages(vec![Arc::new(preview_trace), Arc::new(reduced_trace)])
     }
 
     /// A worker tracing with `tracer` (tests inject a fake one).
     pub fn with_tracer(tracer: Arc<TraceFn>) -> Self {
+        Self::with_stages(vec![tracer])
+    }
+
+    /// A worker tracing each request with every tracer of `stages` in turn, each answer
+    /// replacing the one before; a newer request waiting ends the refinement. Each stage
+    /// counts as a trace in [`Self::traces_run`].
+    pub fn with_stages(stages: Vec<Arc<TraceFn>>) -> Self {
         let (jobs, job_rx) = mpsc::channel::<Job>();
         let (done_tx, results) = mpsc::channel();
         let traces = Arc::new(AtomicUsize::new(0));
         let count = Arc::clone(&traces);
         let spawned = std::thread::Builder::new()
             .name("equilibria".into())
-            .spawn(move || worker(&job_rx, &done_tx, &*tracer, &count));
+            .spawn(move || worker(&job_rx, &done_tx, &stages, &count));
         if let Err(e) = spawned {
             // The job channel's receiver is gone with the closure, so every request fails
             // with "the equilibrium thread has stopped", shown under the plot.
@@ -373,10 +400,16 @@ impl Equilibria {
         self.set_rod(rod);
         while let Ok(done) = self.results.try_recv() {
             if done.generation == self.generation {
-                if self.in_flight == Some(done.key) {
+                if done.last && self.in_flight == Some(done.key) {
                     self.in_flight = None;
                 }
-                self.cache.insert(done.key, done.result);
+                // A failed refinement keeps the preview.
+                let keep = !done.last
+                    || done.result.is_ok()
+                    || !matches!(self.cache.get(&done.key), Some(Ok(_)));
+                if keep {
+                    self.cache.insert(done.key, done.result);
+                }
             }
         }
         let key = key_of(twist_turns, coupling);
@@ -407,27 +440,45 @@ impl Equilibria {
     }
 }
 
-/// The worker: takes the newest job waiting, traces it, sends the plot data back; ends when
-/// the [`Equilibria`] is dropped.
-fn worker(jobs: &Receiver<Job>, done: &Sender<Done>, tracer: &TraceFn, count: &AtomicUsize) {
-    while let Ok(mut job) = jobs.recv() {
+/// The worker: takes the newest job waiting, traces it stage by stage, sends each stage's
+/// plot data back (a newer job waiting ends the stages early); ends when the
+/// [`Equilibria`] is dropped.
+fn worker(jobs: &Receiver<Job>, done: &Sender<Done>, stages: &[Arc<TraceFn>], count: &AtomicUsize) {
+    let mut next = None;
+    loop {
+        let mut job = match next.take() {
+            Some(job) => job,
+            None => match jobs.recv() {
+                Ok(job) => job,
+                Err(_) => return,
+            },
+        };
         while let Ok(newer) = jobs.try_recv() {
             job = newer;
         }
-        count.fetch_add(1, Ordering::Relaxed);
-        // A panicking tracer must not take the thread (and every later request) with it.
-        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            tracer(&job.rod, job.twist_turns)
-        }))
-        .unwrap_or_else(|_| Err("the equilibrium trace panicked".into()))
-        .map(|set| Arc::new(branch_plot(&set, P_CLIP)));
-        let sent = done.send(Done {
-            key: job.key,
-            generation: job.generation,
-            result,
-        });
-        if sent.is_err() {
-            return;
+        for (i, tracer) in stages.iter().enumerate() {
+            count.fetch_add(1, Ordering::Relaxed);
+            // A panicking tracer must not take the thread (and every later request) with it.
+            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                tracer(&job.rod, job.twist_turns)
+            }))
+            .unwrap_or_else(|_| Err("the equilibrium trace panicked".into()))
+            .map(|set| Arc::new(branch_plot(&set, P_CLIP)));
+            let last = i + 1 == stages.len();
+            let sent = done.send(Done {
+                key: job.key,
+                generation: job.generation,
+                last,
+                result,
+            });
+            if sent.is_err() {
+                return;
+            }
+            if !last && let Ok(newer) = jobs.try_recv() {
+                // A newer request: drop the refinement (the preview stays) and serve it.
+                next = Some(newer);
+                break;
+            }
         }
     }
 }
