@@ -44,5 +44,5 @@ fn a_fast_writhe_change_is_one_jump_and_a_slow_drift_none() {
         (0.6..0.606).contains(&d),
         "the jump is marked where it began: {d}"
     );
-    assert!(1.0 > JUMP_WRITHE_TURNS && 0.5 < JUMP_WINDOW_S);
+    const { assert!(1.0 > JUMP_WRITHE_TURNS && 0.5 < JUMP_WINDOW_S) };
 }

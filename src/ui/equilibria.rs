@@ -183,7 +183,7 @@ impl BranchPlot {
     pub fn from_text(text: &str) -> Option<BranchPlot> {
         let mut out = BranchPlot::default();
         let pairs = |words: &[&str]| -> Option<Vec<[f64; 2]>> {
-            if words.len() % 2 != 0 {
+            if !words.len().is_multiple_of(2) {
                 return None;
             }
             words
