@@ -308,3 +308,58 @@ fn every_preset_has_a_teaching_text_shown_in_the_panel() {
         "the default scene's text is shown"
     );
 }
+
+#[test]
+fn reset_clears_the_step_timing_readouts() {
+    // The first model runs; the one built by Reset fails its first step, so the worker stays
+    // at 0 steps after the reset: nothing measured, nothing to show.
+    let built = Arc::new(AtomicUsize::new(0));
+    let count = Arc::clone(&built);
+    let factory: ModelFactory<Failing> = Box::new(move |s: &Scene| {
+        let first = count.fetch_add(1, Ordering::SeqCst) == 0;
+        Ok(Failing {
+            inner: DemoModel::new(s),
+            steps: 0,
+            fail_at: (!first).then_some(1),
+        })
+    });
+    let sim = SimHandle::spawn_paced(Scene::default(), factory, Box::new(|| {}), DEFAULT_SPEED)
+        .expect("worker starts");
+    let mut h = harness(sim);
+    let t0 = Instant::now();
+    loop {
+        let f = settle(&mut h);
+        if f.stats.steps > 3 && f.stats.real_time_factor > 0.0 {
+            break;
+        }
+        assert!(t0.elapsed() < Duration::from_secs(20), "never ran");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert_eq!(
+        h.query_all_by_label("–").count(),
+        0,
+        "measured: numbers shown"
+    );
+    h.get_by_label("Reset").click();
+    let t0 = Instant::now();
+    let f = loop {
+        let f = settle(&mut h);
+        if f.error.is_some() {
+            break f;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "the new model never failed"
+        );
+    };
+    assert_eq!(f.stats.steps, 0);
+    assert_eq!(
+        f.stats.real_time_factor, 0.0,
+        "the worker's own figure is cleared"
+    );
+    assert_eq!(
+        h.query_all_by_label("–").count(),
+        2,
+        "ms/step and × real time shown as not measured"
+    );
+}
