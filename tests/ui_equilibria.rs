@@ -313,3 +313,121 @@ fn the_p_d_plot_renders_branches_pending_and_errors_headlessly() {
         }
     }
 }
+
+/// The branch plots shipped for the presets (src/ui/preset_branches/) are the reduced trace
+/// of the Table-1 rod at their (R, k_c), to plotting precision. `HOCKLE_UPDATE_BRANCHES=1`
+/// rewrites them.
+#[test]
+fn shipped_preset_branches_match_a_fresh_reduced_trace() {
+    use hockle::ui::equilibria::{SHIPPED, reduced_trace};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/ui/preset_branches");
+    let update = std::env::var("HOCKLE_UPDATE_BRANCHES").is_ok_and(|v| v == "1");
+    let names = ["r0_kc0", "r1_kc0", "r0_kc0.1"];
+    for (&(twist, coupling, text), name) in SHIPPED.iter().zip(names) {
+        let rod = RodParams {
+            coupling,
+            ..hockle::scenario::Scene::default().rod
+        };
+        let set = reduced_trace(&rod, twist).expect("trace");
+        let fresh = branch_plot(&set, P_CLIP);
+        if update {
+            std::fs::write(dir.join(format!("{name}.txt")), fresh.to_text()).expect("write");
+            continue;
+        }
+        let shipped = BranchPlot::from_text(text).expect("the shipped file parses");
+        assert_eq!(shipped.runs.len(), fresh.runs.len(), "{name}: runs");
+        for (a, b) in shipped.runs.iter().zip(&fresh.runs) {
+            assert_eq!(
+                (a.branch, a.stable, a.points.len()),
+                (b.branch, b.stable, b.points.len())
+            );
+            for (p, q) in a.points.iter().zip(&b.points) {
+                assert!(
+                    (p[0] - q[0]).abs() < 1e-5 && (p[1] - q[1]).abs() < 1e-5 * (1.0 + q[1].abs()),
+                    "{name}: {p:?} vs {q:?}"
+                );
+            }
+        }
+        assert_eq!(
+            shipped.bifurcations.len(),
+            fresh.bifurcations.len(),
+            "{name}"
+        );
+        assert_eq!(
+            shipped.labels.iter().map(|l| &l.0).collect::<Vec<_>>(),
+            fresh.labels.iter().map(|l| &l.0).collect::<Vec<_>>()
+        );
+    }
+}
+
+/// A preset's branches are there on the first frame: seeded from the shipped plots, no trace.
+#[test]
+fn preset_branches_are_ready_without_tracing() {
+    let tracer: Arc<TraceFn> = Arc::new(|_, _| Err("should not trace".into()));
+    let mut eq = Equilibria::with_tracer(tracer);
+    let rod = hockle::scenario::Scene::preset("fig7").expect("preset").rod;
+    assert_eq!(eq.seed_shipped(&rod), 3);
+    let now = Instant::now();
+    let status = eq.update(&rod, 1.0, 0.0, now);
+    let BranchStatus::Ready(plot) = status else {
+        panic!("not ready: {status:?}");
+    };
+    assert!(
+        plot.runs.len() >= 3 && !plot.bifurcations.is_empty(),
+        "{plot:?}"
+    );
+    assert_eq!(eq.traces_run(), 0);
+    // Another rod gets none.
+    let other = RodParams {
+        length_m: 2.0,
+        ..rod
+    };
+    assert_eq!(eq.seed_shipped(&other), 0);
+}
+
+/// Two stages: the preview is shown as soon as it is there, then replaced by the refinement;
+/// a failing refinement keeps the preview.
+#[test]
+fn a_preview_is_shown_first_and_replaced_by_the_refinement() {
+    let rod = RodParams::default();
+    let wait_for = |eq: &mut Equilibria, twist: f64, pred: &dyn Fn(&BranchStatus) -> bool| {
+        let t0 = Instant::now();
+        loop {
+            let s = eq.update(&rod, twist, 0.0, Instant::now() + DEBOUNCE);
+            if pred(&s) {
+                return s;
+            }
+            assert!(t0.elapsed() < Duration::from_secs(10), "stuck at {s:?}");
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    };
+    let (gate_tx, gate_rx) = mpsc::channel::<()>();
+    let gate = Mutex::new(gate_rx);
+    let preview: Arc<TraceFn> = Arc::new(|_, _| {
+        let mut set = two_branches();
+        set.branches.truncate(1);
+        Ok(set)
+    });
+    let refine: Arc<TraceFn> = Arc::new(move |_, twist| {
+        let _ = gate.lock().map(|g| g.recv_timeout(Duration::from_secs(5)));
+        if twist > 1.5 {
+            Err("refinement failed".into())
+        } else {
+            Ok(two_branches())
+        }
+    });
+    let mut eq = Equilibria::with_stages(vec![preview, refine]);
+    let ready_with = |n: usize| move |s: &BranchStatus| matches!(s, BranchStatus::Ready(p) if p.runs.iter().map(|r| r.branch).max() == Some(n - 1));
+    eq.update(&rod, 1.0, 0.0, Instant::now());
+    wait_for(&mut eq, 1.0, &ready_with(1));
+    gate_tx.send(()).expect("gate");
+    wait_for(&mut eq, 1.0, &ready_with(2));
+    // A failing refinement keeps the preview.
+    eq.update(&rod, 2.0, 0.0, Instant::now());
+    wait_for(&mut eq, 2.0, &ready_with(1));
+    gate_tx.send(()).expect("gate");
+    std::thread::sleep(Duration::from_millis(100));
+    let s = eq.update(&rod, 2.0, 0.0, Instant::now() + DEBOUNCE);
+    assert!(ready_with(1)(&s), "{s:?}");
+    assert_eq!(eq.traces_run(), 4);
+}

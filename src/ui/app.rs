@@ -59,8 +59,6 @@ pub struct ViewerApp {
     /// The 3-D view (absent without a GPU, e.g. in window-free tests).
     pub viewport: Option<Viewport3d>,
     recording: Option<Recording>,
-    /// Copy the worker's targets into the controls at the next frame (start, reset).
-    sync_controls: bool,
     screenshot_requested: bool,
     screenshots: usize,
 }
@@ -68,6 +66,8 @@ pub struct ViewerApp {
 impl ViewerApp {
     /// A viewer for `scene` driven by `sim`.
     pub fn new(scene: &Scene, sim: SimHandle, viewport: Option<Viewport3d>) -> Self {
+        let mut equilibria = Equilibria::new();
+        equilibria.seed_shipped(&scene.rod);
         ViewerApp {
             sim,
             frame: None,
@@ -75,14 +75,13 @@ impl ViewerApp {
             rows: Vec::new(),
             controls: Controls::from_scene(scene),
             rod: scene.rod.clone(),
-            equilibria: Equilibria::new(),
+            equilibria,
             preset: scene.name.clone(),
             view: ViewChoice::default(),
             export: ExportChoice::default(),
             export_status: String::new(),
             viewport,
             recording: None,
-            sync_controls: true,
             screenshot_requested: false,
             screenshots: 0,
         }
@@ -107,11 +106,10 @@ impl ViewerApp {
         }
         match self.sim.take_latest() {
             Some(f) => {
-                if self.sync_controls {
-                    self.controls.d_target = f.loading.d_target;
-                    self.controls.twist_target_turns = f.loading.twist_target_turns;
-                    self.controls.rate_m_per_s = f.loading.rate_m_per_s;
-                    self.sync_controls = false;
+                // Show what the worker does, once it has seen every command sent: a frame
+                // older than the last command would undo the change on screen.
+                if f.commands_handled == self.sim.commands_sent() {
+                    self.controls.sync_from(&f);
                 }
                 self.frame = Some(f);
                 true
@@ -156,7 +154,7 @@ impl ViewerApp {
                             Ok(scene) => {
                                 self.controls = Controls::from_scene(&scene);
                                 self.rod = scene.rod.clone();
-                                self.sync_controls = true;
+                                self.equilibria.seed_shipped(&scene.rod);
                                 cmds.push(Command::Reset(Box::new(scene)));
                                 if let Some(v) = self.viewport.as_mut() {
                                     v.request_fit();
@@ -212,7 +210,11 @@ impl ViewerApp {
         }
         egui::CentralPanel::default().show(ui, |ui| {
             match (self.viewport.as_mut(), self.frame.as_ref(), egui_renderer) {
-                (Some(v), Some(f), Some(r)) => v.show(ui, &f.snapshot, &self.view, r),
+                (Some(v), Some(f), Some(r)) => {
+                    let l = &f.loading;
+                    let d_max = l.queue.iter().fold(l.d_target, |a, &b| a.max(b));
+                    v.show(ui, &f.snapshot, &self.view, r, d_max);
+                }
                 _ => {
                     ui.label("no 3-D view");
                 }
@@ -278,7 +280,7 @@ impl ViewerApp {
             return;
         };
         let settings = ViewSettings {
-            camera: Some(view.camera),
+            camera: Some(view.export_camera(rec.size)),
             mesh: view.mesh_options(&self.view),
             legend: true,
             stripes: self.view.stripes,

@@ -6,6 +6,11 @@
 //! that is cached is shown at once; one that is not is requested once it has stayed unchanged
 //! for [`DEBOUNCE`] (so dragging a slider does not queue a trace per pixel). The worker takes
 //! only the newest request waiting in its channel, so a stale request never delays a new one.
+//!
+//! The presets' branches ship with the viewer ([`SHIPPED`], text files in
+//! `src/ui/preset_branches/`, written by [`BranchPlot::to_text`] from the reduced trace and
+//! checked against a fresh one by `tests/ui_equilibria.rs`): [`Equilibria::seed_shipped`]
+//! puts them in the cache, so a preset shows its branches on its first frame.
 
 use crate::equilibrium::{self, BranchSet, ContinuationOptions, SpecialKind};
 use crate::rod::RodParams;
@@ -29,9 +34,26 @@ const KEY_QUANTUM: f64 = 1e-6;
 /// error as text.
 pub type TraceFn = dyn Fn(&RodParams, f64) -> Result<BranchSet, String> + Send + Sync;
 
-/// The tracer the viewer uses: [`equilibrium::trace`] with [`ContinuationOptions::reduced`].
+/// The tracer the viewer refines with: [`equilibrium::trace`] with [`ContinuationOptions::reduced`].
 pub fn reduced_trace(rod: &RodParams, twist_turns: f64) -> Result<BranchSet, String> {
     equilibrium::trace(rod, twist_turns, &ContinuationOptions::reduced())
+        .map(|(set, _)| set)
+        .map_err(|e| e.to_string())
+}
+
+/// A coarser trace than [`reduced_trace`] (half the RK4 steps, twice the sampling
+/// distances), about twice as fast: the viewer shows it first and replaces it by the reduced
+/// trace when that is done. It may miss bifurcation points the reduced trace finds.
+pub fn preview_trace(rod: &RodParams, twist_turns: f64) -> Result<BranchSet, String> {
+    let opts = ContinuationOptions {
+        steps: 100,
+        initial_step: 0.03,
+        max_step: 0.12,
+        d_resolution: 0.08,
+        p_resolution: 0.4,
+        ..ContinuationOptions::reduced()
+    };
+    equilibrium::trace(rod, twist_turns, &opts)
         .map(|(set, _)| set)
         .map_err(|e| e.to_string())
 }
@@ -135,6 +157,73 @@ pub fn branch_plot(set: &BranchSet, p_clip: f64) -> BranchPlot {
     out
 }
 
+impl BranchPlot {
+    /// The plot data as text, one item a line: `run BRANCH STABLE(0|1) d p d p …`,
+    /// `bif d p`, `label NAME d p` (numbers to 7 significant digits).
+    pub fn to_text(&self) -> String {
+        use std::fmt::Write as _;
+        let mut out = String::new();
+        for r in &self.runs {
+            let _ = write!(out, "run {} {}", r.branch, u8::from(r.stable));
+            for [d, p] in &r.points {
+                let _ = write!(out, " {d:.6e} {p:.6e}");
+            }
+            out.push('\n');
+        }
+        for [d, p] in &self.bifurcations {
+            let _ = writeln!(out, "bif {d:.6e} {p:.6e}");
+        }
+        for (name, [d, p]) in &self.labels {
+            let _ = writeln!(out, "label {name} {d:.6e} {p:.6e}");
+        }
+        out
+    }
+
+    /// Parses [`Self::to_text`]'s form; `None` on any malformed line.
+    pub fn from_text(text: &str) -> Option<BranchPlot> {
+        let mut out = BranchPlot::default();
+        let pairs = |words: &[&str]| -> Option<Vec<[f64; 2]>> {
+            if !words.len().is_multiple_of(2) {
+                return None;
+            }
+            words
+                .chunks(2)
+                .map(|c| Some([c[0].parse().ok()?, c[1].parse().ok()?]))
+                .collect()
+        };
+        for line in text.lines().filter(|l| !l.trim().is_empty()) {
+            let words: Vec<&str> = line.split_whitespace().collect();
+            match words.as_slice() {
+                ["run", branch, stable, rest @ ..] => out.runs.push(BranchRun {
+                    branch: branch.parse().ok()?,
+                    stable: match *stable {
+                        "1" => true,
+                        "0" => false,
+                        _ => return None,
+                    },
+                    points: pairs(rest)?,
+                }),
+                ["bif", rest @ ..] => out.bifurcations.push(*pairs(rest)?.first()?),
+                ["label", name, rest @ ..] => {
+                    out.labels
+                        .push(((*name).to_string(), *pairs(rest)?.first()?));
+                }
+                _ => return None,
+            }
+        }
+        Some(out)
+    }
+}
+
+/// The branch plots shipped for the presets' rod (Table 1, `Scene::default().rod`): (twist R
+/// in turns, coupling k_c, the plot's text). R = 0 serves `default`, `fig4`, `fig6` and
+/// `fig8a`; R = 1 `fig7` and `fig8b`; k_c = 0.1 `fig10`.
+pub const SHIPPED: &[(f64, f64, &str)] = &[
+    (0.0, 0.0, include_str!("preset_branches/r0_kc0.txt")),
+    (1.0, 0.0, include_str!("preset_branches/r1_kc0.txt")),
+    (0.0, 0.1, include_str!("preset_branches/r0_kc0.1.txt")),
+];
+
 /// What the overlay has for the live targets.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum BranchStatus {
@@ -167,6 +256,8 @@ struct Job {
 struct Done {
     key: Key,
     generation: u64,
+    /// The last stage's answer (no refinement follows).
+    last: bool,
     result: Result<Arc<BranchPlot>, String>,
 }
 
@@ -193,20 +284,28 @@ impl Default for Equilibria {
 }
 
 impl Equilibria {
-    /// A worker tracing with [`reduced_trace`].
+    /// A worker tracing each request first with [`preview_trace`], then, unless a newer
+    /// request is waiting, with [`reduced_trace`] (which replaces the preview).
     pub fn new() -> Self {
-        Self::with_tracer(Arc::new(reduced_trace))
+        Self::with_stages(vec![Arc::new(preview_trace), Arc::new(reduced_trace)])
     }
 
     /// A worker tracing with `tracer` (tests inject a fake one).
     pub fn with_tracer(tracer: Arc<TraceFn>) -> Self {
+        Self::with_stages(vec![tracer])
+    }
+
+    /// A worker tracing each request with every tracer of `stages` in turn, each answer
+    /// replacing the one before; a newer request waiting ends the refinement. Each stage
+    /// counts as a trace in [`Self::traces_run`].
+    pub fn with_stages(stages: Vec<Arc<TraceFn>>) -> Self {
         let (jobs, job_rx) = mpsc::channel::<Job>();
         let (done_tx, results) = mpsc::channel();
         let traces = Arc::new(AtomicUsize::new(0));
         let count = Arc::clone(&traces);
         let spawned = std::thread::Builder::new()
             .name("equilibria".into())
-            .spawn(move || worker(&job_rx, &done_tx, &*tracer, &count));
+            .spawn(move || worker(&job_rx, &done_tx, &stages, &count));
         if let Err(e) = spawned {
             // The job channel's receiver is gone with the closure, so every request fails
             // with "the equilibrium thread has stopped", shown under the plot.
@@ -222,6 +321,47 @@ impl Equilibria {
             in_flight: None,
             traces,
         }
+    }
+
+    /// Makes `rod` (its coupling ignored) the rod the cache holds branches of; a new rod
+    /// empties the cache and drops answers still coming for the old one.
+    fn set_rod(&mut self, rod: &RodParams) {
+        let base = RodParams {
+            coupling: 0.0,
+            ..rod.clone()
+        };
+        if self.rod.as_ref() != Some(&base) {
+            self.rod = Some(base);
+            self.generation += 1;
+            self.cache.clear();
+            self.in_flight = None;
+        }
+    }
+
+    /// When `rod` (its coupling ignored) is the presets' rod (Table 1), puts the shipped
+    /// branch plots ([`SHIPPED`]) in the cache; returns how many were added.
+    pub fn seed_shipped(&mut self, rod: &RodParams) -> usize {
+        let table1 = RodParams {
+            coupling: 0.0,
+            ..crate::scenario::Scene::default().rod
+        };
+        let base = RodParams {
+            coupling: 0.0,
+            ..rod.clone()
+        };
+        if base != table1 {
+            return 0;
+        }
+        self.set_rod(rod);
+        let mut added = 0;
+        for &(twist, coupling, text) in SHIPPED {
+            if let Some(plot) = BranchPlot::from_text(text) {
+                self.cache
+                    .insert(key_of(twist, coupling), Ok(Arc::new(plot)));
+                added += 1;
+            }
+        }
+        added
     }
 
     /// Number of traces the worker has run (cache hits run none).
@@ -257,22 +397,19 @@ impl Equilibria {
         coupling: f64,
         now: Instant,
     ) -> BranchStatus {
-        let base = RodParams {
-            coupling: 0.0,
-            ..rod.clone()
-        };
-        if self.rod.as_ref() != Some(&base) {
-            self.rod = Some(base);
-            self.generation += 1;
-            self.cache.clear();
-            self.in_flight = None;
-        }
+        self.set_rod(rod);
         while let Ok(done) = self.results.try_recv() {
             if done.generation == self.generation {
-                if self.in_flight == Some(done.key) {
+                if done.last && self.in_flight == Some(done.key) {
                     self.in_flight = None;
                 }
-                self.cache.insert(done.key, done.result);
+                // A failed refinement keeps the preview.
+                let keep = !done.last
+                    || done.result.is_ok()
+                    || !matches!(self.cache.get(&done.key), Some(Ok(_)));
+                if keep {
+                    self.cache.insert(done.key, done.result);
+                }
             }
         }
         let key = key_of(twist_turns, coupling);
@@ -303,27 +440,45 @@ impl Equilibria {
     }
 }
 
-/// The worker: takes the newest job waiting, traces it, sends the plot data back; ends when
-/// the [`Equilibria`] is dropped.
-fn worker(jobs: &Receiver<Job>, done: &Sender<Done>, tracer: &TraceFn, count: &AtomicUsize) {
-    while let Ok(mut job) = jobs.recv() {
+/// The worker: takes the newest job waiting, traces it stage by stage, sends each stage's
+/// plot data back (a newer job waiting ends the stages early); ends when the
+/// [`Equilibria`] is dropped.
+fn worker(jobs: &Receiver<Job>, done: &Sender<Done>, stages: &[Arc<TraceFn>], count: &AtomicUsize) {
+    let mut next = None;
+    loop {
+        let mut job = match next.take() {
+            Some(job) => job,
+            None => match jobs.recv() {
+                Ok(job) => job,
+                Err(_) => return,
+            },
+        };
         while let Ok(newer) = jobs.try_recv() {
             job = newer;
         }
-        count.fetch_add(1, Ordering::Relaxed);
-        // A panicking tracer must not take the thread (and every later request) with it.
-        let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            tracer(&job.rod, job.twist_turns)
-        }))
-        .unwrap_or_else(|_| Err("the equilibrium trace panicked".into()))
-        .map(|set| Arc::new(branch_plot(&set, P_CLIP)));
-        let sent = done.send(Done {
-            key: job.key,
-            generation: job.generation,
-            result,
-        });
-        if sent.is_err() {
-            return;
+        for (i, tracer) in stages.iter().enumerate() {
+            count.fetch_add(1, Ordering::Relaxed);
+            // A panicking tracer must not take the thread (and every later request) with it.
+            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                tracer(&job.rod, job.twist_turns)
+            }))
+            .unwrap_or_else(|_| Err("the equilibrium trace panicked".into()))
+            .map(|set| Arc::new(branch_plot(&set, P_CLIP)));
+            let last = i + 1 == stages.len();
+            let sent = done.send(Done {
+                key: job.key,
+                generation: job.generation,
+                last,
+                result,
+            });
+            if sent.is_err() {
+                return;
+            }
+            if !last && let Ok(newer) = jobs.try_recv() {
+                // A newer request: drop the refinement (the preview stays) and serve it.
+                next = Some(newer);
+                break;
+            }
         }
     }
 }
