@@ -130,6 +130,8 @@ pub struct Simulation {
     projection: ClosureProjection,
     /// Adaptive step attempts rejected so far.
     rejected_steps: u64,
+    /// The bending time L²√(m/A) of the rod (s).
+    bending_time_s: f64,
     /// Fixed steps taken over by adaptive substeps ([`DtMode::Hybrid`]).
     rescued_steps: u64,
 }
@@ -138,6 +140,10 @@ pub struct Simulation {
 /// is a singular point of inextensible kinematics (docs/numerics.md §7): a sweep back, or
 /// a target below this, stops here.
 pub const MIN_D_TARGET: f64 = 2e-3;
+
+/// Length of the backward-Euler step that relaxes the start of adaptive runs, in bending
+/// times L²√(m/A) (–): inertia then weighs 1e-12 of the elastic terms.
+const RELAXATION_SPAN_BENDING_TIMES: f64 = 1e6;
 
 /// The first adaptive step as a fraction of the output interval Δt (–): the controller
 /// grows it within a few steps where the motion allows.
@@ -177,13 +183,20 @@ fn initial_state(scene: &Scene) -> RodState {
 }
 
 impl Simulation {
-    /// Builds the initial state of `scene` (straight rod with R turns, at rest).
+    /// Builds the initial state of `scene` (straight rod with R turns, at rest); with
+    /// adaptive steps the imperfect shape is first moved to the equilibrium between its
+    /// clamps ([`Simulation::relax_start`]).
     pub fn new(scene: &Scene) -> Result<Self, SimError> {
         scene
             .rod
             .validate()
             .map_err(|e| SimError::Scene(e.to_string()))?;
-        Self::from_state(scene, initial_state(scene))
+        let mut sim = Self::from_state(scene, initial_state(scene))?;
+        if scene.numerics.is_adaptive() {
+            sim.relax_start()?;
+            sim.fill_tangents(false);
+        }
+        Ok(sim)
     }
 
     /// Builds `scene` with the rod at rest in the shape of the nodal curvature `kappa`
@@ -283,6 +296,7 @@ impl Simulation {
             ),
             projection: ClosureProjection::new(nodes),
             rejected_steps: 0,
+            bending_time_s: bending_time,
             rescued_steps: 0,
         };
         sim.fill_tangents(false);
@@ -290,6 +304,27 @@ impl Simulation {
         // Euler mode, an equilibrium once the solver finds its force (exactly for R = 0,
         // up to O(ε) for twisted rods).
         Ok(sim)
+    }
+
+    /// The start of adaptive runs: the initial shape is moved to the static equilibrium
+    /// between the clamps where they are ([`RodSolver::relax_to_equilibrium`]) and its far
+    /// end projected onto the moving clamp, so that error-controlled steps do not resolve
+    /// the ringing of a shape that is not in equilibrium (docs/numerics.md §11).
+    fn relax_start(&mut self) -> Result<(), SimError> {
+        let span = RELAXATION_SPAN_BENDING_TIMES * self.bending_time_s;
+        self.solver
+            .relax_to_equilibrium(span)
+            .map_err(SimError::Start)?;
+        self.trial_centerline.reconstruct(
+            self.solver.state().nodes.iter().map(|n| n.k),
+            self.solver.ds(),
+            &Matrix3::identity(),
+            &Vector3::zeros(),
+        );
+        self.project_closure(self.d, self.rotation_turns)
+            .map_err(|closure| SimError::Start(FailureCause::ProjectionFailed { closure }))?;
+        std::mem::swap(&mut self.centerline, &mut self.trial_centerline);
+        Ok(())
     }
 
     fn fill_tangents(&mut self, new: bool) {
@@ -643,8 +678,8 @@ impl Simulation {
                         );
                         // The closure error the step added (the start may carry one from
                         // fixed steps that a rescue takes over; the projection removes it).
-                        let drift = (self.closure_of(&self.trial_centerline, d1, r1)
-                            - self.closure_error())
+                        let drift = (self.closure_across(&self.trial_centerline, d1, r1)
+                            - self.closure_across(&self.centerline, self.d, self.rotation_turns))
                         .max(0.0);
                         let error = self.solver.local_error().max(drift);
                         match self.controller.judge(h, error) {
@@ -712,13 +747,43 @@ impl Simulation {
         let (position, frame) = self.clamp_pose(d, turns);
         let ds = self.solver.ds();
         let length = self.scene.rod.length_m;
+        let free_axis = self.free_axis(&frame);
         let projection = &mut self.projection;
         let line = &mut self.trial_centerline;
         self.solver
             .correct_state(|nodes| {
-                projection.project(nodes, line, ds, length, &position, &frame, PROJECTION_TOL)
+                projection.project(
+                    nodes,
+                    line,
+                    ds,
+                    length,
+                    &position,
+                    &frame,
+                    free_axis.as_ref(),
+                    PROJECTION_TOL,
+                )
             })
             .map(|_| ())
+    }
+
+    /// The axis the moving clamp slides along when it is axially free (its a3, inertial).
+    fn free_axis(&self, clamp_frame: &Matrix3<f64>) -> Option<Vector3<f64>> {
+        self.axial_free
+            .then(|| clamp_frame.row(2).transpose().normalize())
+    }
+
+    /// Closure error of `line` against the clamp at (`d`, `turns`), leaving out the slide
+    /// along a free clamp's axis (what the adaptive steps control and project).
+    fn closure_across(&self, line: &Centerline, d: f64, turns: f64) -> f64 {
+        let (p, frame) = self.clamp_pose(d, turns);
+        match self.free_axis(&frame) {
+            Some(a) => {
+                let end = line.positions[line.positions.len() - 1];
+                let along = a * a.dot(&(p - end));
+                closure_error(line, &(p - along), &frame, self.scene.rod.length_m)
+            }
+            None => closure_error(line, &p, &frame, self.scene.rod.length_m),
+        }
     }
 
     fn after_substep(&mut self, d1: f64, r1: f64) {

@@ -205,3 +205,81 @@ fn step_mode_keys_and_flags_are_read_and_bad_values_named() {
         other => panic!("{other:?}"),
     }
 }
+
+/// Midspan deflection (m, x) of the first-mode release of `scene` after `intervals` output
+/// intervals.
+fn released_midspan(scene: &Scene, intervals: u64) -> (f64, u32) {
+    let mut sim = Simulation::released_in_first_mode(scene, 0.02).expect("scene");
+    let mut substeps = 0;
+    for _ in 0..intervals {
+        substeps += sim.step().unwrap_or_else(|e| panic!("{e}")).substeps;
+    }
+    let mid = sim.centerline().positions.len() / 2;
+    (sim.centerline().positions[mid].x, substeps)
+}
+
+#[test]
+fn the_error_of_adaptive_steps_falls_with_the_tolerance() {
+    // A smooth motion (the first clamped mode released, no fluid), to t = 1 s.
+    let fixed = |dt: f64| {
+        let scene = Scene::free_vibration(0.02, 40, dt, 0.5);
+        released_midspan(&scene, (1.0 / dt).round() as u64).0
+    };
+    let reference = fixed(2.5e-4);
+    let mut errors = Vec::new();
+    for tol in [1e-2, 1e-3, 1e-4] {
+        let mut scene = Scene::free_vibration(0.02, 40, 0.1, 0.5);
+        scene.numerics.dt_mode = DtMode::Adaptive;
+        scene.numerics.error_tol = tol;
+        let (x, substeps) = released_midspan(&scene, 10);
+        let error = (x - reference).abs() / 0.02;
+        println!("tol {tol:.0e}: {substeps} steps, midspan error {error:.3e} of the amplitude");
+        errors.push((tol, error, substeps));
+    }
+    // A local error of C h³ per step held at the tolerance gives steps h ∝ tol^(1/3) and a
+    // global error ∝ tol^(2/3) for this second-order scheme. Measured: 8.8e-3, 2.1e-3,
+    // 3.2e-4 of the amplitude in 32, 71, 193 steps (slopes 0.63 and 0.80).
+    for pair in errors.windows(2) {
+        let ((tol0, e0, n0), (tol1, e1, n1)) = (pair[0], pair[1]);
+        let slope = (e0 / e1).log10() / (tol0 / tol1).log10();
+        let steps_ratio = f64::from(n1) / f64::from(n0);
+        assert!((0.5..0.95).contains(&slope), "error ∝ tol^{slope:.2}");
+        assert!(
+            (1.7..3.5).contains(&steps_ratio),
+            "steps × {steps_ratio:.2} per decade"
+        );
+    }
+    // At the default tolerance the error is that of fixed steps of similar number.
+    let fixed_error = (fixed(1e-2) - reference).abs() / 0.02;
+    println!("fixed Δt = 1e-2 (100 steps): error {fixed_error:.3e}");
+    assert!(errors[1].1 < 4.0 * fixed_error && errors[1].2 < 100);
+}
+
+#[test]
+fn adaptive_runs_start_from_the_equilibrium_between_the_clamps() {
+    let mut scene = Scene::default();
+    scene.numerics.dt_mode = DtMode::Adaptive;
+    scene.disturbance.kind = hockle::rod::DisturbanceKind::None;
+    let mut sim = Simulation::new(&scene).expect("scene");
+    // The imperfection relaxed to the Euler-buckled rod: P at the Euler load (−1 in units of
+    // 4π²A/L²; the box scheme's own load is 6.6e-4 below it at N = 100), at rest, closed.
+    let p0 = sim.observables().end_tension;
+    assert!((p0 + 1.0).abs() < 1e-3, "P = {p0}");
+    assert!(sim.solver().state().nodes.iter().all(|n| n.v.norm() == 0.0));
+    assert!(sim.closure_error() < 1e-12, "{:e}", sim.closure_error());
+    // The clamp then starts: a near-straight inextensible rod shortened from rest needs a
+    // lateral acceleration ~ d̈L/ε, which the axial force supplies (P = −2.5 after 0.1 s
+    // here, −3.1 with fixed steps from the unrelaxed shape), the same physics either way.
+    let report = sim.step().expect("step");
+    println!(
+        "first Δt: {} substeps, P = {}",
+        report.substeps,
+        sim.observables().end_tension
+    );
+    assert!(sim.closure_error() < 1e-9);
+    // Fixed steps start from the unrelaxed shape, whose force is not yet solved for.
+    let mut fixed = Scene::default();
+    fixed.numerics.dt_mode = DtMode::Fixed;
+    let f = Simulation::new(&fixed).expect("scene");
+    assert_eq!(f.observables().end_tension, 0.0);
+}

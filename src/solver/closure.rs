@@ -55,8 +55,9 @@ impl ClosureProjection {
     /// rod reconstructed from the fixed clamp at the origin meets the pose (`position`,
     /// `frame`: `body_from_inertial`) to a closure error below `tol` (–). `line` must hold
     /// the reconstruction of `nodes` on entry and holds that of the corrected curvature on
-    /// return. Returns the closure error left, or `Err` with it if the iterations did not
-    /// bring it below `tol`.
+    /// return. With `free_axis` (a unit vector, inertial) the end may slide along it: the
+    /// position is then matched across that axis only (an axially free clamp). Returns the
+    /// closure error left, or `Err` with it if the iterations did not bring it below `tol`.
     #[allow(clippy::too_many_arguments)]
     pub fn project(
         &mut self,
@@ -66,17 +67,32 @@ impl ClosureProjection {
         length_m: f64,
         position: &Vector3<f64>,
         frame: &Matrix3<f64>,
+        free_axis: Option<&Vector3<f64>>,
         tol: f64,
     ) -> Result<f64, f64> {
         let last = nodes.len() - 1;
-        let mut error = closure_error(line, position, frame, length_m);
+        // Across a free axis only: its component is taken out of the error and the rows.
+        let across = match free_axis {
+            Some(a) => Matrix3::identity() - a * a.transpose(),
+            None => Matrix3::identity(),
+        };
+        let measure = |line: &Centerline| match free_axis {
+            Some(_) => {
+                let end = line.positions[last];
+                let target = end + across * (position - end);
+                closure_error(line, &target, frame, length_m)
+            }
+            None => closure_error(line, position, frame, length_m),
+        };
+        let mut error = measure(line);
         for _ in 0..MAX_ITERATIONS {
             if error < tol {
                 return Ok(error);
             }
             let end = line.positions[last];
             let mut e = Vector6::zeros();
-            e.fixed_rows_mut::<3>(0).copy_from(&(position - end));
+            e.fixed_rows_mut::<3>(0)
+                .copy_from(&(across * (position - end)));
             e.fixed_rows_mut::<3>(3)
                 .copy_from(&log_so3(&(frame.transpose() * line.frames[last])));
             for (i, jac) in self.interval_jacobians.iter_mut().enumerate() {
@@ -89,6 +105,13 @@ impl ClosureProjection {
                 jac.fixed_view_mut::<3, 3>(3, 0).copy_from(&turn);
             }
             let mut normal = Matrix6::zeros();
+            if let Some(a) = free_axis {
+                // The removed row's place on the diagonal, so that the system stays regular;
+                // its right-hand side is zero, so it changes nothing.
+                normal
+                    .fixed_view_mut::<3, 3>(0, 0)
+                    .copy_from(&(a * a.transpose()));
+            }
             for (j, jac) in self.node_jacobians.iter_mut().enumerate() {
                 let left = j.checked_sub(1).map(|i| self.interval_jacobians[i]);
                 let right = self.interval_jacobians.get(j).copied();
@@ -109,7 +132,7 @@ impl ClosureProjection {
                 &Matrix3::identity(),
                 &Vector3::zeros(),
             );
-            let next = closure_error(line, position, frame, length_m);
+            let next = measure(line);
             if !(next.is_finite()) {
                 return Err(next);
             }
@@ -158,6 +181,7 @@ mod tests {
                 1.0,
                 &target_position,
                 &target_frame,
+                None,
                 1e-13,
             )
             .expect("converges");

@@ -428,6 +428,13 @@ fn full_newton(
             }
             lambda *= 0.5;
             if lambda < 1e-8 {
+                if rnorm < STALL_RESIDUAL * tol {
+                    // The residual is at round-off: the iterate solves the step, only a
+                    // near-singular matrix makes the update large (a rod at rest in
+                    // equilibrium near its buckling load, whose amplitude only the
+                    // second-order shortening fixes).
+                    return Ok(*iterations);
+                }
                 return Err(FailureCause::Stalled { residual: rnorm });
             }
         }
@@ -444,6 +451,10 @@ fn full_newton(
         rnorm = two_norm(&w.res);
     }
 }
+
+/// A line search that finds no decrease from a scaled residual below this multiple of
+/// `newton_tol` has converged: the residual is at round-off (–).
+const STALL_RESIDUAL: f64 = 100.0;
 
 /// Largest Newton update taken at once, in scaled units (see [`Scales`]).
 const MAX_UPDATE: f64 = 1e3;
@@ -820,6 +831,49 @@ impl RodSolver {
             self.level.time_s = 0.0;
         }
         result.map(|_| ())
+    }
+
+    /// Moves the state at rest to a static equilibrium between its clamps held where they
+    /// are: one backward-Euler step (α_f = α_m = γ = 1) so long (`span_s`, s) that the
+    /// inertia and drag terms, O(1/h) and O(1/h²) of the shape change, vanish against the
+    /// elastic ones, leaving the static rows (docs/numerics.md §11). The rates, the force
+    /// history and the time are then reset (the rod at rest in equilibrium at t = 0, with
+    /// the step's force); the velocities are set to zero. On failure the state is unchanged.
+    pub fn relax_to_equilibrium(&mut self, span_s: f64) -> Result<u32, FailureCause> {
+        let saved_alpha = self.alpha;
+        self.save_level();
+        self.alpha = GeneralizedAlpha {
+            alpha_f: 1.0,
+            alpha_m: 1.0,
+            gamma: 1.0,
+        };
+        let estimate = self.estimate_error;
+        self.estimate_error = false;
+        let result = self.advance(span_s, &ClampMotion::default());
+        self.alpha = saved_alpha;
+        self.estimate_error = estimate;
+        self.work.factored_for = None;
+        match result {
+            Ok(iterations) => {
+                let relaxed = self.level.state.clone();
+                self.restore_level();
+                for (node, r) in self.level.state.nodes.iter_mut().zip(&relaxed.nodes) {
+                    *node = NodeState {
+                        v: Vector3::zeros(),
+                        w: Vector3::zeros(),
+                        k: r.k,
+                        f: r.f,
+                    };
+                }
+                let level = Level::at_rest(self.level.state.clone());
+                self.level.copy_from(&level);
+                Ok(iterations)
+            }
+            Err(cause) => {
+                self.restore_level();
+                Err(cause)
+            }
+        }
     }
 
     /// Takes the converged unknowns in `x` as the new time level.
