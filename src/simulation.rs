@@ -90,6 +90,23 @@ pub struct StepReport {
     pub substeps: u32,
 }
 
+/// What a step changes besides the solver's level, saved at the start of a hybrid step whose
+/// first attempt failed, to go back to when its halvings fail too (copied without
+/// allocating).
+struct StepStart {
+    centerline: Centerline,
+    tangents: Vec<Vector3<f64>>,
+    tangent_derivs: Vec<Vector3<f64>>,
+    d: f64,
+    rotation_turns: f64,
+    clamp_speed: f64,
+    writhe: f64,
+    direction: SweepDirection,
+    d_target: f64,
+    queue_len: usize,
+    rng: ChaCha8Rng,
+}
+
 /// A rod being simulated.
 pub struct Simulation {
     scene: Scene,
@@ -134,6 +151,13 @@ pub struct Simulation {
     bending_time_s: f64,
     /// Fixed steps taken over by adaptive substeps ([`DtMode::Hybrid`]).
     rescued_steps: u64,
+    /// The start of the current hybrid step, once its first attempt has failed.
+    step_start: StepStart,
+    /// Adaptive substeps are being taken: no Baumgarte term (they project instead).
+    adaptive_substeps: bool,
+    /// The substep a hybrid step starts with (s): Δt, or after hard steps the last one that
+    /// worked, doubled at each step that needs no halving.
+    hybrid_substep: f64,
 }
 
 /// Smallest end shortening the clamp is driven to (normalized). The straight rod, d → 0,
@@ -298,6 +322,21 @@ impl Simulation {
             rejected_steps: 0,
             bending_time_s: bending_time,
             rescued_steps: 0,
+            step_start: StepStart {
+                centerline: Centerline::with_nodes(nodes),
+                tangents: vec![Vector3::zeros(); nodes],
+                tangent_derivs: vec![Vector3::zeros(); nodes],
+                d: d_initial,
+                rotation_turns: spec.twist_turns,
+                clamp_speed: 0.0,
+                writhe: 0.0,
+                direction: SweepDirection::Up,
+                d_target: spec.d_end,
+                queue_len: 0,
+                rng: ChaCha8Rng::seed_from_u64(scene.disturbance.seed),
+            },
+            adaptive_substeps: false,
+            hybrid_substep: scene.numerics.dt_s,
         };
         sim.fill_tangents(false);
         // The zero history of a rod at rest is consistent: the imperfection is the first
@@ -397,26 +436,20 @@ impl Simulation {
         let mut angular_velocity =
             Vector3::new(0.0, 0.0, 2.0 * PI * (r1 - self.rotation_turns) / h);
         // Closure correction toward the clamp pose at the current level.
-        // Adaptive steps project the far end onto the clamp instead. The hybrid mode keeps the
-        // correction but spreads it over the scene's Δt whatever the substep, so that neither
-        // halved substeps nor the adaptive ones that take over impose large corrective
-        // velocities (docs/numerics.md §11).
-        let (gain, horizon) = match self.scene.numerics.dt_mode {
-            DtMode::Fixed => (self.scene.numerics.closure_gain, h),
-            DtMode::Hybrid => (
-                self.scene.numerics.closure_gain,
-                self.scene.numerics.dt_s.max(h),
-            ),
-            DtMode::Adaptive => (0.0, h),
+        // Adaptive steps project the far end onto the clamp instead.
+        let gain = if self.adaptive_substeps {
+            0.0
+        } else {
+            self.scene.numerics.closure_gain
         };
         if gain > 0.0 {
             let last = self.centerline.positions.len() - 1;
             let (p_c, frame_c) = self.clamp_pose(self.d, self.rotation_turns);
             let end_frame = self.centerline.frames[last];
             let e_p = p_c - self.centerline.positions[last];
-            velocity += end_frame * e_p * (gain / horizon);
+            velocity += end_frame * e_p * (gain / h);
             let e_r = -log_so3(&(frame_c * end_frame.transpose()));
-            angular_velocity += e_r * (gain / horizon);
+            angular_velocity += e_r * (gain / h);
         }
         (
             d1,
@@ -529,9 +562,17 @@ impl Simulation {
         let start_time = self.solver.time();
         let dt = self.scene.numerics.dt_s;
         let max_halvings = self.scene.numerics.max_halvings;
+        let hybrid = self.scene.numerics.dt_mode == DtMode::Hybrid;
         let mut remaining = dt;
-        let mut h = dt;
+        // Hybrid steps start from the substep the last step could take (doubled), so that a
+        // run of hard steps does not fail its way down the halvings every time.
+        let mut h = if hybrid {
+            self.hybrid_substep.min(dt)
+        } else {
+            dt
+        };
         let mut halvings = 0;
+        let mut failed = false;
         let mut iters = 0;
         let mut substeps = 0;
         while remaining > 1e-12 * dt {
@@ -568,8 +609,15 @@ impl Simulation {
                     self.after_substep(d1, r1);
                 }
                 Err(cause) => {
-                    if halvings >= max_halvings && self.scene.numerics.dt_mode == DtMode::Hybrid {
-                        // Error-controlled substeps take over from where the halvings got.
+                    failed = true;
+                    if hybrid && halvings == 0 {
+                        // Nothing of the step is accepted yet: this is its start.
+                        self.save_step_start();
+                    }
+                    if halvings >= max_halvings && hybrid {
+                        // Error-controlled substeps take the whole step over, from its start
+                        // (the halved substeps leave Baumgarte velocities ~ e·gain/h behind).
+                        self.restore_step_start();
                         self.rescued_steps += 1;
                         self.controller.restart_from(h);
                         let target = start_time + dt;
@@ -580,7 +628,7 @@ impl Simulation {
                         return Ok(StepReport {
                             t: report.t,
                             newton_iters: iters + report.newton_iters,
-                            substeps: substeps + report.substeps,
+                            substeps: report.substeps,
                         });
                     }
                     if halvings >= max_halvings {
@@ -601,11 +649,60 @@ impl Simulation {
         }
         self.steps += 1;
         self.last_iters = iters;
+        if hybrid {
+            self.hybrid_substep = if failed { h } else { (2.0 * h).min(dt) };
+        }
         Ok(StepReport {
             t: self.solver.time(),
             newton_iters: iters,
             substeps,
         })
+    }
+
+    /// Saves what a step changes (the solver's level, the reconstruction, the clamp and the
+    /// writhe bookkeeping, the loading queue, the disturbance's generator), without
+    /// allocating.
+    fn save_step_start(&mut self) {
+        self.solver.save_step_start();
+        let s = &mut self.step_start;
+        s.centerline.frames.copy_from_slice(&self.centerline.frames);
+        s.centerline
+            .positions
+            .copy_from_slice(&self.centerline.positions);
+        s.tangents.copy_from_slice(&self.tangents);
+        s.tangent_derivs.copy_from_slice(&self.tangent_derivs);
+        s.d = self.d;
+        s.rotation_turns = self.rotation_turns;
+        s.clamp_speed = self.clamp_speed;
+        s.writhe = self.writhe;
+        s.direction = self.direction;
+        s.d_target = self.loading.d_target;
+        s.queue_len = self.loading.queue.len();
+        s.rng = self.rng.clone();
+    }
+
+    /// Returns to what [`Simulation::save_step_start`] saved. A target the step took from
+    /// the loading queue goes back to its front.
+    fn restore_step_start(&mut self) {
+        self.solver.restore_step_start();
+        let s = &self.step_start;
+        self.centerline.frames.copy_from_slice(&s.centerline.frames);
+        self.centerline
+            .positions
+            .copy_from_slice(&s.centerline.positions);
+        self.tangents.copy_from_slice(&s.tangents);
+        self.tangent_derivs.copy_from_slice(&s.tangent_derivs);
+        self.d = s.d;
+        self.rotation_turns = s.rotation_turns;
+        self.clamp_speed = s.clamp_speed;
+        self.writhe = s.writhe;
+        self.direction = s.direction;
+        while self.loading.queue.len() < s.queue_len {
+            self.loading.queue.insert(0, self.loading.d_target);
+            self.loading.d_target = s.d_target;
+        }
+        self.loading.d_target = s.d_target;
+        self.rng = s.rng.clone();
     }
 
     /// Advances to time `target_s` by error-controlled steps (docs/numerics.md §11): each
@@ -626,7 +723,9 @@ impl Simulation {
         step: u64,
     ) -> Result<StepReport, SimError> {
         self.solver.set_adaptive(true);
+        self.adaptive_substeps = true;
         let result = self.adaptive_substeps(target_s, start_time, step);
+        self.adaptive_substeps = false;
         self.solver.set_adaptive(self.scene.numerics.is_adaptive());
         result
     }

@@ -95,6 +95,8 @@ pub struct RodSolver {
     level: Level,
     /// A saved level to return to when a converged step is rejected by the caller.
     backup: Level,
+    /// A second saved level: the start of a whole step of the caller's.
+    step_start: Level,
     /// Local error estimate of the last step (when estimated; NaN before the first).
     local_error: f64,
     /// Whether steps estimate their local error (adaptive steps).
@@ -540,6 +542,7 @@ impl RodSolver {
             alpha: GeneralizedAlpha::new(numerics.rho_inf),
             scales,
             backup: level.clone(),
+            step_start: level.clone(),
             level,
             local_error: f64::NAN,
             estimate_error: numerics.is_adaptive(),
@@ -928,6 +931,17 @@ impl RodSolver {
     /// Returns to the level saved by [`RodSolver::save_level`] (undoes accepted steps).
     pub fn restore_level(&mut self) {
         self.level.copy_from(&self.backup);
+    }
+
+    /// Saves the current level as the start of a caller's step (no allocation), apart from
+    /// [`RodSolver::save_level`]'s, to come back to with [`RodSolver::restore_step_start`].
+    pub fn save_step_start(&mut self) {
+        self.step_start.copy_from(&self.level);
+    }
+
+    /// Returns to the level saved by [`RodSolver::save_step_start`].
+    pub fn restore_step_start(&mut self) {
+        self.level.copy_from(&self.step_start);
     }
 
     /// The current level with its history.
