@@ -166,8 +166,10 @@ pub struct Simulation {
 pub const MIN_D_TARGET: f64 = 2e-3;
 
 /// Length of the backward-Euler step that relaxes the start of adaptive runs, in bending
-/// times L²√(m/A) (–): inertia then weighs 1e-12 of the elastic terms.
-const RELAXATION_SPAN_BENDING_TIMES: f64 = 1e6;
+/// times L²√(m/A) (–): inertia then weighs ~1e-6 of the elastic terms (a longer step leaves
+/// Newton stalling at a scaled residual of ~1e-6 with tension–torsion coupling: the rate
+/// unknowns ~ 1/h make the matrix ill-conditioned).
+const RELAXATION_SPAN_BENDING_TIMES: f64 = 1e3;
 
 /// The first adaptive step as a fraction of the output interval Δt (–): the controller
 /// grows it within a few steps where the motion allows.
@@ -618,6 +620,14 @@ impl Simulation {
                         // Error-controlled substeps take the whole step over, from its start
                         // (the halved substeps leave Baumgarte velocities ~ e·gain/h behind).
                         self.restore_step_start();
+                        if self.steps == 0 && self.solver.time() == 0.0 {
+                            // The first step from the imperfect shape at rest: its force is
+                            // not yet solved for, which error-controlled substeps cannot
+                            // absorb (with tension–torsion coupling the twist would have to
+                            // jump with it); they start from the equilibrium instead.
+                            self.relax_start()?;
+                            self.fill_tangents(false);
+                        }
                         self.rescued_steps += 1;
                         self.controller.restart_from(h);
                         let target = start_time + dt;

@@ -454,6 +454,9 @@ fn full_newton(
     }
 }
 
+/// Newton iterations allowed to the relaxation of a start to equilibrium.
+const RELAXATION_ITERATIONS: u32 = 200;
+
 /// A line search that finds no decrease from a scaled residual below this multiple of
 /// `newton_tol` has converged: the residual is at round-off (–).
 const STALL_RESIDUAL: f64 = 100.0;
@@ -852,7 +855,11 @@ impl RodSolver {
         };
         let estimate = self.estimate_error;
         self.estimate_error = false;
+        // Near the buckling load the matrix is nearly singular and Newton converges slowly.
+        let iterations = self.numerics.max_newton_iters;
+        self.numerics.max_newton_iters = iterations.max(RELAXATION_ITERATIONS);
         let result = self.advance(span_s, &ClampMotion::default());
+        self.numerics.max_newton_iters = iterations;
         self.alpha = saved_alpha;
         self.estimate_error = estimate;
         self.work.factored_for = None;
