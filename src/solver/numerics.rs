@@ -130,7 +130,7 @@ impl Default for Numerics {
             dt_min_s: 1e-9,
             dt_max_s: 1.0,
             error_tol: 1e-3,
-            max_substeps: 20_000,
+            max_substeps: 5_000,
             rho_inf: 0.5,
             newton_tol: 1e-10,
             max_newton_iters: 25,
