@@ -27,8 +27,10 @@
 //!   speed of the kept LU factors as a ratio of wall times measured in the same run. The
 //!   Fig. 7 protocol is run four times, each adding one step of the speed work: `fresh`
 //!   (fresh Jacobians, banded LU, linear predictor), `reuse` (kept factors), `predictor`
-//!   (the quadratic predictor), `block` (the block LU: today's default), and once more
-//!   with a 100× looser Newton tolerance (`tol=1e-8`).
+//!   (the quadratic predictor), `block` (the block LU: today's default), once more
+//!   with a 100× looser Newton tolerance (`tol=1e-8`), and with the default block LU in the
+//!   other step modes: `hybrid` (the same run as `block` where no step fails) and
+//!   `adaptive` (error-controlled steps, exact closure; docs/numerics.md §11).
 //!
 //! The observed order between successive refinements of one sweep is
 //! ln(e₁/e₂)/ln(h₁/h₂), h the refined step (Δs or Δt). The results go to a table on
@@ -40,7 +42,7 @@ use crate::observe;
 use crate::rod::DisturbanceKind;
 use crate::scenario::{Scene, SceneError};
 use crate::simulation::{SimError, Simulation};
-use crate::solver::{LinearSolver, Numerics};
+use crate::solver::{DtMode, LinearSolver, Numerics};
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::Vector3;
@@ -447,19 +449,23 @@ struct Fig7Settings {
     linear_solver: LinearSolver,
     /// `numerics.newton_tol`.
     newton_tol: f64,
+    /// `numerics.dt_mode`.
+    dt_mode: DtMode,
 }
 
 /// The Fig. 7 rows, each adding one change to the one before: fresh Jacobians and the
 /// banded LU; kept factors (chord iterations); the quadratic predictor; the block LU (all
 /// at the default Newton tolerance 1e-10); then the block LU at a 100× looser tolerance,
-/// the cost of the last digits.
-const FIG7_SETTINGS: [Fig7Settings; 5] = [
+/// the cost of the last digits; then the default block LU with hybrid steps (the same run
+/// where no step fails) and with adaptive steps (docs/numerics.md §11).
+const FIG7_SETTINGS: [Fig7Settings; 7] = [
     Fig7Settings {
         sweep: "fresh",
         reuse: false,
         quadratic: false,
         linear_solver: LinearSolver::Banded,
         newton_tol: 1e-10,
+        dt_mode: DtMode::Fixed,
     },
     Fig7Settings {
         sweep: "reuse",
@@ -467,6 +473,7 @@ const FIG7_SETTINGS: [Fig7Settings; 5] = [
         quadratic: false,
         linear_solver: LinearSolver::Banded,
         newton_tol: 1e-10,
+        dt_mode: DtMode::Fixed,
     },
     Fig7Settings {
         sweep: "predictor",
@@ -474,6 +481,7 @@ const FIG7_SETTINGS: [Fig7Settings; 5] = [
         quadratic: true,
         linear_solver: LinearSolver::Banded,
         newton_tol: 1e-10,
+        dt_mode: DtMode::Fixed,
     },
     Fig7Settings {
         sweep: "block",
@@ -481,6 +489,7 @@ const FIG7_SETTINGS: [Fig7Settings; 5] = [
         quadratic: true,
         linear_solver: LinearSolver::Block,
         newton_tol: 1e-10,
+        dt_mode: DtMode::Fixed,
     },
     Fig7Settings {
         sweep: "tol=1e-8",
@@ -488,13 +497,30 @@ const FIG7_SETTINGS: [Fig7Settings; 5] = [
         quadratic: true,
         linear_solver: LinearSolver::Block,
         newton_tol: 1e-8,
+        dt_mode: DtMode::Fixed,
+    },
+    Fig7Settings {
+        sweep: "hybrid",
+        reuse: true,
+        quadratic: true,
+        linear_solver: LinearSolver::Block,
+        newton_tol: 1e-10,
+        dt_mode: DtMode::Hybrid,
+    },
+    Fig7Settings {
+        sweep: "adaptive",
+        reuse: true,
+        quadratic: true,
+        linear_solver: LinearSolver::Block,
+        newton_tol: 1e-10,
+        dt_mode: DtMode::Adaptive,
     },
 ];
 
 /// The Fig. 7 protocol (preset `fig7`, d up to 1.9 and back); error = max closure error.
 fn fig7(settings: Fig7Settings) -> Result<Record, BenchError> {
     let mut scene = Scene::preset("fig7")?;
-    scene.numerics.dt_mode = crate::solver::DtMode::Fixed;
+    scene.numerics.dt_mode = settings.dt_mode;
     scene.loading.d_end = 1.9;
     scene.loading.return_sweep = true;
     scene.numerics.reuse_factors = settings.reuse;
@@ -514,8 +540,9 @@ fn fig7(settings: Fig7Settings) -> Result<Record, BenchError> {
     rec.error = worst;
     let stats = sim.solver().stats();
     rec.note = format!(
-        "P_end {:.9}; newton_tol {:e}; predictor {}; {} LU; {:.2} iterations/step; {} factorizations",
+        "P_end {:.9}; {} steps; newton_tol {:e}; predictor {}; {} LU; {:.2} iterations/step; {} factorizations; {} rejected, {} rescued",
         sim.observables().end_tension,
+        settings.dt_mode.name(),
         settings.newton_tol,
         if settings.quadratic {
             "quadratic"
@@ -524,7 +551,9 @@ fn fig7(settings: Fig7Settings) -> Result<Record, BenchError> {
         },
         settings.linear_solver.name(),
         stats.iterations as f64 / rec.steps.max(1) as f64,
-        stats.factorizations
+        stats.factorizations,
+        sim.rejected_steps(),
+        sim.rescued_steps()
     );
     Ok(rec)
 }
@@ -534,7 +563,7 @@ fn fig7(settings: Fig7Settings) -> Result<Record, BenchError> {
 pub fn fig7_summary(records: &[Record]) -> Option<String> {
     let rows: Vec<&Record> = FIG7_SETTINGS
         .iter()
-        .filter(|s| s.newton_tol == Numerics::default().newton_tol)
+        .filter(|s| s.newton_tol == Numerics::default().newton_tol && s.dt_mode == DtMode::Fixed)
         .filter_map(|s| {
             records
                 .iter()
