@@ -620,19 +620,38 @@ impl Simulation {
                         // Error-controlled substeps take the whole step over, from its start
                         // (the halved substeps leave Baumgarte velocities ~ e·gain/h behind).
                         self.restore_step_start();
-                        if self.steps == 0 && self.solver.time() == 0.0 {
-                            // The first step from the imperfect shape at rest: its force is
-                            // not yet solved for, which error-controlled substeps cannot
-                            // absorb (with tension–torsion coupling the twist would have to
-                            // jump with it); they start from the equilibrium instead.
-                            self.relax_start()?;
-                            self.fill_tangents(false);
-                        }
+                        // The first step from the imperfect shape at rest: its force is not
+                        // yet solved for, which error-controlled substeps cannot absorb
+                        // (with tension–torsion coupling the twist would have to jump with
+                        // it); they start from the equilibrium instead, if it is found.
+                        let relaxed = self.steps == 0
+                            && self.solver.time() == 0.0
+                            && match self.relax_start() {
+                                Ok(()) => {
+                                    self.fill_tangents(false);
+                                    true
+                                }
+                                Err(_) => {
+                                    self.restore_step_start();
+                                    false
+                                }
+                            };
                         self.rescued_steps += 1;
                         self.controller.restart_from(h);
                         let target = start_time + dt;
-                        let rescue = self.advance_adaptive_from(target, start_time, self.steps + 1);
-                        let report = rescue?;
+                        let report =
+                            match self.advance_adaptive_from(target, start_time, self.steps + 1) {
+                                Ok(report) => report,
+                                Err(SimError::Solver(failure))
+                                    if relaxed && failure.kept_time_s == start_time =>
+                                {
+                                    // Nothing accepted: the last good state is the shape as
+                                    // it was, not its relaxation.
+                                    self.restore_step_start();
+                                    return Err(SimError::Solver(failure));
+                                }
+                                Err(e) => return Err(e),
+                            };
                         self.steps += 1;
                         self.last_iters = iters + report.newton_iters;
                         return Ok(StepReport {
