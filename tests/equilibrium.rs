@@ -539,3 +539,178 @@ fn anisotropic_rod_buckles_about_its_weak_axis_as_a_scaled_elastica() {
     println!("anisotropic weak-axis branch vs scaled elastica: {worst:.2e}");
     assert!(worst < 1e-6, "{worst:e}");
 }
+
+/// Jacobi's elliptic functions (sn, cn, dn)(u | m) by the arithmetic–geometric mean
+/// (Abramowitz & Stegun 16.4): descending Landen transformations to the amplitude.
+fn jacobi_sn_cn_dn(u: f64, m: f64) -> (f64, f64, f64) {
+    let (mut a, mut c) = (vec![1.0_f64], vec![m.sqrt()]);
+    let mut b = (1.0 - m).sqrt();
+    while c[c.len() - 1].abs() > 1e-16 && a.len() < 40 {
+        let an = a[a.len() - 1];
+        a.push(0.5 * (an + b));
+        c.push(0.5 * (an - b));
+        b = (an * b).sqrt();
+    }
+    let n = a.len() - 1;
+    let mut phi = 2f64.powi(n as i32) * a[n] * u;
+    for j in (1..=n).rev() {
+        phi = 0.5 * (phi + (c[j] / a[j] * phi.sin()).asin());
+    }
+    let sn = phi.sin();
+    (sn, phi.cos(), (1.0 - m * sn * sn).sqrt())
+}
+
+/// The out-of-plane Jacobi fields of the clamped elastica (mode 1, R = 0) of modulus `k`,
+/// integrated independently of the solver: the base state in closed form (L = A = 1, load
+/// λ² with λ = 4K(k); tangent angle ψ with sin(ψ/2) = k sn(λs), ψ' = 2kλ cn(λs),
+/// x(s) = (2k/λ)(1 − cn(λs)); z(s) = ∫cos ψ as a quadrature), and the linearization of
+/// eq. 6–7 and the constitutive law restricted to out-of-plane variations — the
+/// displacement δy normal to the plane, the body rotations θ1 (about a1, in the plane) and
+/// θ3 (twist):
+///
+/// δy' = −θ1, θ1' = δq1 − κθ3, θ3' = δq3/C + κθ1,
+/// δq1 = κθ3 + δMx cos ψ − δMz sin ψ, δq3 = −κθ1 + δMx sin ψ + δMz cos ψ,
+/// δMx = δM0x + λ²δy + δFy z, δMz = δM0z − δFy x,
+///
+/// driven by the three out-of-plane clamp unknowns (δM0x, δM0z, δFy) from zero at s = 0.
+/// Classical RK4 with `steps` steps. Returns the end values, rows (δy, θ1, θ3) × columns
+/// (δM0x, δM0z, δFy), and z(L).
+fn out_of_plane_end(k: f64, c_over_a: f64, steps: usize) -> ([[f64; 3]; 3], f64) {
+    let m = k * k;
+    let lam = 4.0 * analytic::elliptic_k(m);
+    let rhs = |s: f64, y: &[f64; 10]| {
+        let (sn, cn, dn) = jacobi_sn_cn_dn(lam * s, m);
+        let (sp, cp) = (2.0 * k * sn * dn, 1.0 - 2.0 * m * sn * sn);
+        let (kap, x, z) = (2.0 * k * lam * cn, 2.0 * k / lam * (1.0 - cn), y[0]);
+        let mut dy = [0.0; 10];
+        dy[0] = cp;
+        for col in 0..3 {
+            let o = 1 + 3 * col;
+            let (dyy, t1, t3) = (y[o], y[o + 1], y[o + 2]);
+            let u = [
+                f64::from(col == 0),
+                f64::from(col == 1),
+                f64::from(col == 2),
+            ];
+            let dmx = u[0] + lam * lam * dyy + u[2] * z;
+            let dmz = u[1] - u[2] * x;
+            let dq1 = kap * t3 + dmx * cp - dmz * sp;
+            let dq3 = -kap * t1 + dmx * sp + dmz * cp;
+            dy[o] = -t1;
+            dy[o + 1] = dq1 - kap * t3;
+            dy[o + 2] = dq3 / c_over_a + kap * t1;
+        }
+        dy
+    };
+    let h = 1.0 / steps as f64;
+    let axpy = |y: &[f64; 10], k: &[f64; 10], f: f64| std::array::from_fn(|i| y[i] + f * k[i]);
+    let mut y = [0.0; 10];
+    for i in 0..steps {
+        let s = i as f64 * h;
+        let k1 = rhs(s, &y);
+        let k2 = rhs(s + 0.5 * h, &axpy(&y, &k1, 0.5 * h));
+        let k3 = rhs(s + 0.5 * h, &axpy(&y, &k2, 0.5 * h));
+        let k4 = rhs(s + h, &axpy(&y, &k3, h));
+        for j in 0..10 {
+            y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+    }
+    (
+        std::array::from_fn(|r| std::array::from_fn(|c| y[1 + 3 * c + r])),
+        y[0],
+    )
+}
+
+/// The R = 0 out-of-plane bifurcation of the elastica from its linearized problem: the
+/// modulus where a Jacobi field other than the rotation meets the clamp. The rotation is the
+/// δM0x column (δM0 = e3 × M0 with M0 along the plane's normal), which vanishes at s = L for
+/// every k; so does the θ1 row (D(L) is singular from the left as well, for every k), so
+/// the condition is that the (δy, θ3) × (δM0z, δFy) block be singular, found by bisection
+/// in k. Returns (k, the end matrix there, z(L)).
+fn out_of_plane_bifurcation(c_over_a: f64, steps: usize) -> (f64, [[f64; 3]; 3], f64) {
+    let g = |k: f64| {
+        let (e, _) = out_of_plane_end(k, c_over_a, steps);
+        e[0][1] * e[2][2] - e[0][2] * e[2][1]
+    };
+    let (mut lo, mut hi) = (0.6, 0.8);
+    let g_lo = g(lo);
+    assert!(
+        g_lo * g(hi) < 0.0,
+        "one bifurcation between k = 0.6 and 0.8"
+    );
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid).signum() == g_lo.signum() {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let (e, z) = out_of_plane_end(lo, c_over_a, steps);
+    (lo, e, z)
+}
+
+#[test]
+fn r0_bifurcation_matches_the_linearized_out_of_plane_problem_of_the_elastica() {
+    let rod = RodParams::default();
+    let c_over_a = rod.reference_torsional_stiffness() / rod.reference_bending_stiffness();
+    let (k, end, z_end) = out_of_plane_bifurcation(c_over_a, 2000);
+    let (k_fine, _, _) = out_of_plane_bifurcation(c_over_a, 4000);
+    let (d_ref, p_ref) = analytic::elastica_point(k);
+    // The independent computation checks itself: its base state closes on the clamp
+    // (z(L) = 1 − d of the analytic elastica), the rotation is a Jacobi field meeting the
+    // clamp, the field found meets all three end conditions (rank 1), and RK4 has converged.
+    assert!(
+        (z_end - (1.0 - d_ref)).abs() < 1e-12,
+        "{z_end} vs {}",
+        1.0 - d_ref
+    );
+    assert!(end.iter().all(|r| r[0].abs() < 1e-10), "rotation: {end:?}");
+    assert!(
+        end[1][1].abs() < 1e-10 && end[1][2].abs() < 1e-10,
+        "θ1 row: {end:?}"
+    );
+    assert!(end[0][1].abs() > 0.1, "a non-trivial block: {end:?}");
+    let d_fine = analytic::elastica_point(k_fine).0;
+    assert!((d_fine - d_ref).abs() < 1e-11, "{d_fine} vs {d_ref}");
+    // The solver's bifurcation on mode 1: full trace (400 RK4 steps) and one at 200 steps,
+    // whose error falls like h⁴ (measured 4.4e-8 → 2.4e-9 in d).
+    let t = untwisted();
+    let (i1, _) = branch(t, "1");
+    let bif = |set: &BranchSet, i: usize| {
+        let b: Vec<_> = set
+            .special
+            .iter()
+            .filter(|s| s.branch == i && s.kind == SpecialKind::Bifurcation)
+            .collect();
+        assert_eq!(b.len(), 1, "{:?}", set.special);
+        b[0].point
+    };
+    let b = bif(&t.set, i1);
+    let coarse_opts = ContinuationOptions {
+        steps: 200,
+        modes: 1,
+        max_branches: 1,
+        d_max: 0.8,
+        ..ContinuationOptions::default()
+    };
+    let (coarse_set, _) = equilibrium::trace(&rod, 0.0, &coarse_opts).expect("trace");
+    let coarse = bif(&coarse_set, 0);
+    println!(
+        "R = 0 bifurcation: solver d = {:.10}, P = {:.10} (200 steps: d = {:.10}); linearized \
+         out-of-plane problem d = {d_ref:.10}, P = {p_ref:.10}; differences {:.1e}, {:.1e}",
+        b.d,
+        b.p,
+        coarse.d,
+        b.d - d_ref,
+        b.p - p_ref
+    );
+    assert!((b.d - d_ref).abs() < 1e-6, "{} vs {d_ref}", b.d);
+    assert!((b.p - p_ref).abs() < 1e-6, "{} vs {p_ref}", b.p);
+    assert!(
+        (coarse.d - d_ref).abs() > 8.0 * (b.d - d_ref).abs(),
+        "fourth order in the RK4 step: {} → {}",
+        coarse.d - d_ref,
+        b.d - d_ref
+    );
+}

@@ -251,13 +251,24 @@ impl Tracer<'_> {
         }
     }
 
-    /// The null direction at a bifurcation `x` besides the branch tangent `tangent`.
-    pub fn other_direction(
+    /// The branch tangent and the other branch's direction at a bifurcation `x`: the two
+    /// smallest right singular vectors of the Jacobian with the phase row span its null
+    /// space; `reference` (the tangent at a regular point before it) projected onto that
+    /// plane is the branch tangent, and the unit vector of the plane orthogonal to it is
+    /// the other branch's direction (oriented toward growing d). `None` when `reference`
+    /// lies mostly outside the plane.
+    ///
+    /// The tangent computed at the bifurcation itself cannot serve: there the bordered
+    /// system of [`Tracer::tangent`] is singular, and a point located to 1e-9 in arclength
+    /// gets a tangent that is any mix of the two null directions (at the R = 0
+    /// bifurcation it was mostly the out-of-plane one, so both directions of the "other"
+    /// branch led back onto the planar branch).
+    pub fn null_pair(
         &self,
         x: &Unknowns,
         chart: &[Matrix3<f64>],
-        tangent: &Unknowns,
-    ) -> Option<Unknowns> {
+        reference: &Unknowns,
+    ) -> Option<(Unknowns, Unknowns)> {
         let (j, _) = self.linearize(x, chart);
         let phase = self.system.phase(x, chart);
         let mut a = bordered(&j, &[phase.as_ref()]);
@@ -271,20 +282,18 @@ impl Tracer<'_> {
         let sv = &svd.singular_values;
         let mut order: Vec<usize> = (0..sv.len()).collect();
         order.sort_by(|&i, &k| sv[i].total_cmp(&sv[k]));
-        // Of the two smallest right singular vectors, take the one least along the tangent
-        // and remove its tangent part.
-        let mut best: Option<Unknowns> = None;
-        for &i in order.iter().take(2) {
-            let v = vt.row(i).transpose();
-            let w = &v - tangent * tangent.dot(&v);
-            if best.as_ref().is_none_or(|b| w.norm() > b.norm()) {
-                best = Some(w);
-            }
+        let (v1, v2) = (vt.row(order[0]).transpose(), vt.row(order[1]).transpose());
+        let (c1, c2) = (v1.dot(reference), v2.dot(reference));
+        let c = c1.hypot(c2);
+        if c < 0.3 * reference.norm() {
+            return None;
         }
-        best.and_then(|w| {
-            let norm = w.norm();
-            (norm > 0.3).then(|| w / norm)
-        })
+        let tangent = (&v1 * c1 + &v2 * c2) / c;
+        let other = (&v2 * c1 - &v1 * c2) / c;
+        // Oriented toward growing d, so that a branch switched to runs the same way every
+        // time (at a pitchfork d is stationary along it and either sign will do).
+        let other = if other[6] < 0.0 { -other } else { other };
+        Some((tangent, other))
     }
 
     /// Full measurement of a converged point.
@@ -452,6 +461,17 @@ impl Tracer<'_> {
         } else {
             SpecialKind::Bifurcation
         };
+        // Which side of the special point a point is on, judged by what changes there:
+        // next to a bifurcation the computed tangent (and so its sign in d) is unreliable,
+        // so an index change is bisected on the index alone.
+        let side = |s: &Solved| {
+            let k = key(s);
+            match (ka.0 != kb.0, ka.1 != kb.1) {
+                (true, false) => k.0 == ka.0,
+                (false, true) => k.1 == ka.1,
+                _ => k == ka,
+            }
+        };
         // Bisection on the arclength from a: the last point on a's side.
         let (mut lo, mut hi) = (0.0, h);
         let mut at = a.clone();
@@ -459,7 +479,7 @@ impl Tracer<'_> {
             let mid = 0.5 * (lo + hi);
             match self.step_from(a, mid) {
                 Ok((m, _, _)) => {
-                    if key(&m) == ka {
+                    if side(&m) {
                         lo = mid;
                         at = m;
                     } else {
@@ -472,8 +492,24 @@ impl Tracer<'_> {
                 break;
             }
         }
+        // A turn bisected on the tangent alone ends within 1e-9 of a singular point, where
+        // the count's last conjugate point sits on s = L and rounding puts it on either
+        // side: the point takes the index of the branch leading to it (as the straight rod
+        // at its buckling load does).
+        at.point.unstable_modes = a.point.unstable_modes;
         let other = match kind {
-            SpecialKind::Bifurcation => self.other_direction(&at.x, &at.chart, &at.tangent),
+            SpecialKind::Bifurcation => {
+                self.null_pair(&at.x, &at.chart, &a.tangent)
+                    .map(|(tangent, other)| {
+                        // The branch's own tangent there, oriented as a's.
+                        at.tangent = if tangent.dot(&a.tangent) < 0.0 {
+                            -tangent
+                        } else {
+                            tangent
+                        };
+                        other
+                    })
+            }
             SpecialKind::Fold => None,
         };
         Some(Located { kind, at, other })

@@ -21,7 +21,7 @@
 
 use crate::geometry::{log_so3, skew};
 use crate::rod::RodParams;
-use nalgebra::{Matrix3, Matrix6, SVector, Vector3};
+use nalgebra::{Matrix3, Matrix6, SVector, Vector3, Vector6};
 use std::f64::consts::PI;
 
 /// Length of the integrated state: R (3), Q (9), three energy/twist quadratures, and twelve
@@ -237,7 +237,8 @@ impl StaticRod {
     /// Integrates RK4 steps `steps.0..steps.1` from the pose `start` (position, frame) with
     /// unknowns `x`. With [`Detail::Full`] the nodes are kept (the start node included) and
     /// the conjugate points of the segment are counted into `conjugate`, whose `chain` must
-    /// hold ∂\[R/L; θ\](start)/∂x of the whole consistent rod.
+    /// hold ∂\[R/L; θ\](start)/∂x of the whole consistent rod; at s = L the last sample is
+    /// the sign of det D(s) as s → L from below (see `end_determinant`).
     pub fn shoot_segment(
         &self,
         steps: (usize, usize),
@@ -281,9 +282,18 @@ impl StaticRod {
             if full {
                 self.record(&mut seg.nodes, j + 2, &y, &m0, &f);
                 let s = (k + 1) as f64 * h;
-                if s >= CONJUGATE_SKIP * self.length_m && k + 1 < self.steps {
+                if s >= CONJUGATE_SKIP * self.length_m {
                     let (a, b) = self.pose_variation(&y);
-                    conjugate.observe((a * conjugate.chain + b).determinant());
+                    let d = a * conjugate.chain + b;
+                    if k + 1 < self.steps {
+                        conjugate.observe(d.determinant());
+                    } else {
+                        // s = L: D' from the variational equations' right-hand side.
+                        let dy = self.rhs(j + 2, &y, &m0, &f, columns.clone());
+                        let (da, db) = self.pose_variation(&dy);
+                        let d_prime = da * conjugate.chain + db;
+                        conjugate.observe(self.end_determinant(x, &d, &d_prime));
+                    }
                 }
             }
         }
@@ -297,6 +307,59 @@ impl StaticRod {
             (seg.by_start, seg.by_x) = self.pose_variation(&y);
         }
         seg
+    }
+
+    /// A value with the sign of det D(s) as s → L from below, the last sample of the
+    /// conjugate-point count, from D = D(L) and D' = dD/ds at L.
+    ///
+    /// For an axisymmetric rod off the straight state, D(L) ξ = 0 at every equilibrium, ξ
+    /// the rotation about the clamp axis in x, (e3 × x\[0..3\], e3 × x\[3..6\]): turning the
+    /// whole rod and its body frames about e3 leaves the end pose on the axis. So
+    /// det D(s) = (L − s) g(s) with a smooth g, and a conjugate point crosses s = L exactly
+    /// where g(L) changes sign — the bifurcation. In a basis B = [b1, …, b6] with D(L) b1 = 0
+    /// and det B = −1 (a Householder reflection), D(s) b1 = −(L − s) D' b1 + O((L − s)²), so
+    /// g(L) = det[D' b1, D b2, …, D b6]. Sampling det D only at the nodes before L, as the
+    /// count once did, missed a conjugate point in (L − h, L) and so put every change of
+    /// index late by h over the conjugate point's speed in s (6.2e-4 in d for the R = 0
+    /// bifurcation at 400 steps, halving with h).
+    ///
+    /// b1 is the right singular vector of the computed D(L) (of its two smallest) nearest ξ,
+    /// not ξ itself: the two differ by ~1e-8, but along the stiff directions, where D'
+    /// magnifies the difference past g (at |P| ≈ 10 on branch O it flipped g's sign at 400
+    /// steps and not at 800). Without the symmetry, or on the straight rod (which the
+    /// rotation leaves fixed), D(L) is generically regular and its determinant is used.
+    fn end_determinant(&self, x: &[f64; 6], d: &Matrix6<f64>, d_prime: &Matrix6<f64>) -> f64 {
+        let z = Vector3::z();
+        let gm = z.cross(&Vector3::new(x[0], x[1], x[2]));
+        let gf = z.cross(&Vector3::new(x[3], x[4], x[5]));
+        let xi = Vector6::new(gm.x, gm.y, gm.z, gf.x, gf.y, gf.z);
+        if !self.axisymmetric || xi.norm() <= 1e-9 {
+            return d.determinant();
+        }
+        let xi = xi.normalize();
+        let svd = d.svd(false, true);
+        let Some(vt) = svd.v_t else {
+            return d.determinant();
+        };
+        let sv = svd.singular_values;
+        let mut order = [0, 1, 2, 3, 4, 5];
+        order.sort_by(|&i, &k| sv[i].total_cmp(&sv[k]));
+        let closest = order[..2]
+            .iter()
+            .map(|&i| vt.row(i).transpose())
+            .max_by(|a, b| a.dot(&xi).abs().total_cmp(&b.dot(&xi).abs()))
+            .unwrap_or(xi);
+        let b1 = if closest.dot(&xi) < 0.0 {
+            -closest
+        } else {
+            closest
+        };
+        // H = I − 2vvᵀ/vᵀv maps e1 to ∓b1; the sign choice keeps |v|² ≥ 2.
+        let v = b1 + Vector6::x() * b1[0].signum();
+        let house = Matrix6::identity() - v * v.transpose() * (2.0 / v.norm_squared());
+        let mut m = d * house;
+        m.set_column(0, &(d_prime * house.column(0)));
+        m.determinant()
     }
 
     /// The 6×6 matrices [δR/L; θ] of the start-pose and of the x columns in state `y`.
@@ -453,7 +516,8 @@ pub struct Shot {
     pub twist_turns: f64,
     /// The nodes s_k = k L/steps ([`Detail::Full`] only).
     pub nodes: Vec<ShapeNode>,
-    /// Sign changes of det D(s) on (0.02 L, L) ([`Detail::Full`] only).
+    /// Sign changes of det D(s) on (0.02 L, L), the last sample at s → L from below
+    /// ([`StaticRod::shoot_segment`]; [`Detail::Full`] only).
     pub conjugate_points: u32,
 }
 
