@@ -283,3 +283,34 @@ fn adaptive_runs_start_from_the_equilibrium_between_the_clamps() {
     let f = Simulation::new(&fixed).expect("scene");
     assert_eq!(f.observables().end_tension, 0.0);
 }
+
+#[test]
+fn several_output_intervals_at_once_land_only_on_the_last() {
+    let mut scene = Scene::default();
+    scene.numerics.dt_mode = DtMode::Adaptive;
+    scene.disturbance.kind = hockle::rod::DisturbanceKind::None;
+    scene.loading.rate_m_per_s = 0.05;
+    let mut one_by_one = Simulation::new(&scene).expect("scene");
+    let mut substeps_each = 0;
+    for _ in 0..8 {
+        substeps_each += one_by_one.step().expect("step").substeps;
+    }
+    let mut at_once = Simulation::new(&scene).expect("scene");
+    let report = at_once.step_intervals(8).expect("intervals");
+    assert_eq!(at_once.steps(), 8);
+    assert!((report.t - 0.8).abs() < 1e-12, "{}", report.t);
+    // Here the steps are far shorter than Δt (~3e-4 s while the clamp starts), so landing
+    // on the seven times in between costs little: the counts agree to a few per cent
+    // (measured 2 338 at once, 2 332 one by one).
+    let ratio = f64::from(report.substeps) / f64::from(substeps_each);
+    assert!(
+        (0.95..1.05).contains(&ratio),
+        "{} vs {substeps_each}",
+        report.substeps
+    );
+    assert!(at_once.closure_error() < 1e-9);
+    // The same clamp travel either way, up to the trapezoidal travel across the end of the
+    // clamp's speed ramp inside a step (≤ a h²/8 ≈ 1e-6 L here).
+    let (a, b) = (at_once.end_shortening(), one_by_one.end_shortening());
+    assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+}
