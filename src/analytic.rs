@@ -1,5 +1,5 @@
 //! Closed-form and semi-analytic results the tests and the figures compare against
-//! (DESIGN.md §2 "Analytic checks"): complete elliptic integrals, the clamped elastica, the
+//! (the checks of tests/analytic.rs): complete elliptic integrals, the clamped elastica, the
 //! buckling conditions of the twisted rod (paper eq. 14) and of the chiral rod (eq. 21), and
 //! the linear natural frequencies of the straight clamped rod.
 //!

@@ -1,4 +1,4 @@
-//! The command line (DESIGN.md §5): `hockle [view|sim|render] [SCENE.toml] [overrides]` and
+//! The command line (README.md, "Commands"): `hockle [view|sim|render] [SCENE.toml] [overrides]` and
 //! `hockle bench [--quick] [--out DIR]`.
 //!
 //! This module parses the command line (clap derive), resolves the scene (file or preset,

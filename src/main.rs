@@ -1,4 +1,4 @@
-//! The `hockle` command: viewer, headless simulation and rendering (DESIGN.md §5).
+//! The `hockle` command: viewer, headless simulation and rendering (README.md, "Commands").
 
 use hockle::render::RenderOptions;
 use hockle::ui::ViewOptions;

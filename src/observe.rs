@@ -2,7 +2,7 @@
 //! torque T (eq. 15), strain energy U (eq. 16) split into bending and torsion, loop angle φ
 //! (eq. 22), twist, writhe and link, and the closure error of the reconstruction.
 
-/// CSV header of the observables, in the order of DESIGN.md §5.
+/// CSV header of the observables, in the order the README's `hockle sim` lists.
 pub const CSV_HEADER: &str = "t,d,P,T,U,U_b,U_t,phi,Tw,Wr,closure,newton_iters";
 
 /// One row of observables at one time level.

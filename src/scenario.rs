@@ -1,5 +1,5 @@
 //! Scenes: a rod, its surroundings, a loading protocol and numerics, read from TOML
-//! (DESIGN.md §5) with the paper's Table 1 as defaults; presets for the paper's figures.
+//! (keys in `assets/presets/default.toml`) with the paper's Table 1 as defaults; presets for the paper's figures.
 //!
 //! A scene file has a top-level `name` and the sections `[rod]`, `[fluid]`, `[disturbance]`,
 //! `[loading]` and `[numerics]`; every key is optional and defaults to Table 1
@@ -130,7 +130,7 @@ pub enum SceneError {
     },
 }
 
-/// The presets shipped in `assets/presets/` (embedded in the binary), DESIGN.md §5.
+/// The presets shipped in `assets/presets/` (embedded in the binary).
 pub const PRESET_NAMES: &[&str] = &["default", "fig4", "fig6", "fig7", "fig8a", "fig8b", "fig10"];
 
 /// The TOML text of preset `name`, if there is one.

@@ -5,7 +5,7 @@
 //! translates along the axis through both clamps at the loading rate and turns about its
 //! own a3 toward the twist target. Both are imposed as velocities at the new time level, with
 //! a Baumgarte-type correction toward the clamp pose that keeps the closure error bounded
-//! (DESIGN.md §3 item 4, docs/numerics.md).
+//! (docs/numerics.md §4; adaptive steps project instead, §11).
 
 use crate::analytic;
 use crate::geometry::{Centerline, exp_so3, log_so3};

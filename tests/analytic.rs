@@ -174,7 +174,8 @@ fn clamped_determinant(p: f64, t: f64) -> f64 {
 
 #[test]
 fn eq14_roots_zero_the_independent_determinant() {
-    // R = 0.5 and R = 1 of the benchmark rod: T = (C/A) R (DESIGN.md §2).
+    // R = 0.5 and R = 1 of the benchmark rod: T = (C/A) R, the straight rod's torque
+    // C·2πR/L in the units of eq. 15.
     for r in [0.5, 1.0] {
         let t = C_OVER_A * r;
         let p = critical_tension_twisted(t);

@@ -1,4 +1,4 @@
-//! The implicit solver (paper §3, DESIGN.md §3): centred box scheme in space, first-order
+//! The implicit solver (paper §3): centred box scheme in space, first-order
 //! generalized-α in time, one damped Newton over the whole grid per step with an analytic
 //! Jacobian and a block LU ([`abd`]; [`banded`] is the reference). See `docs/numerics.md`
 //! for the discrete equations.

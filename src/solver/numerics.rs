@@ -1,4 +1,4 @@
-//! Parameters of the discretization and the nonlinear solve (DESIGN.md §3).
+//! Parameters of the discretization and the nonlinear solve (docs/numerics.md §2, §5, §11).
 
 /// Time step, dissipation and Newton settings. Defaults: the paper's Table 1 step
 /// (Δt = 0.1 s) with error-controlled substeps where it fails ([`DtMode::Hybrid`]) and

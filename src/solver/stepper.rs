@@ -1,6 +1,6 @@
 //! One time step of the rod: the chord and damped Newton iterations over the whole grid,
 //! the LU solve (block or banded), and the generalized-α update of the history
-//! (DESIGN.md §3).
+//! (docs/numerics.md §5, §11).
 
 use super::abd::AbdMatrix;
 use super::banded::{BandedError, BandedMatrix};
