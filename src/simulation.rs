@@ -513,40 +513,23 @@ impl Simulation {
         self.step_fixed()
     }
 
-    /// Advances `intervals` output intervals Δt at once: with adaptive steps the state goes
-    /// to the end time without landing on the times in between (the steps may be longer
-    /// than Δt up to `numerics.dt_max`); with fixed steps it is `intervals` calls of
-    /// [`Simulation::step`]. Stops early, after the interval in which it happens, when the
-    /// loading protocol is done. Returns the report of the whole advance.
+    /// Advances `intervals` output intervals Δt at once. With adaptive steps the state goes
+    /// to the end time in one run of steps, landing on none of the times in between (the
+    /// steps may then be longer than Δt, up to `numerics.dt_max`). Otherwise it is
+    /// `intervals` calls of [`Simulation::step`], stopping after the one in which the
+    /// loading protocol ends. Returns the report of the whole advance.
     pub fn step_intervals(&mut self, intervals: u64) -> Result<StepReport, SimError> {
+        if self.scene.numerics.is_adaptive() {
+            let target = (self.steps + intervals) as f64 * self.scene.numerics.dt_s;
+            let report = self.advance_adaptive(target)?;
+            self.steps += intervals;
+            return Ok(report);
+        }
         let mut total = StepReport {
             t: self.solver.time(),
             newton_iters: 0,
             substeps: 0,
         };
-        if self.scene.numerics.is_adaptive() {
-            let dt = self.scene.numerics.dt_s;
-            let mut done = 0;
-            while done < intervals {
-                // Land on the protocol's end no later than an interval after it.
-                let chunk = if self.protocol_done() {
-                    1
-                } else {
-                    intervals - done
-                };
-                let target = (self.steps + chunk) as f64 * dt;
-                let report = self.advance_adaptive(target)?;
-                self.steps += chunk;
-                done += chunk;
-                total.t = report.t;
-                total.newton_iters += report.newton_iters;
-                total.substeps += report.substeps;
-                if self.protocol_done() {
-                    break;
-                }
-            }
-            return Ok(total);
-        }
         for _ in 0..intervals {
             let report = self.step()?;
             total.t = report.t;
