@@ -158,6 +158,10 @@ pub struct Simulation {
     /// The substep a hybrid step starts with (s): Δt, or after hard steps the last one that
     /// worked, doubled at each step that needs no halving.
     hybrid_substep: f64,
+    /// The output interval (index of its start, t/Δt) whose disturbance adaptive substeps
+    /// hold, and whether a flow was drawn for it.
+    flow_interval: Option<i64>,
+    flow_drawn: bool,
 }
 
 /// Smallest end shortening the clamp is driven to (normalized). The straight rod, d → 0,
@@ -339,6 +343,8 @@ impl Simulation {
             },
             adaptive_substeps: false,
             hybrid_substep: scene.numerics.dt_s,
+            flow_interval: None,
+            flow_drawn: false,
         };
         sim.fill_tangents(false);
         // The zero history of a rod at rest is consistent: the imperfection is the first
@@ -465,16 +471,27 @@ impl Simulation {
         )
     }
 
+    /// Draws a new far-field flow (the current plus the random disturbance) and sets it for
+    /// a step `h` (s).
     fn draw_flow(&mut self, h: f64) {
+        if self.draw_disturbance() {
+            self.apply_flow(h);
+        }
+    }
+
+    /// Draws the far-field flow of the next step(s) into `self.flow` (inertial, m/s): the
+    /// fluid's current plus the random disturbance. Returns false (and clears the solver's
+    /// flow) when there is no flow at all.
+    fn draw_disturbance(&mut self) -> bool {
         if self.solver.fluid().is_none() {
-            return;
+            return false;
         }
         let current = self.solver.fluid().map(|f| f.current).unwrap_or_default();
         let kind = self.scene.disturbance.kind;
         let amp = self.scene.disturbance.amplitude;
         if kind == DisturbanceKind::None && current == Vector3::zeros() {
             self.solver.clear_flow();
-            return;
+            return false;
         }
         for u in self.flow.iter_mut() {
             *u = current;
@@ -491,7 +508,14 @@ impl Simulation {
                 }
             }
         }
-        self.solver.set_flow(&self.centerline, &self.flow, h);
+        true
+    }
+
+    /// Sets the flow drawn last for a step `h` (s), in the body frames of the current state.
+    fn apply_flow(&mut self, h: f64) {
+        if self.solver.fluid().is_some() {
+            self.solver.set_flow(&self.centerline, &self.flow, h);
+        }
     }
 
     /// Advances one time step Δt with the current loading targets.
@@ -765,6 +789,14 @@ impl Simulation {
                 }));
             }
             let remaining = target_s - self.solver.time();
+            // The disturbance is drawn once per output interval Δt and held over its
+            // substeps: drawn per substep it would be white noise in the step sequence,
+            // which error control would chase (and results would depend on the steps).
+            let interval = (self.solver.time() / self.scene.numerics.dt_s + 1e-9).floor() as i64;
+            if self.flow_interval != Some(interval) {
+                self.flow_interval = Some(interval);
+                self.flow_drawn = self.draw_disturbance();
+            }
             let proposal = self.controller.proposal();
             let mut h = if proposal >= remaining {
                 remaining
@@ -776,7 +808,9 @@ impl Simulation {
             };
             loop {
                 let (d1, speed1, r1, motion) = self.plan_clamp(h);
-                self.draw_flow(h);
+                if self.flow_drawn {
+                    self.apply_flow(h);
+                }
                 self.solver.save_level();
                 let verdict = match self.solver.advance(h, &motion) {
                     Ok(it) => {
