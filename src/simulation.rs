@@ -215,7 +215,7 @@ fn initial_state(scene: &Scene) -> RodState {
 impl Simulation {
     /// Builds the initial state of `scene` (straight rod with R turns, at rest); with
     /// adaptive steps the imperfect shape is first moved to the equilibrium between its
-    /// clamps ([`Simulation::relax_start`]).
+    /// clamps (docs/numerics.md §11).
     pub fn new(scene: &Scene) -> Result<Self, SimError> {
         scene
             .rod
@@ -1069,16 +1069,6 @@ impl Simulation {
     /// ([`DtMode::Hybrid`]).
     pub fn rescued_steps(&self) -> u64 {
         self.rescued_steps
-    }
-
-    /// The length the adaptive controller proposes for the next step (s); Δt for fixed
-    /// steps.
-    pub fn proposed_step(&self) -> f64 {
-        if self.scene.numerics.is_adaptive() {
-            self.controller.proposal()
-        } else {
-            self.scene.numerics.dt_s
-        }
     }
 
     /// Observables of the current state.

@@ -16,4 +16,4 @@ pub mod stepper;
 
 pub use generalized_alpha::GeneralizedAlpha;
 pub use numerics::{DtMode, LinearSolver, Numerics};
-pub use stepper::{ClampMotion, FailureCause, Level, RodSolver, SolverStats};
+pub use stepper::{ClampMotion, FailureCause, RodSolver, SolverStats};

@@ -2,8 +2,8 @@
 
 /// Time step, dissipation and Newton settings. Defaults: the paper's Table 1 step
 /// (Δt = 0.1 s) with error-controlled substeps where it fails ([`DtMode::Hybrid`]) and
-/// WHOI Cable's default dissipation (ρ∞ = 0.5); [`Numerics::table1`] is the paper's
-/// protocol with fixed steps only.
+/// WHOI Cable's default dissipation (ρ∞ = 0.5); [`DtMode::Fixed`] is the paper's protocol
+/// with fixed steps only.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Numerics {
     /// Time step Δt (s): the step itself in [`DtMode::Fixed`]; the output interval (the time
@@ -146,15 +146,6 @@ impl Default for Numerics {
 }
 
 impl Numerics {
-    /// The paper's protocol: fixed steps of Table 1's Δt = 0.1 s (the other settings as in
-    /// [`Numerics::default`]).
-    pub fn table1() -> Self {
-        Numerics {
-            dt_mode: DtMode::Fixed,
-            ..Numerics::default()
-        }
-    }
-
     /// True for [`DtMode::Adaptive`] (every step error-controlled).
     pub fn is_adaptive(&self) -> bool {
         self.dt_mode == DtMode::Adaptive

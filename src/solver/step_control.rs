@@ -87,11 +87,6 @@ impl StepController {
         self.proposal_s
     }
 
-    /// Smallest step allowed (s).
-    pub fn dt_min(&self) -> f64 {
-        self.dt_min_s
-    }
-
     /// Judges a converged step of length `h` (s) whose local error estimate is `error`
     /// (scaled, as [`super::RodSolver::local_error`]); a NaN error is a rejection.
     pub fn judge(&mut self, h: f64, error: f64) -> Verdict {

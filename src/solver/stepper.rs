@@ -111,7 +111,7 @@ pub struct RodSolver {
 /// their change, the α-level force and its divided differences, the time). Step rejection
 /// and rollback copy whole levels with [`Level::copy_from`], which allocates nothing.
 #[derive(Clone, Debug)]
-pub struct Level {
+pub(crate) struct Level {
     /// State at this time level (f extrapolated to this level).
     state: RodState,
     /// Rates of (v, ω, κ) at this level.
@@ -153,7 +153,7 @@ impl Level {
     }
 
     /// Makes this level a copy of `other` (of the same grid) without allocating.
-    pub fn copy_from(&mut self, other: &Level) {
+    pub(crate) fn copy_from(&mut self, other: &Level) {
         self.state.nodes.copy_from_slice(&other.state.nodes);
         self.rates.copy_from_slice(&other.rates);
         self.accel.copy_from_slice(&other.accel);
@@ -164,16 +164,6 @@ impl Level {
         self.f_alpha_time_prev = other.f_alpha_time_prev;
         self.h_last = other.h_last;
         self.time_s = other.time_s;
-    }
-
-    /// The state at this level.
-    pub fn state(&self) -> &RodState {
-        &self.state
-    }
-
-    /// Time of this level (s).
-    pub fn time(&self) -> f64 {
-        self.time_s
     }
 }
 
@@ -949,11 +939,6 @@ impl RodSolver {
     /// Returns to the level saved by [`RodSolver::save_step_start`].
     pub fn restore_step_start(&mut self) {
         self.level.copy_from(&self.step_start);
-    }
-
-    /// The current level with its history.
-    pub fn level(&self) -> &Level {
-        &self.level
     }
 
     /// Applies a position-level correction `correct` to the node values of the current
