@@ -2,6 +2,9 @@
 //! with readback on a kept renderer (lavapipe where there is no GPU).
 //! `cargo bench --profile test --bench render` (needs a wgpu adapter; skips without one).
 
+// criterion's macros make undocumented public functions.
+#![allow(missing_docs)]
+
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use hockle::render::headless::{ViewSettings, snapshot_image};
 use hockle::render::mesh::{self, MeshOptions};

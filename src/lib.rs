@@ -1,21 +1,21 @@
-//! hockle: nonlinear dynamics of Kirchhoff rods (Goyal, Perkins & Lee 2005).
+//! hockle: the application on top of the rod core — command line, viewer, studies and
+//! figures (Goyal, Perkins & Lee 2005).
 //!
-//! The core (`rod`, `solver`, `geometry`, `observe`, `analytic`, `scenario`) knows nothing of
-//! windows or GPUs; `render`, `ui` and `sim_thread` build the viewer on top of it.
+//! The physics lives in `hockle-core` (no GPU or window types; re-exported below under its
+//! module names so that `hockle::solver` and `hockle_core::solver` are the same module) and
+//! the drawing of snapshots in `hockle-render` (re-exported as [`render`]). This crate adds
+//! what needs both or a terminal: [`cli`], [`sim_thread`] and [`ui`] (the viewer), [`bench`]
+//! and [`figure`]. docs/architecture.md draws the crates, the data flow and the threads.
 
-pub mod analytic;
+pub use hockle_core::{
+    analytic, equilibrium, geometry, observe, rod, scenario, simulation, snapshot, solver,
+};
+pub use hockle_render as render;
+
 pub mod bench;
 pub mod cli;
-pub mod equilibrium;
 pub mod equilibrium_cli;
 pub mod figure;
-pub mod geometry;
-pub mod observe;
-pub mod render;
-pub mod rod;
-pub mod scenario;
+pub mod render_run;
 pub mod sim_thread;
-pub mod simulation;
-pub mod snapshot;
-pub mod solver;
 pub mod ui;

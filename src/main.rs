@@ -1,6 +1,6 @@
 //! The `hockle` command: viewer, headless simulation and rendering (README.md, "Commands").
 
-use hockle::render::RenderOptions;
+use hockle::render_run::RenderOptions;
 use hockle::ui::ViewOptions;
 use std::process::ExitCode;
 
@@ -12,7 +12,6 @@ fn main() -> ExitCode {
                 ViewOptions {
                     exit_after_frames: args.exit_after_frames,
                     screenshot: args.screenshot.clone(),
-                    demo: false,
                 },
             )
         },
@@ -21,7 +20,7 @@ fn main() -> ExitCode {
                 Some(n) => Some(usize::try_from(n)?),
                 None => None,
             };
-            hockle::render::run_render(
+            hockle::render_run::run_render(
                 scene,
                 RenderOptions {
                     out_dir: args.out.clone(),

@@ -9,7 +9,7 @@
 //!
 //! The presets' branches ship with the viewer ([`SHIPPED`], text files in
 //! `src/ui/preset_branches/`, written by [`BranchPlot::to_text`] from the reduced trace and
-//! checked against a fresh one by `tests/ui_equilibria.rs`): [`Equilibria::seed_shipped`]
+//! checked against a fresh one by `tests/it/ui_equilibria.rs`): [`Equilibria::seed_shipped`]
 //! puts them in the cache, so a preset shows its branches on its first frame.
 
 use crate::equilibrium::{self, BranchSet, ContinuationOptions, SpecialKind};

@@ -20,7 +20,6 @@
 
 pub mod app;
 pub mod controls;
-pub mod demo;
 pub mod elastica;
 pub mod equilibria;
 pub mod panels;
@@ -39,9 +38,6 @@ pub struct ViewOptions {
     pub exit_after_frames: Option<u64>,
     /// Save the window's last frame to this PNG at exit (with `exit_after_frames`).
     pub screenshot: Option<PathBuf>,
-    /// Drive the view with synthetic demo geometry ([`demo::DemoModel`]) instead of the
-    /// solver: for testing the window without the solver. Not a simulation.
-    pub demo: bool,
 }
 
 /// Opens the viewer on `scene` and runs until the window closes (or `exit_after_frames`).
@@ -50,4 +46,17 @@ pub struct ViewOptions {
 /// No display, no GPU adapter, the scene is refused, or the screenshot cannot be written.
 pub fn run_viewer(scene: Scene, opts: ViewOptions) -> anyhow::Result<()> {
     window::run(scene, opts)
+}
+
+/// [`run_viewer`] on the rod model that `factory` builds from the scene instead of the solver
+/// (a [`crate::sim_thread::RodModel`]: tests drive the window with synthetic geometry).
+///
+/// # Errors
+/// As [`run_viewer`].
+pub fn run_viewer_with<M: crate::sim_thread::RodModel>(
+    scene: Scene,
+    opts: ViewOptions,
+    factory: crate::sim_thread::ModelFactory<M>,
+) -> anyhow::Result<()> {
+    window::run_with(scene, opts, factory)
 }

@@ -5,11 +5,10 @@
 use super::ViewOptions;
 use super::app::ViewerApp;
 use super::controls::DEFAULT_SPEED;
-use super::demo::DemoModel;
 use super::viewport::Viewport3d;
 use crate::render::{GpuContext, Renderer};
 use crate::scenario::Scene;
-use crate::sim_thread::{ModelFactory, SimHandle};
+use crate::sim_thread::{ModelFactory, RodModel, SimHandle, SimThreadError};
 use anyhow::Context as _;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -32,10 +31,16 @@ struct Running {
     render_state: egui_wgpu::RenderState,
 }
 
+/// Starts the simulation thread of the viewer on a scene, with the wake-up callback and the
+/// playback speed (simulated s per wall s).
+type Spawner =
+    Box<dyn FnMut(Scene, Box<dyn Fn() + Send>, f64) -> Result<SimHandle, SimThreadError>>;
+
 /// The event-loop side of the viewer.
 pub struct WindowApp {
     scene: Scene,
     opts: ViewOptions,
+    spawn: Spawner,
     proxy: EventLoopProxy<Wake>,
     ctx: egui::Context,
     running: Option<Running>,
@@ -51,11 +56,12 @@ pub struct WindowApp {
 }
 
 impl WindowApp {
-    fn new(scene: Scene, opts: ViewOptions, proxy: EventLoopProxy<Wake>) -> Self {
+    fn new(scene: Scene, opts: ViewOptions, spawn: Spawner, proxy: EventLoopProxy<Wake>) -> Self {
         let (shot_tx, shot_rx) = channel();
         WindowApp {
             scene,
             opts,
+            spawn,
             proxy,
             ctx: egui::Context::default(),
             running: None,
@@ -114,12 +120,7 @@ impl WindowApp {
             let _ = proxy.send_event(Wake);
         });
         let speed = DEFAULT_SPEED;
-        let sim = if self.opts.demo {
-            let factory: ModelFactory<DemoModel> = Box::new(|s: &Scene| Ok(DemoModel::new(s)));
-            SimHandle::spawn_paced(self.scene.clone(), factory, wake, speed)?
-        } else {
-            SimHandle::spawn_simulation_paced(self.scene.clone(), wake, speed)?
-        };
+        let sim = (self.spawn)(self.scene.clone(), wake, speed)?;
         let app = ViewerApp::new(&self.scene, sim, Some(viewport));
         self.running = Some(Running {
             window,
@@ -299,8 +300,29 @@ impl ApplicationHandler<Wake> for WindowApp {
     }
 }
 
-/// Runs the event loop until the window closes (or `exit_after_frames`).
+/// Runs the event loop on the solver until the window closes (or `exit_after_frames`).
 pub fn run(scene: Scene, opts: ViewOptions) -> anyhow::Result<()> {
+    run_spawned(scene, opts, Box::new(SimHandle::spawn_simulation_paced))
+}
+
+/// [`run`] on the rod model that `factory` builds (tests drive the window with synthetic
+/// models).
+pub fn run_with<M: RodModel>(
+    scene: Scene,
+    opts: ViewOptions,
+    factory: ModelFactory<M>,
+) -> anyhow::Result<()> {
+    let mut factory = Some(factory);
+    let spawn: Spawner = Box::new(move |scene, wake, speed| {
+        let f = factory
+            .take()
+            .ok_or_else(|| SimThreadError::Model("the viewer started its model twice".into()))?;
+        SimHandle::spawn_paced(scene, f, wake, speed)
+    });
+    run_spawned(scene, opts, spawn)
+}
+
+fn run_spawned(scene: Scene, opts: ViewOptions, spawn: Spawner) -> anyhow::Result<()> {
     let mut builder = EventLoop::<Wake>::with_user_event();
     #[cfg(target_os = "linux")]
     {
@@ -312,7 +334,7 @@ pub fn run(scene: Scene, opts: ViewOptions) -> anyhow::Result<()> {
         .build()
         .context("cannot start the window system (no display? try xvfb-run)")?;
     event_loop.set_control_flow(ControlFlow::Wait);
-    let mut app = WindowApp::new(scene, opts, event_loop.create_proxy());
+    let mut app = WindowApp::new(scene, opts, spawn, event_loop.create_proxy());
     event_loop
         .run_app(&mut app)
         .context("the event loop failed")?;

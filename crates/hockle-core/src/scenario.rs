@@ -1,0 +1,440 @@
+//! Scenes: a rod, its surroundings, a loading protocol and numerics, read from TOML
+//! (keys in `assets/presets/default.toml`) with the paper's Table 1 as defaults; presets for the paper's figures.
+//!
+//! A scene file has a top-level `name` and the sections `[rod]`, `[fluid]`, `[disturbance]`,
+//! `[loading]` and `[numerics]`; every key is optional and defaults to Table 1
+//! (`assets/presets/default.toml` lists them all with their units). Unknown keys and invalid
+//! values are refused with a [`SceneError`] that names the key path and the file.
+
+use crate::rod::{Disturbance, Fluid, RodParams};
+use crate::solver::Numerics;
+
+/// The loading protocol of the moving clamp.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadingSpec {
+    /// Initial twist R carried by the straight rod (full turns).
+    pub twist_turns: f64,
+    /// End-shortening rate |ḋ| (m/s).
+    pub rate_m_per_s: f64,
+    /// Final end shortening d_end (normalized by L) of the sweep.
+    pub d_end: f64,
+    /// Sweep back to d = 0 after reaching d_end.
+    pub return_sweep: bool,
+    /// Time the clamp is held at rest before it starts to move (s).
+    pub hold_s: f64,
+    /// Rate at which the moving clamp turns toward a changed twist target (turns/s).
+    pub twist_rate_turns_per_s: f64,
+}
+
+impl Default for LoadingSpec {
+    fn default() -> Self {
+        LoadingSpec {
+            twist_turns: 0.0,
+            rate_m_per_s: 5e-3,
+            d_end: 1.9,
+            return_sweep: false,
+            hold_s: 0.0,
+            twist_rate_turns_per_s: 0.1,
+        }
+    }
+}
+
+/// A whole scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// Human-readable name (preset name or file stem).
+    pub name: String,
+    /// The rod.
+    pub rod: RodParams,
+    /// Surrounding fluid (Morison drag); `None` means no drag work at all.
+    pub fluid: Option<Fluid>,
+    /// The random disturbance flow (needs a fluid to act).
+    pub disturbance: Disturbance,
+    /// The loading protocol.
+    pub loading: LoadingSpec,
+    /// Discretization and solver settings.
+    pub numerics: Numerics,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            name: "default".into(),
+            rod: RodParams::default(),
+            fluid: Some(Fluid::default()),
+            disturbance: Disturbance::default(),
+            loading: LoadingSpec::default(),
+            numerics: Numerics::default(),
+        }
+    }
+}
+
+mod file;
+
+use std::path::Path;
+
+/// Why a scene was refused. Every message names where the scene came from (file, preset or
+/// command line) and the key path or flag at fault.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("cannot read scene file {path}: {source}")]
+    Io {
+        /// The path as given.
+        path: String,
+        /// The underlying I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The text is not valid TOML.
+    #[error("{origin}: {message}")]
+    Syntax {
+        /// File name or preset.
+        origin: String,
+        /// The TOML parser's message, with line and column.
+        message: String,
+    },
+    /// A key that a scene does not have (usually a typo).
+    #[error("{origin}: unknown key '{key}' ({hint})")]
+    UnknownKey {
+        /// File name or preset.
+        origin: String,
+        /// Full key path, e.g. `rod.lenght`.
+        key: String,
+        /// The keys allowed there.
+        hint: String,
+    },
+    /// A key holds a value that is not allowed.
+    #[error("{origin}: {key}: {reason}")]
+    Invalid {
+        /// File name or preset.
+        origin: String,
+        /// Full key path, e.g. `loading.rate`.
+        key: String,
+        /// Why it was refused.
+        reason: String,
+    },
+    /// A command-line override holds a value that is not allowed.
+    #[error("{flag}: {reason}")]
+    Override {
+        /// The flag, e.g. `--dt`.
+        flag: String,
+        /// Why it was refused.
+        reason: String,
+    },
+    /// No preset of that name.
+    #[error("unknown preset '{name}'; the presets are {}", PRESET_NAMES.join(", "))]
+    UnknownPreset {
+        /// The name asked for.
+        name: String,
+    },
+}
+
+/// The presets shipped in `assets/presets/` (embedded in the binary).
+pub const PRESET_NAMES: &[&str] = &["default", "fig4", "fig6", "fig7", "fig8a", "fig8b", "fig10"];
+
+/// The TOML text of preset `name`, if there is one.
+pub fn preset_source(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "default" => include_str!("../../../assets/presets/default.toml"),
+        "fig4" => include_str!("../../../assets/presets/fig4.toml"),
+        "fig6" => include_str!("../../../assets/presets/fig6.toml"),
+        "fig7" => include_str!("../../../assets/presets/fig7.toml"),
+        "fig8a" => include_str!("../../../assets/presets/fig8a.toml"),
+        "fig8b" => include_str!("../../../assets/presets/fig8b.toml"),
+        "fig10" => include_str!("../../../assets/presets/fig10.toml"),
+        _ => return None,
+    })
+}
+
+/// A value that failed validation: the key path (as in the scene file) and the reason.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InvalidField {
+    /// Key path, e.g. `numerics.dt`.
+    pub key: String,
+    /// Why the value was refused.
+    pub reason: String,
+}
+
+fn bad(key: &str, reason: String) -> InvalidField {
+    InvalidField {
+        key: key.to_owned(),
+        reason,
+    }
+}
+
+/// The scene key path of a [`crate::rod::RodError`] field.
+fn rod_key(field: &str) -> String {
+    let indexed = [
+        ("inertia_", "inertia"),
+        ("intrinsic_curvature_", "intrinsic_curvature"),
+    ];
+    for (prefix, key) in indexed {
+        if let Some(k) = field
+            .strip_prefix(prefix)
+            .and_then(|k| k.parse::<usize>().ok())
+        {
+            return format!("rod.{key}[{}]", k.saturating_sub(1));
+        }
+    }
+    format!("rod.{field}")
+}
+
+impl LoadingSpec {
+    /// Checks the protocol: finite twist, rate > 0, d_end ∈ (0, 2), twist_rate > 0, hold ≥ 0.
+    pub fn validate(&self) -> Result<(), InvalidField> {
+        if !self.twist_turns.is_finite() {
+            return Err(bad(
+                "loading.twist",
+                format!("{} must be a finite number of turns", self.twist_turns),
+            ));
+        }
+        if !(self.rate_m_per_s.is_finite() && self.rate_m_per_s > 0.0) {
+            return Err(bad(
+                "loading.rate",
+                format!("{} must be a positive speed in m/s", self.rate_m_per_s),
+            ));
+        }
+        if !(self.d_end > 0.0 && self.d_end < 2.0) {
+            return Err(bad(
+                "loading.d_end",
+                format!(
+                    "{} must lie in (0, 2) (end shortening normalized by L)",
+                    self.d_end
+                ),
+            ));
+        }
+        if !(self.hold_s.is_finite() && self.hold_s >= 0.0) {
+            return Err(bad(
+                "loading.hold",
+                format!("{} must be a non-negative time in s", self.hold_s),
+            ));
+        }
+        if !(self.twist_rate_turns_per_s.is_finite() && self.twist_rate_turns_per_s > 0.0) {
+            return Err(bad(
+                "loading.twist_rate",
+                format!(
+                    "{} must be a positive rate in turns/s",
+                    self.twist_rate_turns_per_s
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Duration of the protocol (s): the hold, the sweep up to d_end and, with
+    /// `return_sweep`, the sweep back to d = 0, for a rod of length `length_m` (m).
+    pub fn duration_s(&self, length_m: f64) -> f64 {
+        let sweeps = if self.return_sweep { 2.0 } else { 1.0 };
+        self.hold_s + sweeps * self.d_end * length_m / self.rate_m_per_s
+    }
+}
+
+/// Checks the solver settings: Δt > 0, ρ∞ ∈ [0, 1], tolerance > 0, at least one Newton
+/// iteration, closure gain ∈ [0, 1], imperfection ≥ 0, 0 < dt_min ≤ dt_max, error
+/// tolerance > 0 (all finite).
+pub fn validate_numerics(n: &Numerics) -> Result<(), InvalidField> {
+    if !(n.dt_s.is_finite() && n.dt_s > 0.0) {
+        return Err(bad(
+            "numerics.dt",
+            format!("{} must be a positive time step in s", n.dt_s),
+        ));
+    }
+    if !(0.0..=1.0).contains(&n.rho_inf) {
+        return Err(bad(
+            "numerics.rho_inf",
+            format!("{} must lie in [0, 1]", n.rho_inf),
+        ));
+    }
+    if !(n.newton_tol.is_finite() && n.newton_tol > 0.0) {
+        return Err(bad(
+            "numerics.newton_tol",
+            format!("{} must be a positive tolerance", n.newton_tol),
+        ));
+    }
+    if n.max_newton_iters == 0 {
+        return Err(bad(
+            "numerics.max_newton_iters",
+            "0 must be a positive number of iterations".into(),
+        ));
+    }
+    if !(0.0..=1.0).contains(&n.closure_gain) {
+        return Err(bad(
+            "numerics.closure_gain",
+            format!("{} must lie in [0, 1]", n.closure_gain),
+        ));
+    }
+    if !(n.max_closure.is_finite() && n.max_closure > 0.0) {
+        return Err(bad(
+            "numerics.max_closure",
+            format!("{} must be a positive closure error", n.max_closure),
+        ));
+    }
+    if !(n.imperfection_m.is_finite() && n.imperfection_m >= 0.0) {
+        return Err(bad(
+            "numerics.imperfection",
+            format!("{} must be a non-negative amplitude in m", n.imperfection_m),
+        ));
+    }
+    if !(n.dt_min_s.is_finite() && n.dt_min_s > 0.0) {
+        return Err(bad(
+            "numerics.dt_min",
+            format!("{} must be a positive time step in s", n.dt_min_s),
+        ));
+    }
+    if !(n.dt_max_s.is_finite() && n.dt_max_s >= n.dt_min_s) {
+        return Err(bad(
+            "numerics.dt_max",
+            format!(
+                "{} must be a time step in s no smaller than numerics.dt_min ({})",
+                n.dt_max_s, n.dt_min_s
+            ),
+        ));
+    }
+    if !(n.error_tol.is_finite() && n.error_tol > 0.0) {
+        return Err(bad(
+            "numerics.error_tol",
+            format!("{} must be a positive tolerance", n.error_tol),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks the fluid: density and drag coefficients finite and ≥ 0, current finite.
+fn validate_fluid(f: &Fluid) -> Result<(), InvalidField> {
+    let fields = [
+        (
+            "fluid.density",
+            f.density,
+            "a non-negative density in kg/m³",
+        ),
+        (
+            "fluid.normal_drag",
+            f.normal_drag,
+            "a non-negative drag coefficient",
+        ),
+        (
+            "fluid.tangential_drag",
+            f.tangential_drag,
+            "a non-negative drag coefficient",
+        ),
+    ];
+    for (key, v, what) in fields {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(bad(key, format!("{v} must be {what}")));
+        }
+    }
+    if !f.current.iter().all(|c| c.is_finite()) {
+        return Err(bad(
+            "fluid.current",
+            "every component must be a finite speed in m/s".into(),
+        ));
+    }
+    Ok(())
+}
+
+impl Scene {
+    /// Parses and validates a scene from TOML text; `origin` (a file name or `preset NAME`)
+    /// is put in front of every error message.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Scene, SceneError> {
+        let scene = file::parse(text, origin)?;
+        scene.validate().map_err(|f| SceneError::Invalid {
+            origin: origin.to_owned(),
+            key: f.key,
+            reason: f.reason,
+        })?;
+        Ok(scene)
+    }
+
+    /// Reads, parses and validates a scene file. A scene without `name` is named after the
+    /// file stem.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let mut scene = Self::from_toml_str(&text, &path.display().to_string())?;
+        if let (false, Some(stem)) = (text_has_top_level_name(&text), path.file_stem()) {
+            scene.name = stem.to_string_lossy().into_owned();
+        }
+        Ok(scene)
+    }
+
+    /// The preset `name` (one of [`PRESET_NAMES`]).
+    pub fn preset(name: &str) -> Result<Scene, SceneError> {
+        let text = preset_source(name).ok_or_else(|| SceneError::UnknownPreset {
+            name: name.to_owned(),
+        })?;
+        Self::from_toml_str(text, &format!("preset {name}"))
+    }
+
+    /// Checks every part of the scene; the error names the first bad key path.
+    pub fn validate(&self) -> Result<(), InvalidField> {
+        self.rod.validate().map_err(|e| {
+            let crate::rod::RodError::Invalid { field, reason } = e;
+            bad(&rod_key(field), reason)
+        })?;
+        if let Some(f) = &self.fluid {
+            validate_fluid(f)?;
+        }
+        let a = self.disturbance.amplitude;
+        if !(a.is_finite() && a >= 0.0) {
+            return Err(bad(
+                "disturbance.amplitude",
+                format!("{a} must be a non-negative speed in m/s"),
+            ));
+        }
+        self.loading.validate()?;
+        validate_numerics(&self.numerics)
+    }
+
+    /// The scene as TOML text (every key written, in the layout of the presets), e.g. for
+    /// saving the viewer's current scene; [`Scene::from_toml_str`] reads it back unchanged.
+    /// Fails only for values TOML cannot hold (a seed or grid size above i64::MAX).
+    pub fn to_toml_string(&self) -> Result<String, SceneError> {
+        file::to_toml(self)
+    }
+
+    /// Number of time steps Δt the loading protocol takes (rounded up), for progress bars.
+    pub fn expected_steps(&self) -> u64 {
+        let steps = self.loading.duration_s(self.rod.length_m) / self.numerics.dt_s;
+        if steps.is_finite() && steps > 0.0 {
+            steps.ceil().min(u64::MAX as f64) as u64
+        } else {
+            0
+        }
+    }
+}
+
+/// Whether the scene text sets `name` at the top level.
+fn text_has_top_level_name(text: &str) -> bool {
+    text.parse::<toml::Table>()
+        .map(|t| t.contains_key("name"))
+        .unwrap_or(false)
+}
+
+impl Scene {
+    /// The free-vibration test scene: Table-1 rod with `intervals` grid intervals, no fluid
+    /// and no disturbance, Δt = `dt_s`, dissipation `rho_inf`, a Newton tolerance of 1e-12
+    /// and the closure correction off (a Baumgarte-type velocity is not conservative). The
+    /// initial in-plane imperfection has amplitude `amplitude_m` (m). Release it with
+    /// [`crate::simulation::Simulation::release`] (or from the first clamped mode with
+    /// [`crate::simulation::Simulation::released_in_first_mode`]).
+    pub fn free_vibration(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -> Self {
+        let mut scene = Scene {
+            name: "free vibration".into(),
+            fluid: None,
+            ..Scene::default()
+        };
+        scene.disturbance.kind = crate::rod::DisturbanceKind::None;
+        scene.rod.intervals = intervals;
+        scene.numerics.dt_s = dt_s;
+        scene.numerics.rho_inf = rho_inf;
+        scene.numerics.imperfection_m = amplitude_m;
+        scene.numerics.newton_tol = 1e-12;
+        scene.numerics.closure_gain = 0.0;
+        scene.numerics.dt_mode = crate::solver::DtMode::Fixed;
+        scene
+    }
+}

@@ -1,0 +1,278 @@
+//! Step modes (docs/numerics.md §11): the typed failure report of fixed steps, the hybrid
+//! mode's error-controlled substeps where fixed steps fail, adaptive steps' exact closure,
+//! the substep budget, and the scene and command-line keys.
+
+use hockle_core::scenario::Scene;
+use hockle_core::simulation::{SimError, Simulation};
+use hockle_core::solver::{DtMode, FailureCause};
+
+/// The Table-1 scene compressed at 0.2 m/s (the largest rate of the viewer's slider) to
+/// d = 0.3: fixed Table-1 steps cannot start it.
+fn fast_start(mode: DtMode) -> Scene {
+    let mut scene = Scene::default();
+    scene.loading.rate_m_per_s = 0.2;
+    scene.loading.d_end = 0.3;
+    scene.numerics.dt_mode = mode;
+    scene
+}
+
+#[test]
+fn fixed_steps_report_a_fast_start_as_a_typed_failure() {
+    let mut sim = Simulation::new(&fast_start(DtMode::Fixed)).expect("scene");
+    let before = sim.solver().state().clone();
+    match sim.step() {
+        Err(SimError::Solver(failure)) => {
+            assert_eq!(failure.step, 1);
+            assert_eq!(failure.start_time_s, 0.0);
+            assert_eq!(failure.halvings, Some(6));
+            assert!(
+                (failure.substep_s - 0.1 / 64.0).abs() < 1e-15,
+                "{failure:?}"
+            );
+            // The kept state is the end of the last accepted substep, or the start.
+            assert_eq!(failure.kept_time_s, sim.solver().time());
+            if failure.kept_time_s == 0.0 {
+                assert_eq!(sim.solver().state(), &before);
+            }
+            assert!(sim.solver().state().is_finite());
+            assert!(
+                matches!(
+                    failure.cause,
+                    FailureCause::NotConverged { .. }
+                        | FailureCause::ClosureGrowth { .. }
+                        | FailureCause::Stalled { .. }
+                ),
+                "{failure:?}"
+            );
+            assert_eq!(sim.steps(), 0, "the failed step is not counted");
+        }
+        other => panic!("expected a reported failure, got {other:?}"),
+    }
+}
+
+#[test]
+fn hybrid_steps_run_the_fast_start_that_fixed_steps_cannot() {
+    let scene = fast_start(DtMode::Hybrid);
+    let mut sim = Simulation::new(&scene).expect("scene");
+    let mut worst_after_rescue = 0.0f64;
+    while !sim.protocol_done() {
+        let rescued = sim.rescued_steps();
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+        assert!(sim.solver().state().is_finite());
+        if sim.rescued_steps() > rescued {
+            // A rescued step ends on the clamp: its substeps project the far end.
+            worst_after_rescue = worst_after_rescue.max(sim.closure_error());
+        }
+        assert!(sim.steps() < 200, "the protocol should end in ~20 steps");
+    }
+    assert!(
+        sim.rescued_steps() >= 1,
+        "the start needs error-controlled substeps"
+    );
+    assert!((sim.end_shortening() - 0.3).abs() < 1e-12);
+    let obs = sim.observables();
+    assert!(obs.end_tension.is_finite() && obs.strain_energy.is_finite());
+    assert!(
+        worst_after_rescue < 1e-9,
+        "closure after a rescued step {worst_after_rescue:e}"
+    );
+}
+
+#[test]
+fn adaptive_steps_keep_the_far_end_on_its_clamp_to_round_off() {
+    let mut scene = Scene::default();
+    scene.numerics.dt_mode = DtMode::Adaptive;
+    scene.loading.rate_m_per_s = 0.05;
+    let mut sim = Simulation::new(&scene).expect("scene");
+    let mut worst = 0.0f64;
+    let mut substeps = 0;
+    for _ in 0..10 {
+        let report = sim.step().unwrap_or_else(|e| panic!("{e}"));
+        substeps += report.substeps;
+        worst = worst.max(sim.closure_error());
+        // Outputs land on the multiples of Δt.
+        assert!(
+            (report.t - sim.steps() as f64 * 0.1).abs() < 1e-12,
+            "{}",
+            report.t
+        );
+    }
+    assert!(worst < 1e-9, "closure error {worst:e}");
+    assert!(
+        substeps > 10,
+        "the start is resolved by substeps ({substeps})"
+    );
+    assert!(sim.end_shortening() > 0.0);
+}
+
+#[test]
+fn a_spent_substep_budget_is_reported_and_the_run_goes_on_from_the_last_good_state() {
+    let mut scene = fast_start(DtMode::Hybrid);
+    scene.numerics.max_substeps = 30;
+    let mut sim = Simulation::new(&scene).expect("scene");
+    match sim.step() {
+        Err(SimError::Solver(failure)) => {
+            assert_eq!(failure.step, 1);
+            assert_eq!(failure.halvings, None);
+            assert_eq!(
+                failure.cause,
+                FailureCause::SubstepBudget { substeps: 30 },
+                "{failure}"
+            );
+            assert_eq!(failure.kept_time_s, sim.solver().time());
+            assert!(failure.kept_time_s > 0.0 && failure.kept_time_s < 0.1);
+            assert!(failure.to_string().contains("numerics.max_substeps"));
+        }
+        other => panic!("expected the budget to run out, got {other:?}"),
+    }
+    assert!(sim.solver().state().is_finite());
+    // As the viewer does after a failure: a larger budget and Play go on from there.
+    let t_kept = sim.solver().time();
+    let mut bigger = Simulation::new(&fast_start(DtMode::Hybrid)).expect("scene");
+    bigger.step().expect("the full budget starts it");
+    assert!(bigger.solver().time() > t_kept);
+}
+
+#[test]
+fn step_mode_keys_and_flags_are_read_and_bad_values_named() {
+    let scene = Scene::from_toml_str(
+        "[numerics]\ndt_mode = \"adaptive\"\nerror_tol = 1e-5\ndt_min = 1e-8\ndt_max = 0.5\nmax_substeps = 7\n",
+        "test",
+    )
+    .expect("valid");
+    let n = &scene.numerics;
+    assert_eq!(n.dt_mode, DtMode::Adaptive);
+    assert_eq!(
+        (n.error_tol, n.dt_min_s, n.dt_max_s, n.max_substeps),
+        (1e-5, 1e-8, 0.5, 7)
+    );
+    let back = Scene::from_toml_str(&scene.to_toml_string().expect("toml"), "round trip")
+        .expect("round trip");
+    assert_eq!(back.numerics, scene.numerics);
+    for (text, key) in [
+        ("dt_mode = \"fast\"", "numerics.dt_mode"),
+        ("error_tol = 0.0", "numerics.error_tol"),
+        ("dt_min = -1.0", "numerics.dt_min"),
+        ("dt_min = 1.0\ndt_max = 0.1", "numerics.dt_max"),
+        ("max_substeps = 0", "numerics.max_substeps"),
+    ] {
+        let e = Scene::from_toml_str(&format!("[numerics]\n{text}\n"), "test")
+            .expect_err(text)
+            .to_string();
+        assert!(e.contains(key), "{text}: {e}");
+    }
+    assert_eq!(Scene::default().numerics.dt_mode, DtMode::Hybrid);
+    assert_eq!(
+        Scene::preset("fig7").expect("preset").numerics.dt_mode,
+        DtMode::Hybrid
+    );
+}
+
+/// Midspan deflection (m, x) of the first-mode release of `scene` after `intervals` output
+/// intervals.
+fn released_midspan(scene: &Scene, intervals: u64) -> (f64, u32) {
+    let mut sim = Simulation::released_in_first_mode(scene, 0.02).expect("scene");
+    let mut substeps = 0;
+    for _ in 0..intervals {
+        substeps += sim.step().unwrap_or_else(|e| panic!("{e}")).substeps;
+    }
+    let mid = sim.centerline().positions.len() / 2;
+    (sim.centerline().positions[mid].x, substeps)
+}
+
+#[test]
+fn the_error_of_adaptive_steps_falls_with_the_tolerance() {
+    // A smooth motion (the first clamped mode released, no fluid), to t = 1 s.
+    let fixed = |dt: f64| {
+        let scene = Scene::free_vibration(0.02, 40, dt, 0.5);
+        released_midspan(&scene, (1.0 / dt).round() as u64).0
+    };
+    let reference = fixed(2.5e-4);
+    let mut errors = Vec::new();
+    for tol in [1e-2, 1e-3, 1e-4] {
+        let mut scene = Scene::free_vibration(0.02, 40, 0.1, 0.5);
+        scene.numerics.dt_mode = DtMode::Adaptive;
+        scene.numerics.error_tol = tol;
+        let (x, substeps) = released_midspan(&scene, 10);
+        let error = (x - reference).abs() / 0.02;
+        println!("tol {tol:.0e}: {substeps} steps, midspan error {error:.3e} of the amplitude");
+        errors.push((tol, error, substeps));
+    }
+    // A local error of C h³ per step held at the tolerance gives steps h ∝ tol^(1/3) and a
+    // global error ∝ tol^(2/3) for this second-order scheme. Measured: 8.8e-3, 2.1e-3,
+    // 3.2e-4 of the amplitude in 32, 71, 193 steps (slopes 0.63 and 0.80).
+    for pair in errors.windows(2) {
+        let ((tol0, e0, n0), (tol1, e1, n1)) = (pair[0], pair[1]);
+        let slope = (e0 / e1).log10() / (tol0 / tol1).log10();
+        let steps_ratio = f64::from(n1) / f64::from(n0);
+        assert!((0.5..0.95).contains(&slope), "error ∝ tol^{slope:.2}");
+        assert!(
+            (1.7..3.5).contains(&steps_ratio),
+            "steps × {steps_ratio:.2} per decade"
+        );
+    }
+    // At the default tolerance the error is that of fixed steps of similar number.
+    let fixed_error = (fixed(1e-2) - reference).abs() / 0.02;
+    println!("fixed Δt = 1e-2 (100 steps): error {fixed_error:.3e}");
+    assert!(errors[1].1 < 4.0 * fixed_error && errors[1].2 < 100);
+}
+
+#[test]
+fn adaptive_runs_start_from_the_equilibrium_between_the_clamps() {
+    let mut scene = Scene::default();
+    scene.numerics.dt_mode = DtMode::Adaptive;
+    scene.disturbance.kind = hockle_core::rod::DisturbanceKind::None;
+    let mut sim = Simulation::new(&scene).expect("scene");
+    // The imperfection relaxed to the Euler-buckled rod: P at the Euler load (−1 in units of
+    // 4π²A/L²; the box scheme's own load is 6.6e-4 below it at N = 100), at rest, closed.
+    let p0 = sim.observables().end_tension;
+    assert!((p0 + 1.0).abs() < 1e-3, "P = {p0}");
+    assert!(sim.solver().state().nodes.iter().all(|n| n.v.norm() == 0.0));
+    assert!(sim.closure_error() < 1e-12, "{:e}", sim.closure_error());
+    // The clamp then starts: a near-straight inextensible rod shortened from rest needs a
+    // lateral acceleration ~ d̈L/ε, which the axial force supplies (P = −2.5 after 0.1 s
+    // here, −3.1 with fixed steps from the unrelaxed shape), the same physics either way.
+    let report = sim.step().expect("step");
+    println!(
+        "first Δt: {} substeps, P = {}",
+        report.substeps,
+        sim.observables().end_tension
+    );
+    assert!(sim.closure_error() < 1e-9);
+    // Fixed steps start from the unrelaxed shape, whose force is not yet solved for.
+    let mut fixed = Scene::default();
+    fixed.numerics.dt_mode = DtMode::Fixed;
+    let f = Simulation::new(&fixed).expect("scene");
+    assert_eq!(f.observables().end_tension, 0.0);
+}
+
+#[test]
+fn several_output_intervals_at_once_land_only_on_the_last() {
+    let mut scene = Scene::default();
+    scene.numerics.dt_mode = DtMode::Adaptive;
+    scene.disturbance.kind = hockle_core::rod::DisturbanceKind::None;
+    scene.loading.rate_m_per_s = 0.05;
+    let mut one_by_one = Simulation::new(&scene).expect("scene");
+    let mut substeps_each = 0;
+    for _ in 0..8 {
+        substeps_each += one_by_one.step().expect("step").substeps;
+    }
+    let mut at_once = Simulation::new(&scene).expect("scene");
+    let report = at_once.step_intervals(8).expect("intervals");
+    assert_eq!(at_once.steps(), 8);
+    assert!((report.t - 0.8).abs() < 1e-12, "{}", report.t);
+    // Here the steps are far shorter than Δt (~3e-4 s while the clamp starts), so landing
+    // on the seven times in between costs little: the counts agree to a few per cent
+    // (measured 2 338 at once, 2 332 one by one).
+    let ratio = f64::from(report.substeps) / f64::from(substeps_each);
+    assert!(
+        (0.95..1.05).contains(&ratio),
+        "{} vs {substeps_each}",
+        report.substeps
+    );
+    assert!(at_once.closure_error() < 1e-9);
+    // The same clamp travel either way, up to the trapezoidal travel across the end of the
+    // clamp's speed ramp inside a step (≤ a h²/8 ≈ 1e-6 L here).
+    let (a, b) = (at_once.end_shortening(), one_by_one.end_shortening());
+    assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+}

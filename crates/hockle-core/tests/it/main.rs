@@ -1,0 +1,12 @@
+//! The physics tests of hockle-core in one binary (one link instead of one per file).
+
+mod adaptive;
+mod analytic;
+mod dynamics;
+mod equilibrium;
+mod linear_solvers;
+mod quasi_static;
+mod scene_toml;
+mod solver_jacobian;
+mod stress;
+mod user_scenes;

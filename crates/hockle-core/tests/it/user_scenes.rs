@@ -1,0 +1,108 @@
+//! Scenes a user dials in with the viewer's sliders (twist R ∈ [−5, 5], rate ≤ 0.2 m/s,
+//! k_c ∈ [−0.5, 0.5]), each swept to d = 1.5 and back with the default (hybrid) steps: every
+//! one of this grid completes. With fixed Table-1 steps alone, 8 of these 12 fail (the fast
+//! starts at step 1, the R = ±3 pop-outs at d ≈ 0.35 – 0.4, |R| = 1 with R k_c < 0 at
+//! 5e-3 m/s at d = 0.64).
+//!
+//! Scenes of the slider ranges that do not complete yet are listed in docs/numerics.md §11
+//! with the reason (the strongly twisted rods' loops collapse to the grid spacing without
+//! self-contact; fast starts with tension–torsion coupling).
+//!
+//! `HOCKLE_USER_SCENES=fixed` runs the same grid with fixed steps and reports instead of
+//! asserting (for the comparison above).
+
+use hockle_core::scenario::Scene;
+use hockle_core::simulation::Simulation;
+use hockle_core::solver::DtMode;
+
+/// (R, rate in m/s, k_c) of the grid.
+const GRID: &[(f64, f64, f64)] = &[
+    (0.0, 0.2, 0.0),
+    (1.0, 0.2, 0.0),
+    (-1.0, 0.2, 0.0),
+    (-3.0, 0.2, 0.0),
+    (3.0, 5e-3, 0.0),
+    (-3.0, 0.05, 0.0),
+    (1.0, 5e-3, -0.5),
+    (-1.0, 5e-3, 0.5),
+    (0.0, 0.05, 0.5),
+    (0.0, 0.05, -0.5),
+    (1.0, 0.05, 0.5),
+    (-1.0, 0.05, -0.5),
+];
+
+/// Runs one scene of the grid to the end of its protocol; `Err` with the report.
+fn run(r: f64, rate: f64, k_c: f64, mode: DtMode) -> Result<(u64, u64, f64), String> {
+    let mut scene = Scene::default();
+    scene.loading.twist_turns = r;
+    scene.loading.rate_m_per_s = rate;
+    scene.rod.coupling = k_c;
+    scene.loading.d_end = 1.5;
+    scene.loading.return_sweep = true;
+    scene.numerics.dt_mode = mode;
+    let mut sim = Simulation::new(&scene).map_err(|e| e.to_string())?;
+    let mut d_max: f64 = 0.0;
+    let mut worst_closure: f64 = 0.0;
+    let limit = scene.expected_steps() + 100;
+    while !sim.protocol_done() {
+        sim.step().map_err(|e| e.to_string())?;
+        let obs = sim.observables();
+        if !(sim.solver().state().is_finite() && obs.strain_energy.is_finite()) {
+            return Err(format!("non-finite state at t = {}", obs.t));
+        }
+        d_max = d_max.max(obs.d);
+        worst_closure = worst_closure.max(obs.closure_error);
+        if sim.steps() > limit {
+            return Err(format!("the protocol did not end in {limit} steps"));
+        }
+    }
+    // d = 1.5 is reached within a step and left in the same step when the sweep turns, so
+    // the sampled maximum is within one step's travel of it.
+    let travel = rate * scene.numerics.dt_s / scene.rod.length_m;
+    if !(d_max <= 1.5 + 1e-12 && d_max >= 1.5 - travel) {
+        return Err(format!("d reached {d_max}, not 1.5"));
+    }
+    // Back at the lower end of the sweep.
+    if sim.end_shortening() > 2.1e-3 {
+        return Err(format!(
+            "the sweep back ended at d = {}",
+            sim.end_shortening()
+        ));
+    }
+    // Fixed and hybrid steps keep the Baumgarte-corrected closure below numerics.max_closure.
+    if worst_closure > scene.numerics.max_closure {
+        return Err(format!("closure error {worst_closure:e}"));
+    }
+    Ok((sim.steps(), sim.rescued_steps(), worst_closure))
+}
+
+#[test]
+fn every_scene_of_the_user_grid_completes_with_hybrid_steps() {
+    let fixed_only = std::env::var("HOCKLE_USER_SCENES").is_ok_and(|v| v == "fixed");
+    let mode = if fixed_only {
+        DtMode::Fixed
+    } else {
+        DtMode::Hybrid
+    };
+    let mut failures = Vec::new();
+    for &(r, rate, k_c) in GRID {
+        match run(r, rate, k_c, mode) {
+            Ok((steps, rescued, closure)) => println!(
+                "R = {r:+}, {rate} m/s, k_c = {k_c:+}: {steps} steps, {rescued} rescued, \
+                 closure ≤ {closure:.1e}"
+            ),
+            Err(e) => {
+                println!("R = {r:+}, {rate} m/s, k_c = {k_c:+}: {e}");
+                failures.push(format!("R = {r}, rate = {rate}, k_c = {k_c}: {e}"));
+            }
+        }
+    }
+    println!(
+        "{} of {} complete ({mode:?})",
+        GRID.len() - failures.len(),
+        GRID.len()
+    );
+    if !fixed_only {
+        assert!(failures.is_empty(), "{failures:#?}");
+    }
+}
