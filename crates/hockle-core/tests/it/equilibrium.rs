@@ -1,4 +1,4 @@
-//! The equilibrium continuation (issue 4) against the analytic checks (clamped elastica,
+//! The equilibrium continuation against the analytic checks (clamped elastica,
 //! eq. 14 and eq. 21 buckling loads, the circular loop at d = 1), its own invariants (q3 a
 //! first integral, Tw + Wr = R), the bifurcations the paper describes, and the dynamic
 //! solver's quasi-static and fast sweeps.

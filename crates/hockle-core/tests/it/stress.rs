@@ -1,5 +1,5 @@
-//! Numerical stress test (issue 5 item 4): random scenes from a seeded generator over the
-//! whole range the issue names — twist R ∈ [−3, 3], coupling k_c ∈ [−0.3, 0.3], clamp rates up
+//! Numerical stress test: random scenes from a seeded generator over the whole range of
+//! scenes a user can reach — twist R ∈ [−3, 3], coupling k_c ∈ [−0.3, 0.3], clamp rates up
 //! to 0.5 m/s, Δt up to 1 s, Δs down to L/800, d_end up to 1.98, disturbance up to 1e-2 m/s,
 //! sweeps up and back, ρ∞ ∈ [0, 1], with and without fluid.
 //!
@@ -14,25 +14,9 @@
 //! A panic, a NaN or any other outcome fails the test. Reported failures are allowed (they
 //! are the solver's honest "cannot"), counted and listed: they are findings, not hidden.
 //!
-//! Known findings (seed above, 600 cases): no panic, NaN or lost state; reported failures
-//! mostly at step 1 for clamp rates ≳ 0.07 m/s at Δt = 0.1 s (the near-straight start with
-//! the 1 mm imperfection cannot follow the clamp's acceleration; 1 cm starts every rate);
-//! closure errors at the snap into a loop of |R| ≳ 2 rods (0.49 at Δt = 0.1 s for R = 2)
-//! were accepted silently until the solver rejected and halved substeps that leave a
-//! growing closure error above `numerics.max_closure`; such runs now either resolve the
-//! snap with substeps or end in a reported failure. Measured 2026-12-16 (600 cases): 336
-//! complete in bounds, 264 end in a reported failure; one of those, #443 (N = 160, Δt = 0.015 s,
-//! 0.127 m/s, R = −2.22, k_c = +0.3), accepts two steps with U_t ≈ 1.1e4 before its
-//! reported failure at step 5: step 2 fails whole and is halved, and the damped Newton of
-//! its second half takes 20 iterations to a spurious root of the step equations (P = +582
-//! where the run without kept factors, or with the linear predictor, finds P = −5.3 from its
-//! slightly different history). The solver at the start of that day did the same, so it is
-//! a finding left open, outside the CI cases. A check of each step's energy against the
-//! clamps' work does not settle it: with coupling, ½q3²/C depends on the tension, which an
-//! impulsive start legitimately drives up (tried: it rejected the first substeps of this
-//! very case). `HOCKLE_STRESS_ONLY=443` prints it as a scene file. (A
-//! fresh-Jacobian chord without a bound on its first correction made #592 converge to a
-//! wrong root the same way; that bound is `FRESH_CHORD_REACH`.)
+//! What the sweep has found (failure counts per step mode, the spurious root of case #443
+//! and why an energy check does not catch it, the bound `FRESH_CHORD_REACH` that case #592
+//! led to) is written down in docs/numerics.md §11, "The stress sweep".
 //!
 //! `cargo test --profile test -p hockle-core --test it stress -- --nocapture` prints the summary table and
 //! every failing configuration. `HOCKLE_STRESS_CASES=N` runs N cases instead of the CI
@@ -647,7 +631,7 @@ fn list(results: &[CaseResult], pick: impl Fn(&CaseResult) -> Option<String>) ->
         .collect()
 }
 
-/// The whole requirement of issue 5 item 4: no panic, no NaN, and every run completes with
+/// The whole requirement of the sweep: no panic, no NaN, and every run completes with
 /// bounded closure error and energy or ends in the solver's report with the step named and
 /// the last good state kept.
 #[test]
