@@ -6,6 +6,7 @@
 //! - [`solver`]: the box scheme in space and the generalized-α method in time, the
 //!   almost-block-diagonal Newton step, step control and the exact closure.
 //! - [`geometry`]: frames and centerline reconstructed from the curvature.
+//! - [`contact`]: self-contact of the rod as a tube: segment distances, the barrier, the broad phase.
 //! - [`observe`]: end tension, end moment, strain energy, twist and writhe.
 //! - [`analytic`]: the elastica and the linear vibration modes used as references.
 //! - [`equilibrium`]: equilibrium branches by shooting and continuation, their stability.
@@ -17,6 +18,7 @@
 //! (`hockle-render`) reads [`snapshot`] only.
 
 pub mod analytic;
+pub mod contact;
 pub mod equilibrium;
 pub mod geometry;
 pub mod observe;

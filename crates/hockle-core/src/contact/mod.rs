@@ -1,0 +1,404 @@
+//! Self-contact of the rod as a tube of diameter D around its centerline polyline.
+//!
+//! The contact energy is a double integral over the centerline of a barrier of the gap
+//! between the tube's surfaces, discretized on the segments between nodes:
+//!
+//! E = κ_c Σ_{pairs (a, b)} b(d_ab − D) Δs_a Δs_b,
+//!
+//! with d_ab the distance of segments a and b ([`distance::closest_points`]), b the C² log
+//! barrier of [`barrier`] with activation distance ĝ, and κ_c a stiffness (N/m³) chosen from
+//! the rod (`ContactModel::for_rod`). Pairs closer than the exclusion arc length along the
+//! rod are not pairs: a tube can bend onto itself only over about πD/2 of arc length, and
+//! neighbouring segments share a node. Segment lengths are constant (the rod is
+//! inextensible), so E depends on the node positions through the gaps alone and the force on
+//! node i is −∂E/∂r_i = −κ_c b′(g) Δs_a Δs_b ∂d/∂r_i, split onto the segments' end nodes by
+//! the closest points' parameters (envelope theorem, [`distance`]).
+//!
+//! Candidate pairs come from a broad phase ([`ContactSet::broad_phase`]): each segment's
+//! bounding box, grown by D + ĝ and a motion margin, is entered into the cells of a uniform
+//! grid of cell size ≥ the largest grown box (a spatial hash, sorted instead of hashed so it
+//! allocates nothing once warm); segments sharing a cell whose boxes overlap are candidates. For the shapes a rod
+//! takes this is O(N). The narrow phase ([`ContactSet::narrow_phase`]) keeps the candidates
+//! whose gap is below ĝ.
+//!
+//! The paper has no contact; the model follows Goyal, Perkins & Lee, "Nonlinear dynamic
+//! intertwining of rods with self-contact" (2008) in spirit and Incremental Potential Contact
+//! (Li et al. 2020) in its barrier; docs/numerics.md §13 derives it.
+
+pub mod barrier;
+pub mod distance;
+
+use nalgebra::Vector3;
+
+/// How the tube meets itself: its diameter, the barrier's reach and stiffness, and which
+/// pairs of segments are too close along the rod to count.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactModel {
+    /// Tube diameter D (m): centerlines closer than D interpenetrate.
+    pub diameter_m: f64,
+    /// Activation distance ĝ (m): pairs whose surfaces are closer than ĝ repel.
+    pub activation_m: f64,
+    /// Barrier stiffness κ_c (N/m³).
+    pub stiffness: f64,
+    /// Segments a < b are a pair only if b − a ≥ this.
+    pub exclusion_segments: usize,
+    /// Arc length of one segment, Δs (m): the rod is inextensible, so it is constant.
+    pub segment_m: f64,
+}
+
+impl ContactModel {
+    /// The contact of a rod of diameter `diameter_m` and bending stiffness `bending_stiffness`
+    /// (A, N m²) on a grid of spacing `ds_m`: ĝ = D/2, the exclusion arc length πD/2 (at
+    /// least two segments apart), and κ_c such that a line contact at gap ĝ/2 carries the
+    /// force per length A/D³ that bends the rod to a radius of a few diameters.
+    pub fn for_rod(diameter_m: f64, bending_stiffness: f64, ds_m: f64) -> Self {
+        let activation_m = 0.5 * diameter_m;
+        let exclusion = (std::f64::consts::FRAC_PI_2 * diameter_m / ds_m).ceil() as usize + 1;
+        // A straight line contact at gap g: force per length κ_c |b′(g)| × (length of the
+        // other strand within reach), that length ≈ 2√(2 r ĝ) for strands of curvature radius
+        // r ≈ 5D; set it to A/D³ at g = ĝ/2.
+        let g = 0.5 * activation_m;
+        let reach = 2.0 * (2.0 * 5.0 * diameter_m * activation_m).sqrt();
+        let per_stiffness = barrier::slope(g, activation_m).abs() * reach;
+        let stiffness = bending_stiffness / diameter_m.powi(3) / per_stiffness;
+        ContactModel {
+            diameter_m,
+            activation_m,
+            stiffness,
+            exclusion_segments: exclusion.max(2),
+            segment_m: ds_m,
+        }
+    }
+
+    /// The largest distance between centerlines at which a pair interacts (m): D + ĝ.
+    pub fn reach_m(&self) -> f64 {
+        self.diameter_m + self.activation_m
+    }
+}
+
+/// One pair of segments within the activation distance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactPair {
+    /// First segment (nodes a, a + 1).
+    pub a: usize,
+    /// Second segment (nodes b, b + 1), b ≥ a + exclusion.
+    pub b: usize,
+    /// Closest point on segment a, as a fraction of it.
+    pub s: f64,
+    /// Closest point on segment b, as a fraction of it.
+    pub t: f64,
+    /// Unit normal from segment b's closest point to segment a's.
+    pub normal: Vector3<f64>,
+    /// Gap between the tube surfaces, d − D (m); ≤ 0 means interpenetration.
+    pub gap_m: f64,
+    /// The weight Δs_a Δs_b of the pair in the double integral (m²).
+    pub weight_m2: f64,
+}
+
+impl ContactPair {
+    /// The four nodes the pair acts on with the gradient of the gap with respect to each
+    /// (∂g/∂r, dimensionless): a, a + 1, b, b + 1.
+    pub fn gap_gradient(&self) -> [(usize, Vector3<f64>); 4] {
+        let n = self.normal;
+        [
+            (self.a, n * (1.0 - self.s)),
+            (self.a + 1, n * self.s),
+            (self.b, -n * (1.0 - self.t)),
+            (self.b + 1, -n * self.t),
+        ]
+    }
+}
+
+/// The contacts of one centerline: candidate pairs from the broad phase, active pairs from
+/// the narrow phase, and the storage both reuse.
+#[derive(Clone, Debug, Default)]
+pub struct ContactSet {
+    /// (cell key, segment) entries of the broad phase, sorted by key.
+    cells: Vec<(u64, u32)>,
+    /// The grown bounding box of every segment (m).
+    boxes: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// Candidate pairs (a < b), sorted and without duplicates.
+    candidates: Vec<(u32, u32)>,
+    /// Pairs within the activation distance at the last narrow phase.
+    active: Vec<ContactPair>,
+    /// Smallest gap seen by the last narrow phase (m); infinite without candidates.
+    min_gap_m: f64,
+}
+
+/// Cells per axis a segment's box may span before the broad phase stops subdividing it.
+const MAX_CELLS_PER_AXIS: i64 = 4;
+
+impl ContactSet {
+    /// An empty set.
+    pub fn new() -> Self {
+        ContactSet {
+            min_gap_m: f64::INFINITY,
+            ..ContactSet::default()
+        }
+    }
+
+    /// Candidate pairs for `positions` (the nodes, m): segments whose boxes, grown by the
+    /// model's reach and `margin_m` (motion expected before the next broad phase), share a
+    /// cell of the grid.
+    pub fn broad_phase(&mut self, model: &ContactModel, positions: &[Vector3<f64>], margin_m: f64) {
+        self.cells.clear();
+        self.boxes.clear();
+        self.candidates.clear();
+        let segments = positions.len().saturating_sub(1);
+        if segments <= model.exclusion_segments {
+            return;
+        }
+        let grow = 0.5 * (model.reach_m() + margin_m);
+        let longest = positions
+            .windows(2)
+            .map(|w| (w[1] - w[0]).amax())
+            .fold(0.0_f64, f64::max);
+        let cell = (longest + 2.0 * grow).max(f64::MIN_POSITIVE);
+        let key = |c: [i64; 3]| -> u64 {
+            // 21 bits per axis, offset so that negative cells map to distinct keys.
+            let m = (1_i64 << 21) - 1;
+            let f = |x: i64| ((x + (1 << 20)) & m) as u64;
+            (f(c[0]) << 42) | (f(c[1]) << 21) | f(c[2])
+        };
+        for (i, w) in positions.windows(2).enumerate() {
+            let lo = w[0].inf(&w[1]).add_scalar(-grow);
+            let hi = w[0].sup(&w[1]).add_scalar(grow);
+            self.boxes.push((lo, hi));
+            let c0 = lo.map(|x| (x / cell).floor() as i64);
+            let c1 = hi.map(|x| (x / cell).floor() as i64);
+            let c1 = Vector3::new(
+                c1.x.min(c0.x + MAX_CELLS_PER_AXIS),
+                c1.y.min(c0.y + MAX_CELLS_PER_AXIS),
+                c1.z.min(c0.z + MAX_CELLS_PER_AXIS),
+            );
+            for x in c0.x..=c1.x {
+                for y in c0.y..=c1.y {
+                    for z in c0.z..=c1.z {
+                        self.cells.push((key([x, y, z]), i as u32));
+                    }
+                }
+            }
+        }
+        self.cells.sort_unstable();
+        let mut start = 0;
+        while start < self.cells.len() {
+            let k = self.cells[start].0;
+            let mut end = start + 1;
+            while end < self.cells.len() && self.cells[end].0 == k {
+                end += 1;
+            }
+            for i in start..end {
+                for j in i + 1..end {
+                    let (a, b) = (self.cells[i].1, self.cells[j].1);
+                    let (a, b) = if a < b { (a, b) } else { (b, a) };
+                    let (ba, bb) = (&self.boxes[a as usize], &self.boxes[b as usize]);
+                    let overlap = (0..3).all(|k| ba.0[k] <= bb.1[k] && bb.0[k] <= ba.1[k]);
+                    if (b - a) as usize >= model.exclusion_segments && overlap {
+                        self.candidates.push((a, b));
+                    }
+                }
+            }
+            start = end;
+        }
+        self.candidates.sort_unstable();
+        self.candidates.dedup();
+    }
+
+    /// Keeps the candidate pairs whose gap is below the activation distance at `positions`,
+    /// and records the smallest gap of all candidates.
+    pub fn narrow_phase(&mut self, model: &ContactModel, positions: &[Vector3<f64>]) {
+        self.active.clear();
+        self.min_gap_m = f64::INFINITY;
+        for &(a, b) in &self.candidates {
+            let (a, b) = (a as usize, b as usize);
+            let c = distance::closest_points(
+                &positions[a],
+                &positions[a + 1],
+                &positions[b],
+                &positions[b + 1],
+            );
+            let gap_m = c.distance_m - model.diameter_m;
+            self.min_gap_m = self.min_gap_m.min(gap_m);
+            if gap_m < model.activation_m {
+                self.active.push(ContactPair {
+                    a,
+                    b,
+                    s: c.s,
+                    t: c.t,
+                    normal: c.normal,
+                    gap_m,
+                    weight_m2: model.segment_m * model.segment_m,
+                });
+            }
+        }
+    }
+
+    /// The candidate pairs of the last broad phase.
+    pub fn candidates(&self) -> &[(u32, u32)] {
+        &self.candidates
+    }
+
+    /// The active pairs of the last narrow phase.
+    pub fn active(&self) -> &[ContactPair] {
+        &self.active
+    }
+
+    /// Smallest surface gap among the candidates of the last narrow phase (m); infinite when
+    /// there were none.
+    pub fn min_gap_m(&self) -> f64 {
+        self.min_gap_m
+    }
+
+    /// The contact energy of the active pairs (J); infinite if any interpenetrates.
+    pub fn energy(&self, model: &ContactModel) -> f64 {
+        self.active
+            .iter()
+            .map(|p| model.stiffness * p.weight_m2 * barrier::energy(p.gap_m, model.activation_m))
+            .sum()
+    }
+
+    /// Adds the contact forces of the active pairs to `forces` (one per node, inertial, N).
+    pub fn add_forces(&self, model: &ContactModel, forces: &mut [Vector3<f64>]) {
+        for p in &self.active {
+            let magnitude =
+                -model.stiffness * p.weight_m2 * barrier::slope(p.gap_m, model.activation_m);
+            for (node, grad) in p.gap_gradient() {
+                forces[node] += grad * magnitude;
+            }
+        }
+    }
+
+    /// Total magnitude of the pair forces of the active pairs (N): Σ κ_c Δs_a Δs_b |b′(g)|.
+    pub fn total_force(&self, model: &ContactModel) -> f64 {
+        self.active
+            .iter()
+            .map(|p| -model.stiffness * p.weight_m2 * barrier::slope(p.gap_m, model.activation_m))
+            .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A helix of `turns` turns, radius `r` and pitch `pitch` (m per turn) on `n` segments.
+    fn helix(n: usize, turns: f64, r: f64, pitch: f64) -> Vec<Vector3<f64>> {
+        (0..=n)
+            .map(|i| {
+                let th = std::f64::consts::TAU * turns * i as f64 / n as f64;
+                Vector3::new(
+                    r * th.cos(),
+                    r * th.sin(),
+                    pitch * th / std::f64::consts::TAU,
+                )
+            })
+            .collect()
+    }
+
+    /// The longest segment of `pts` (m).
+    fn spacing(pts: &[Vector3<f64>]) -> f64 {
+        pts.windows(2)
+            .map(|w| (w[1] - w[0]).norm())
+            .fold(0.0, f64::max)
+    }
+
+    /// All pairs within reach, by checking every pair.
+    fn brute_pairs(model: &ContactModel, pts: &[Vector3<f64>]) -> Vec<(u32, u32)> {
+        let n = pts.len() - 1;
+        let mut out = Vec::new();
+        for a in 0..n {
+            for b in a + model.exclusion_segments..n {
+                let c = distance::closest_points(&pts[a], &pts[a + 1], &pts[b], &pts[b + 1]);
+                if c.distance_m < model.reach_m() {
+                    out.push((a as u32, b as u32));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_broad_phase_misses_no_pair_within_reach() {
+        // A tight helix whose turns nearly touch: pitch 1.2 D.
+        let pts = helix(400, 5.0, 0.05, 0.024);
+        let model = ContactModel::for_rod(0.02, 1.0, spacing(&pts));
+        let mut set = ContactSet::new();
+        set.broad_phase(&model, &pts, 0.0);
+        let brute = brute_pairs(&model, &pts);
+        assert!(!brute.is_empty());
+        for p in &brute {
+            assert!(set.candidates().binary_search(p).is_ok(), "missed {p:?}");
+        }
+        set.narrow_phase(&model, &pts);
+        assert!(
+            (set.min_gap_m() - (0.024 - 0.02)).abs() < 2e-3,
+            "{}",
+            set.min_gap_m()
+        );
+        // Candidates stay O(N): each segment sees a few neighbours on the next turns.
+        assert!(
+            set.candidates().len() < 40 * pts.len(),
+            "{}",
+            set.candidates().len()
+        );
+    }
+
+    #[test]
+    fn a_straight_rod_has_no_candidates_and_forces_balance() {
+        let model = ContactModel::for_rod(0.01, 1.0, 0.01);
+        let pts: Vec<_> = (0..=100)
+            .map(|i| Vector3::new(0.01 * i as f64, 0.0, 0.0))
+            .collect();
+        let mut set = ContactSet::new();
+        set.broad_phase(&model, &pts, 0.0);
+        assert!(set.candidates().is_empty(), "{:?}", set.candidates());
+        // Two crossing strands 1.2 D apart: forces sum to zero and push them apart.
+        let mut pts: Vec<_> = (0..=10)
+            .map(|i| Vector3::new(0.01 * i as f64 - 0.05, 0.0, 0.0))
+            .collect();
+        pts.extend((0..=10).map(|i| Vector3::new(0.0, 0.05 - 0.01 * i as f64, 0.012)));
+        set.broad_phase(&model, &pts, 0.0);
+        set.narrow_phase(&model, &pts);
+        assert!(!set.active().is_empty());
+        let mut forces = vec![Vector3::zeros(); pts.len()];
+        set.add_forces(&model, &mut forces);
+        let total: Vector3<f64> = forces.iter().sum();
+        assert!(total.norm() < 1e-12 * set.total_force(&model));
+        let lower: f64 = forces[..11].iter().map(|f| f.z).sum();
+        assert!(lower < 0.0, "the lower strand is pushed down");
+    }
+
+    #[test]
+    fn forces_are_minus_the_gradient_of_the_energy() {
+        let pts = helix(200, 3.0, 0.04, 0.026);
+        let model = ContactModel::for_rod(0.02, 1.0, spacing(&pts));
+        let mut set = ContactSet::new();
+        set.broad_phase(&model, &pts, 0.01);
+        set.narrow_phase(&model, &pts);
+        assert!(!set.active().is_empty());
+        let mut forces = vec![Vector3::zeros(); pts.len()];
+        set.add_forces(&model, &mut forces);
+        let energy_at = |pts: &[Vector3<f64>]| {
+            let mut s = set.clone();
+            s.narrow_phase(&model, pts);
+            s.energy(&model)
+        };
+        let scale = forces.iter().map(|f| f.amax()).fold(0.0, f64::max);
+        let h = 1e-8;
+        for node in (0..pts.len()).step_by(7) {
+            for k in 0..3 {
+                let mut p = pts.clone();
+                p[node][k] += h;
+                let up = energy_at(&p);
+                p[node][k] -= 2.0 * h;
+                let dn = energy_at(&p);
+                let fd = -(up - dn) / (2.0 * h);
+                assert!(
+                    (fd - forces[node][k]).abs() < 1e-5 * scale,
+                    "node {node} axis {k}: {fd} vs {}",
+                    forces[node][k]
+                );
+            }
+        }
+    }
+}
