@@ -6,6 +6,7 @@
 pub mod abd;
 pub mod banded;
 pub mod closure;
+pub mod contact_step;
 #[cfg(test)]
 mod dense_reference;
 pub mod discretization;

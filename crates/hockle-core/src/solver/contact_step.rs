@@ -1,0 +1,340 @@
+//! Self-contact inside the implicit step (docs/numerics.md §13): the contact forces of the
+//! tube at the new level as loads on the linear-momentum rows (eq. 6), and their Jacobian as
+//! a low-rank update of the Newton matrix applied by the Sherman–Morrison–Woodbury formula,
+//! so the almost-block-diagonal LU, its kept factors and the chord iterations stay as they
+//! are.
+//!
+//! Positions at the new level come from the step's own velocities with the frames frozen at
+//! their prediction (`L¹ ≈ exp(−ω̃⁰h) L⁰`): r¹_i = r⁰_i + (h/2)(u⁰_i + L¹ᵢᵀ v¹_i), with u⁰ the
+//! inertial velocity at the step start. They are linear in the unknowns v¹ and local: the
+//! only coupling of distant nodes is the pair force itself. Each active pair p adds the
+//! rank-one term B_p S_p C_pᵀ to the Jacobian, with C_pᵀ δx̃ = δg_p (the change of its gap),
+//! S_p = κ_c Δs² b″(g_p) (the Gauss–Newton stiffness of the barrier) and B_p the change of the
+//! scaled momentum residual per unit of pair force. With J⁰ the box scheme's matrix,
+//!
+//! (J⁰ + B S Cᵀ)⁻¹ r = y − Z (S⁻¹ + Cᵀ Z)⁻¹ Cᵀ y,   y = J⁰⁻¹ r,   Z = J⁰⁻¹ B:
+//!
+//! one extra solve with the existing factors per active pair and a dense k × k system.
+//! The rotation of the normal with the motion (b′ ∇²g) is left out of the Jacobian: Newton is
+//! then a quasi-Newton whose residual is exact.
+
+use super::discretization::{NODE_DOF, Scales};
+use crate::contact::{ContactModel, ContactSet, barrier};
+use crate::geometry::exp_so3;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+/// Offset of the linear-momentum rows within an interval's 12 rows.
+const LINEAR_MOMENTUM_ROW: usize = 9;
+/// Rows before the first interval's (the fixed end's six boundary rows).
+const FIRST_INTERVAL_ROW: usize = 6;
+
+/// The contact state of one step: where the rod started, how its nodes move with the
+/// unknowns, the candidate pairs, and the active pairs at the last residual.
+#[derive(Clone, Debug)]
+pub struct ContactStep {
+    /// The tube's contact model.
+    pub model: ContactModel,
+    set: ContactSet,
+    /// Node positions at the step start r⁰ (m).
+    start: Vec<Vector3<f64>>,
+    /// Inertial node velocities at the step start u⁰ (m/s).
+    start_velocity: Vec<Vector3<f64>>,
+    /// Predicted `inertial_from_body` frames at the new level, L¹ᵀ.
+    frames_t: Vec<Matrix3<f64>>,
+    /// Node positions at the new level for the last unknowns (m).
+    positions: Vec<Vector3<f64>>,
+    /// Contact forces on the nodes at the last residual (inertial, N).
+    forces: Vec<Vector3<f64>>,
+    /// Step length (s).
+    h: f64,
+}
+
+impl ContactStep {
+    /// Contact of the tube `model` for a rod of `nodes` nodes.
+    pub fn new(model: ContactModel, nodes: usize) -> Self {
+        ContactStep {
+            model,
+            set: ContactSet::new(),
+            start: vec![Vector3::zeros(); nodes],
+            start_velocity: vec![Vector3::zeros(); nodes],
+            frames_t: vec![Matrix3::identity(); nodes],
+            positions: vec![Vector3::zeros(); nodes],
+            forces: vec![Vector3::zeros(); nodes],
+            h: 0.0,
+        }
+    }
+
+    /// Prepares a step of length `h` (s) from the rod's positions (m), `body_from_inertial`
+    /// frames, and body velocities `v` (m/s) and angular velocities `w` (rad/s) at its start:
+    /// predicts the frames and finds the candidate pairs for the motion a step can make.
+    pub fn begin_step(
+        &mut self,
+        positions: &[Vector3<f64>],
+        frames: &[Matrix3<f64>],
+        v: &[Vector3<f64>],
+        w: &[Vector3<f64>],
+        h: f64,
+    ) {
+        self.h = h;
+        let mut fastest = 0.0_f64;
+        for i in 0..positions.len() {
+            self.start[i] = positions[i];
+            self.start_velocity[i] = frames[i].transpose() * v[i];
+            self.frames_t[i] = (exp_so3(&(-w[i] * h)) * frames[i]).transpose();
+            fastest = fastest.max(self.start_velocity[i].norm());
+        }
+        // Room for both segments of a pair to move toward each other over the step, and
+        // never less than a diameter.
+        let margin = (4.0 * fastest * h).max(self.model.diameter_m);
+        self.set.broad_phase(&self.model, positions, margin);
+        self.positions.copy_from_slice(positions);
+        self.set.narrow_phase(&self.model, positions);
+    }
+
+    /// Whether the broad phase found any pair that might touch during the step.
+    pub fn has_candidates(&self) -> bool {
+        !self.set.candidates().is_empty()
+    }
+
+    /// The contacts at the last residual.
+    pub fn set(&self) -> &ContactSet {
+        &self.set
+    }
+
+    /// Node positions at the new level for the unknowns `x` (SI, 12 per node).
+    fn update_positions(&mut self, x: &[f64]) {
+        let half = 0.5 * self.h;
+        for (i, node) in x.chunks_exact(NODE_DOF).enumerate() {
+            let v1 = Vector3::new(node[0], node[1], node[2]);
+            self.positions[i] =
+                self.start[i] + (self.start_velocity[i] + self.frames_t[i] * v1) * half;
+        }
+    }
+
+    /// Adds the contact loads at the unknowns `x` (SI) to the scaled residual `out` of a grid
+    /// of spacing `ds` (m) with `scales`: −(F_a + F_b)/(2Δs) in body components on the linear
+    /// momentum rows of every interval [a, b], F the nodal contact forces. Does nothing
+    /// without candidates.
+    pub fn add_to_residual(&mut self, x: &[f64], out: &mut [f64], ds: f64, scales: &Scales) {
+        if !self.has_candidates() {
+            return;
+        }
+        self.update_positions(x);
+        self.set.narrow_phase(&self.model, &self.positions);
+        self.forces.fill(Vector3::zeros());
+        self.set.add_forces(&self.model, &mut self.forces);
+        let weight = 1.0 / (2.0 * ds * scales.row[3]);
+        let last = self.forces.len() - 1;
+        for (i, f) in self.forces.iter().enumerate() {
+            if *f == Vector3::zeros() {
+                continue;
+            }
+            let body = self.frames_t[i].transpose() * f * weight;
+            for e in [i.wrapping_sub(1), i] {
+                if e < last {
+                    let row = FIRST_INTERVAL_ROW + NODE_DOF * e + LINEAR_MOMENTUM_ROW;
+                    for k in 0..3 {
+                        out[row + k] -= body[k];
+                    }
+                }
+            }
+        }
+    }
+
+    /// The low-rank Jacobian of the contact loads at the last residual, pair by pair: the
+    /// column B_p (scaled rows), the stiffness S_p (N/m) and the row C_p (scaled unknowns) as
+    /// sparse (index, value) lists, for a grid of `nodes` nodes, spacing `ds` (m).
+    fn low_rank(
+        &self,
+        ds: f64,
+        scales: &Scales,
+    ) -> Vec<(Vec<(usize, f64)>, f64, Vec<(usize, f64)>)> {
+        let last = self.forces.len() - 1;
+        let weight = 1.0 / (2.0 * ds * scales.row[3]);
+        let half = 0.5 * self.h * scales.unknown[0];
+        let m = &self.model;
+        self.set
+            .active()
+            .iter()
+            .map(|p| {
+                let mut b = Vec::with_capacity(24);
+                let mut c = Vec::with_capacity(12);
+                for (i, grad) in p.gap_gradient() {
+                    let body = self.frames_t[i].transpose() * grad;
+                    for e in [i.wrapping_sub(1), i] {
+                        if e < last {
+                            let row = FIRST_INTERVAL_ROW + NODE_DOF * e + LINEAR_MOMENTUM_ROW;
+                            for k in 0..3 {
+                                b.push((row + k, body[k] * weight));
+                            }
+                        }
+                    }
+                    for k in 0..3 {
+                        c.push((NODE_DOF * i + k, body[k] * half));
+                    }
+                }
+                let s = m.stiffness * p.weight_m2 * barrier::curvature(p.gap_m, m.activation_m);
+                (b, s, c)
+            })
+            .collect()
+    }
+
+    /// Turns `dx = J⁰⁻¹ r` (scaled) into `(J⁰ + B S Cᵀ)⁻¹ r` for the active pairs of the last
+    /// residual, with `solve` applying J⁰⁻¹ in place (the kept or fresh factors).
+    pub fn correct_solution(
+        &self,
+        solve: impl Fn(&mut [f64]),
+        dx: &mut [f64],
+        ds: f64,
+        scales: &Scales,
+    ) {
+        let terms = self.low_rank(ds, scales);
+        let k = terms.len();
+        if k == 0 {
+            return;
+        }
+        let n = dx.len();
+        let mut z = vec![0.0; k * n];
+        for (p, (b, _, _)) in terms.iter().enumerate() {
+            let col = &mut z[p * n..(p + 1) * n];
+            for &(i, v) in b {
+                col[i] += v;
+            }
+            solve(col);
+        }
+        let dot = |c: &[(usize, f64)], v: &[f64]| c.iter().map(|&(i, a)| a * v[i]).sum::<f64>();
+        let mut m = DMatrix::<f64>::zeros(k, k);
+        let mut rhs = DVector::<f64>::zeros(k);
+        for (p, (_, s, c)) in terms.iter().enumerate() {
+            for q in 0..k {
+                m[(p, q)] = dot(c, &z[q * n..(q + 1) * n]);
+            }
+            m[(p, p)] += 1.0 / s.max(f64::MIN_POSITIVE);
+            rhs[p] = dot(c, dx);
+        }
+        let Some(w) = m.lu().solve(&rhs) else {
+            return;
+        };
+        for q in 0..k {
+            let col = &z[q * n..(q + 1) * n];
+            for (d, zq) in dx.iter_mut().zip(col) {
+                *d -= w[q] * zq;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DS: f64 = 0.01;
+
+    /// Two straight strands of 11 nodes crossing at right angles, `gap` apart between their
+    /// surfaces (D = 1 cm), as one rod of 22 nodes, at rest, identity frames.
+    fn crossing(gap: f64) -> (ContactStep, Vec<f64>, Scales) {
+        let mut pts: Vec<Vector3<f64>> = (0..=10)
+            .map(|i| Vector3::new(DS * i as f64 - 0.05, 0.0, 0.0))
+            .collect();
+        pts.extend((0..=10).map(|i| Vector3::new(0.0, 0.05 - DS * i as f64, 0.01 + gap)));
+        let model = ContactModel::for_rod(0.01, 1.0, DS);
+        let mut c = ContactStep::new(model, pts.len());
+        let frames = vec![Matrix3::identity(); pts.len()];
+        let zero = vec![Vector3::zeros(); pts.len()];
+        c.begin_step(&pts, &frames, &zero, &zero, 1e-2);
+        let x = vec![0.0; NODE_DOF * pts.len()];
+        (c, x, Scales::new(1.0, 1.0, 1.0))
+    }
+
+    #[test]
+    fn loads_push_the_strands_apart_and_their_jacobian_matches_differences() {
+        let (mut c, x, scales) = crossing(0.002);
+        assert!(c.has_candidates());
+        let n = x.len() + 6;
+        let mut r0 = vec![0.0; n];
+        c.add_to_residual(&x, &mut r0, DS, &scales);
+        assert!(!c.set().active().is_empty());
+        // The residual carries −load: the upper strand (nodes 11..) is pushed up (+z).
+        let upper: f64 = (11..21).map(|e| r0[6 + NODE_DOF * e + 11]).sum();
+        assert!(upper < 0.0, "{upper}");
+        // Move the upper strand's nodes along +z (the normal) by δ: the change of the
+        // residual is B S Cᵀ δx̃ (exact here: the normal and s, t do not change).
+        let terms = c.low_rank(DS, &scales);
+        let delta = 1e-9;
+        let mut dx = vec![0.0; x.len()];
+        for i in 11..22 {
+            dx[NODE_DOF * i + 2] = delta;
+        }
+        let mut x1 = x.clone();
+        for (a, d) in x1.iter_mut().zip(&dx) {
+            *a += d * scales.unknown[0];
+        }
+        let mut r1 = vec![0.0; n];
+        c.add_to_residual(&x1, &mut r1, DS, &scales);
+        let mut predicted = vec![0.0; n];
+        for (b, s, cc) in &terms {
+            let g: f64 = cc.iter().map(|&(i, a)| a * dx[i]).sum();
+            for &(i, v) in b {
+                predicted[i] += v * s * g;
+            }
+        }
+        let scale = predicted.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(scale > 0.0);
+        for i in 0..n {
+            let fd = r1[i] - r0[i];
+            assert!(
+                (fd - predicted[i]).abs() < 1e-4 * scale,
+                "row {i}: {fd} vs {}",
+                predicted[i]
+            );
+        }
+    }
+
+    #[test]
+    fn the_woodbury_solve_equals_the_dense_solve_of_the_updated_matrix() {
+        let (mut c, x, scales) = crossing(0.001);
+        let n = x.len();
+        let mut r = vec![0.0; n + 6];
+        c.add_to_residual(&x, &mut r, DS, &scales);
+        assert!(c.set().active().len() >= 2);
+        // A well-conditioned J⁰ standing in for the box scheme's (its row count is the
+        // unknowns' count: the residual has 6 more rows only in this stand-in's indexing,
+        // so the last rows are dropped).
+        let rows = n;
+        let mut j0 = DMatrix::<f64>::zeros(rows, n);
+        for i in 0..rows {
+            j0[(i, i)] = 4.0 + (i % 7) as f64;
+            if i + 1 < n {
+                j0[(i, i + 1)] = 1.0;
+                j0[(i + 1, i)] = -0.5;
+            }
+        }
+        let mut full = j0.clone();
+        for (b, s, cc) in c.low_rank(DS, &scales) {
+            for &(i, bv) in &b {
+                for &(jj, cv) in &cc {
+                    if i < rows {
+                        full[(i, jj)] += bv * s * cv;
+                    }
+                }
+            }
+        }
+        let rhs = DVector::<f64>::from_fn(rows, |i, _| ((i * 37) % 11) as f64 - 5.0);
+        let expected = full.clone().lu().solve(&rhs).expect("solvable");
+        let lu = j0.clone().lu();
+        let mut dx: Vec<f64> = lu.solve(&rhs).expect("solvable").iter().copied().collect();
+        let solve = |b: &mut [f64]| {
+            let v = DVector::<f64>::from_column_slice(&b[..rows]);
+            let y = lu.solve(&v).expect("solvable");
+            b[..rows].copy_from_slice(y.as_slice());
+        };
+        let uncorrected = (0..n).map(|i| (dx[i] - expected[i]).abs()).fold(0.0, f64::max);
+        c.correct_solution(solve, &mut dx, DS, &scales);
+        let err = (0..n)
+            .map(|i| (dx[i] - expected[i]).abs())
+            .fold(0.0, f64::max);
+        let size = expected.amax();
+        assert!(err < 1e-10 * size.max(1.0), "{err} vs {size}");
+        assert!(uncorrected > 1e-3 * size, "the contact changes the solution: {uncorrected}");
+    }
+}
