@@ -28,6 +28,10 @@ const LINEAR_MOMENTUM_ROW: usize = 9;
 /// Rows before the first interval's (the fixed end's six boundary rows).
 const FIRST_INTERVAL_ROW: usize = 6;
 
+/// One pair's rank-one Jacobian term B S Cᵀ: the column B (scaled rows, sparse), the
+/// stiffness S (N/m) and the row C (scaled unknowns, sparse).
+type RankOne = (Vec<(usize, f64)>, f64, Vec<(usize, f64)>);
+
 /// The contact state of one step: where the rod started, how its nodes move with the
 /// unknowns, the candidate pairs, and the active pairs at the last residual.
 #[derive(Clone, Debug)]
@@ -144,11 +148,7 @@ impl ContactStep {
     /// The low-rank Jacobian of the contact loads at the last residual, pair by pair: the
     /// column B_p (scaled rows), the stiffness S_p (N/m) and the row C_p (scaled unknowns) as
     /// sparse (index, value) lists, for a grid of `nodes` nodes, spacing `ds` (m).
-    fn low_rank(
-        &self,
-        ds: f64,
-        scales: &Scales,
-    ) -> Vec<(Vec<(usize, f64)>, f64, Vec<(usize, f64)>)> {
+    fn low_rank(&self, ds: f64, scales: &Scales) -> Vec<RankOne> {
         let last = self.forces.len() - 1;
         let weight = 1.0 / (2.0 * ds * scales.row[3]);
         let half = 0.5 * self.h * scales.unknown[0];
@@ -328,13 +328,18 @@ mod tests {
             let y = lu.solve(&v).expect("solvable");
             b[..rows].copy_from_slice(y.as_slice());
         };
-        let uncorrected = (0..n).map(|i| (dx[i] - expected[i]).abs()).fold(0.0, f64::max);
+        let uncorrected = (0..n)
+            .map(|i| (dx[i] - expected[i]).abs())
+            .fold(0.0, f64::max);
         c.correct_solution(solve, &mut dx, DS, &scales);
         let err = (0..n)
             .map(|i| (dx[i] - expected[i]).abs())
             .fold(0.0, f64::max);
         let size = expected.amax();
         assert!(err < 1e-10 * size.max(1.0), "{err} vs {size}");
-        assert!(uncorrected > 1e-3 * size, "the contact changes the solution: {uncorrected}");
+        assert!(
+            uncorrected > 1e-3 * size,
+            "the contact changes the solution: {uncorrected}"
+        );
     }
 }
