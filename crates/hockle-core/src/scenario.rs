@@ -1,13 +1,14 @@
 //! Scenes: a rod, its surroundings, a loading protocol and numerics, read from TOML
 //! (keys in `assets/presets/default.toml`) with the paper's Table 1 as defaults; presets for the paper's figures.
 //!
-//! A scene file has a top-level `name` and the sections `[rod]`, `[fluid]`, `[disturbance]`,
-//! `[loading]` and `[numerics]`; every key is optional and defaults to Table 1
+//! A scene file has a top-level `name` and the sections `[rod]`, `[fluid]`, `[gravity]`,
+//! `[ends]`, `[disturbance]`, `[loading]` and `[numerics]`; every key is optional and defaults to Table 1
 //! (`assets/presets/default.toml` lists them all with their units). Unknown keys and invalid
 //! values are refused with a [`SceneError`] that names the key path and the file.
 
 use crate::rod::{Disturbance, Fluid, RodParams};
-use crate::solver::Numerics;
+use crate::solver::{EndCondition, Ends, Numerics};
+use nalgebra::Vector3;
 
 /// The loading protocol of the moving clamp.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,6 +25,9 @@ pub struct LoadingSpec {
     pub hold_s: f64,
     /// Rate at which the moving clamp turns toward a changed twist target (turns/s).
     pub twist_rate_turns_per_s: f64,
+    /// Length of the run (s), for scenes whose length is not set by a clamp's travel (a
+    /// cantilever); `None`: the hold and the sweeps ([`LoadingSpec::duration_s`]).
+    pub duration_s: Option<f64>,
 }
 
 impl Default for LoadingSpec {
@@ -35,6 +39,7 @@ impl Default for LoadingSpec {
             return_sweep: false,
             hold_s: 0.0,
             twist_rate_turns_per_s: 0.1,
+            duration_s: None,
         }
     }
 }
@@ -50,6 +55,10 @@ pub struct Scene {
     pub fluid: Option<Fluid>,
     /// The random disturbance flow (needs a fluid to act).
     pub disturbance: Disturbance,
+    /// Acceleration of gravity g, inertial components (m/s²); zero: no weight (eq. 25).
+    pub gravity: Vector3<f64>,
+    /// How the two ends are held (docs/numerics.md §12.4).
+    pub ends: Ends,
     /// The loading protocol.
     pub loading: LoadingSpec,
     /// Discretization and solver settings.
@@ -63,6 +72,8 @@ impl Default for Scene {
             rod: RodParams::default(),
             fluid: Some(Fluid::default()),
             disturbance: Disturbance::default(),
+            gravity: Vector3::zeros(),
+            ends: Ends::default(),
             loading: LoadingSpec::default(),
             numerics: Numerics::default(),
         }
@@ -219,12 +230,24 @@ impl LoadingSpec {
                 ),
             ));
         }
+        if let Some(t) = self.duration_s
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(bad(
+                "loading.duration",
+                format!("{t} must be a positive time in s"),
+            ));
+        }
         Ok(())
     }
 
-    /// Duration of the protocol (s): the hold, the sweep up to d_end and, with
-    /// `return_sweep`, the sweep back to d = 0, for a rod of length `length_m` (m).
+    /// Duration of the protocol (s): `duration` if set; otherwise the hold, the sweep up to
+    /// d_end and, with `return_sweep`, the sweep back to d = 0, for a rod of length
+    /// `length_m` (m).
     pub fn duration_s(&self, length_m: f64) -> f64 {
+        if let Some(t) = self.duration_s {
+            return t;
+        }
         let sweeps = if self.return_sweep { 2.0 } else { 1.0 };
         self.hold_s + sweeps * self.d_end * length_m / self.rate_m_per_s
     }
@@ -330,6 +353,50 @@ fn validate_fluid(f: &Fluid) -> Result<(), InvalidField> {
             "every component must be a finite speed in m/s".into(),
         ));
     }
+    if !(f.viscosity.is_finite() && f.viscosity > 0.0) {
+        return Err(bad(
+            "fluid.viscosity",
+            format!("{} must be a positive viscosity in Pa s", f.viscosity),
+        ));
+    }
+    if !(f.added_mass.is_finite() && f.added_mass >= 0.0) {
+        return Err(bad(
+            "fluid.added_mass",
+            format!(
+                "{} must be a non-negative added-mass coefficient",
+                f.added_mass
+            ),
+        ));
+    }
+    let names = [
+        ("fluid.normal_resistance", "N s/m²"),
+        ("fluid.tangential_resistance", "N s/m²"),
+        ("fluid.bending_resistance", "N s"),
+        ("fluid.torsional_resistance", "N s"),
+    ];
+    for ((key, unit), v) in names.into_iter().zip(f.resistance) {
+        if let Some(v) = v
+            && !(v.is_finite() && v >= 0.0)
+        {
+            return Err(bad(
+                key,
+                format!("{v} must be a non-negative resistance in {unit}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks the end conditions: a moving end that is free needs `loading.duration` (the run
+/// has no clamp travel to end it), and a rod free at both ends is refused with twist or
+/// shortening targets that nothing could impose.
+fn validate_ends(ends: &Ends, loading: &LoadingSpec) -> Result<(), InvalidField> {
+    if ends.moving == EndCondition::Free && loading.duration_s.is_none() {
+        return Err(bad(
+            "loading.duration",
+            "a scene whose moving end is free needs the run's length in s".into(),
+        ));
+    }
     Ok(())
 }
 
@@ -385,7 +452,14 @@ impl Scene {
                 format!("{a} must be a non-negative speed in m/s"),
             ));
         }
+        if !self.gravity.iter().all(|c| c.is_finite()) {
+            return Err(bad(
+                "gravity.g",
+                "every component must be a finite acceleration in m/s²".into(),
+            ));
+        }
         self.loading.validate()?;
+        validate_ends(&self.ends, &self.loading)?;
         validate_numerics(&self.numerics)
     }
 

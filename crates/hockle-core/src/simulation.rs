@@ -5,7 +5,9 @@
 //! translates along the axis through both clamps at the loading rate and turns about its
 //! own a3 toward the twist target. Both are imposed as velocities at the new time level, with
 //! a Baumgarte-type correction toward the clamp pose that keeps the closure error bounded
-//! (docs/numerics.md §4; adaptive steps project instead, §11).
+//! (docs/numerics.md §4; adaptive steps project instead, §11). Either end may instead be
+//! pinned, free or sliding (docs/numerics.md §12.4): the s = 0 end's pose is then integrated
+//! from its velocities, and the closure holds only what the moving end holds (§12.5).
 
 use crate::analytic;
 use crate::geometry::{Centerline, exp_so3, log_so3};
@@ -15,7 +17,7 @@ use crate::scenario::Scene;
 use crate::snapshot::{Pose, RodSnapshot, SweepDirection};
 use crate::solver::closure::{ClosureProjection, closure_error};
 use crate::solver::step_control::{StepController, Verdict};
-use crate::solver::{ClampMotion, DtMode, FailureCause, RodSolver};
+use crate::solver::{ClampMotion, DtMode, EndCondition, FailureCause, RodSolver};
 use nalgebra::{Matrix3, Vector3};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -105,6 +107,7 @@ struct StepStart {
     d_target: f64,
     queue_len: usize,
     rng: ChaCha8Rng,
+    base: (Matrix3<f64>, Vector3<f64>),
 }
 
 /// A rod being simulated.
@@ -162,6 +165,11 @@ pub struct Simulation {
     /// hold, and whether a flow was drawn for it.
     flow_interval: Option<i64>,
     flow_drawn: bool,
+    /// Pose of the s = 0 end (`body_from_inertial` frame, position in m) that the rod is
+    /// reconstructed from: the fixed clamp's (identity, origin) unless that end moves.
+    base: (Matrix3<f64>, Vector3<f64>),
+    /// The same after the substep being tried.
+    trial_base: (Matrix3<f64>, Vector3<f64>),
 }
 
 /// Smallest end shortening the clamp is driven to (normalized). The straight rod, d → 0,
@@ -203,9 +211,21 @@ fn initial_state(scene: &Scene) -> RodState {
     let twist = 2.0 * PI * scene.loading.twist_turns / l;
     let eps = scene.numerics.imperfection_m;
     let mut state = RodState::straight(rod.intervals, twist);
+    let (fixed, moving) = (
+        scene.ends.fixed.holds_frame(),
+        scene.ends.moving.holds_frame(),
+    );
     for (i, node) in state.nodes.iter_mut().enumerate() {
         let s = rod.s_node(i);
-        let bend = 0.5 * eps * (2.0 * PI / l).powi(2) * (2.0 * PI * s / l).cos();
+        // A shape whose curvature vanishes at every end that carries no moment
+        // (docs/numerics.md §12.4); between two held frames the first clamped mode's
+        // cosine of §7.
+        let bend = match (fixed, moving) {
+            (true, true) => 0.5 * eps * (2.0 * PI / l).powi(2) * (2.0 * PI * s / l).cos(),
+            (true, false) => eps * (0.5 * PI / l).powi(2) * (0.5 * PI * s / l).cos(),
+            (false, true) => eps * (0.5 * PI / l).powi(2) * (0.5 * PI * s / l).sin(),
+            (false, false) => eps * (PI / l).powi(2) * (PI * s / l).sin(),
+        };
         let frame = exp_so3(&Vector3::new(0.0, 0.0, -twist * s));
         node.k += frame * Vector3::new(0.0, bend, 0.0);
     }
@@ -272,7 +292,10 @@ impl Simulation {
         let clamp_frame0 = centerline.frames[nodes - 1];
         let d_initial = 1.0 - clamp_position0.dot(&axis) / rod.length_m;
         let fluid = scene.fluid.clone();
-        let solver = RodSolver::new(rod, fluid, &scene.numerics, state);
+        let mut solver = RodSolver::new(rod, fluid, &scene.numerics, state);
+        solver.set_ends(scene.ends);
+        solver.set_gravity(&scene.gravity, rod.diameter_m);
+        solver.set_frames(&centerline);
         let spec = &scene.loading;
         let loading = Loading {
             d_target: spec.d_end,
@@ -340,7 +363,10 @@ impl Simulation {
                 d_target: spec.d_end,
                 queue_len: 0,
                 rng: ChaCha8Rng::seed_from_u64(scene.disturbance.seed),
+                base: (Matrix3::identity(), Vector3::zeros()),
             },
+            base: (Matrix3::identity(), Vector3::zeros()),
+            trial_base: (Matrix3::identity(), Vector3::zeros()),
             adaptive_substeps: false,
             hybrid_substep: scene.numerics.dt_s,
             flow_interval: None,
@@ -359,19 +385,58 @@ impl Simulation {
     /// the ringing of a shape that is not in equilibrium (docs/numerics.md §11).
     fn relax_start(&mut self) -> Result<(), SimError> {
         let span = RELAXATION_SPAN_BENDING_TIMES * self.bending_time_s;
+        self.solver.set_frames(&self.centerline);
         self.solver
             .relax_to_equilibrium(span)
             .map_err(SimError::Start)?;
+        if self.scene.ends.fixed != EndCondition::Clamp {
+            // Backward Euler on the s = 0 end's pose, with the step's velocities.
+            let (dx, turn) = self.solver.relaxed_end_motion();
+            let frame = exp_so3(&(-turn)) * self.base.0;
+            self.base = (frame, self.base.1 + frame.transpose() * dx);
+        }
+        self.trial_base = self.base;
         self.trial_centerline.reconstruct(
             self.solver.state().nodes.iter().map(|n| n.k),
             self.solver.ds(),
-            &Matrix3::identity(),
-            &Vector3::zeros(),
+            &self.base.0,
+            &self.base.1,
         );
         self.project_closure(self.d, self.rotation_turns)
             .map_err(|closure| SimError::Start(FailureCause::ProjectionFailed { closure }))?;
         std::mem::swap(&mut self.centerline, &mut self.trial_centerline);
         Ok(())
+    }
+
+    /// Moves the rod to its static equilibrium under its loads with the ends held where they
+    /// are: rounds of [`RodSolver::relax_to_equilibrium`] (one backward-Euler step of 1e3
+    /// bending times each) until a round changes the curvature by less than `tol` (max-norm
+    /// of Δκ·L, –), at most `rounds` rounds. Each round turns the weight with the frames the
+    /// last one reached, so the fixed point is the discrete static equilibrium of the box
+    /// rows (docs/numerics.md §12.3). Returns the rounds taken; the rod is then at rest at
+    /// t = 0. Not for a rod free at both ends (it has no equilibrium under gravity).
+    pub fn relax_to_rest(&mut self, rounds: u32, tol: f64) -> Result<u32, SimError> {
+        let l = self.scene.rod.length_m;
+        let mut before: Vec<Vector3<f64>> = self.solver.state().nodes.iter().map(|n| n.k).collect();
+        for round in 1..=rounds {
+            self.relax_start()?;
+            self.fill_tangents(false);
+            let mut change = 0.0f64;
+            for (b, n) in before.iter_mut().zip(&self.solver.state().nodes) {
+                change = change.max((n.k - *b).amax() * l);
+                *b = n.k;
+            }
+            if self.scene.ends.moving == EndCondition::Free {
+                self.d = self.measured_shortening();
+            }
+            if change < tol {
+                return Ok(round);
+            }
+        }
+        Err(SimError::Start(FailureCause::NotConverged {
+            iterations: rounds,
+            residual: f64::NAN,
+        }))
     }
 
     fn fill_tangents(&mut self, new: bool) {
@@ -450,14 +515,29 @@ impl Simulation {
         } else {
             self.scene.numerics.closure_gain
         };
-        if gain > 0.0 {
+        let moving = self.scene.ends.moving;
+        if gain > 0.0 && moving.holds_position() {
             let last = self.centerline.positions.len() - 1;
             let (p_c, frame_c) = self.clamp_pose(self.d, self.rotation_turns);
             let end_frame = self.centerline.frames[last];
             let e_p = p_c - self.centerline.positions[last];
             velocity += end_frame * e_p * (gain / h);
-            let e_r = -log_so3(&(frame_c * end_frame.transpose()));
-            angular_velocity += e_r * (gain / h);
+            if moving.holds_frame() {
+                let e_r = -log_so3(&(frame_c * end_frame.transpose()));
+                angular_velocity += e_r * (gain / h);
+            }
+        }
+        if moving == EndCondition::Free {
+            // Nothing is imposed at a free end; no clamp travels.
+            return (
+                self.d,
+                0.0,
+                self.rotation_turns,
+                ClampMotion {
+                    axial_free: self.axial_free,
+                    ..ClampMotion::default()
+                },
+            );
         }
         (
             d1,
@@ -589,12 +669,14 @@ impl Simulation {
             let (d1, speed1, r1, motion) = self.plan_clamp(h);
             self.draw_flow(h);
             self.solver.save_level();
+            self.solver.set_frames(&self.centerline);
             let outcome = self.solver.advance(h, &motion).and_then(|it| {
+                self.advance_base(h);
                 self.trial_centerline.reconstruct(
                     self.solver.state().nodes.iter().map(|n| n.k),
                     self.solver.ds(),
-                    &Matrix3::identity(),
-                    &Vector3::zeros(),
+                    &self.trial_base.0,
+                    &self.trial_base.1,
                 );
                 let before = self.closure_error();
                 let after = self.closure_of(&self.trial_centerline, d1, r1);
@@ -715,6 +797,7 @@ impl Simulation {
         s.d_target = self.loading.d_target;
         s.queue_len = self.loading.queue.len();
         s.rng = self.rng.clone();
+        s.base = self.base;
     }
 
     /// Returns to what [`Simulation::save_step_start`] saved. A target the step took from
@@ -739,6 +822,7 @@ impl Simulation {
         }
         self.loading.d_target = s.d_target;
         self.rng = s.rng.clone();
+        self.base = s.base;
     }
 
     /// Advances to time `target_s` by error-controlled steps (docs/numerics.md §11): each
@@ -812,14 +896,16 @@ impl Simulation {
                     self.apply_flow(h);
                 }
                 self.solver.save_level();
+                self.solver.set_frames(&self.centerline);
                 let verdict = match self.solver.advance(h, &motion) {
                     Ok(it) => {
                         iters += it;
+                        self.advance_base(h);
                         self.trial_centerline.reconstruct(
                             self.solver.state().nodes.iter().map(|n| n.k),
                             self.solver.ds(),
-                            &Matrix3::identity(),
-                            &Vector3::zeros(),
+                            &self.trial_base.0,
+                            &self.trial_base.1,
                         );
                         // The closure error the step added (the start may carry one from
                         // fixed steps that a rescue takes over; the projection removes it).
@@ -889,15 +975,20 @@ impl Simulation {
     /// the clamp pose at end shortening `d` and rotation `turns`; `Err` with the closure
     /// error left if it cannot.
     fn project_closure(&mut self, d: f64, turns: f64) -> Result<(), f64> {
+        let (fixed, moving) = (self.scene.ends.fixed, self.scene.ends.moving);
+        if moving == EndCondition::Free {
+            return Ok(());
+        }
         let (position, frame) = self.clamp_pose(d, turns);
         let ds = self.solver.ds();
         let length = self.scene.rod.length_m;
         let free_axis = self.free_axis(&frame);
         let projection = &mut self.projection;
         let line = &mut self.trial_centerline;
+        let base = self.trial_base;
         self.solver
             .correct_state(|nodes| {
-                projection.project(
+                projection.project_from(
                     nodes,
                     line,
                     ds,
@@ -905,15 +996,43 @@ impl Simulation {
                     &position,
                     &frame,
                     free_axis.as_ref(),
+                    moving.holds_frame(),
+                    [!fixed.holds_frame(), !moving.holds_frame()],
+                    &base,
                     PROJECTION_TOL,
                 )
             })
             .map(|_| ())
     }
 
+    /// The pose of the s = 0 end after a step `h` just taken by the solver, into
+    /// `trial_base`: unchanged for a fixed clamp; otherwise the trapezoidal rule on
+    /// `∂R/∂t = Lᵀv` and a midpoint rotation by `h(ω⁰ + ω¹)/2` (eq. 11–12) from the
+    /// velocities of node 0 at the two levels (docs/numerics.md §12.5).
+    fn advance_base(&mut self, h: f64) {
+        if self.scene.ends.fixed == EndCondition::Clamp {
+            self.trial_base = self.base;
+            return;
+        }
+        let new = self.solver.state().nodes[0];
+        let old = self.solver.saved_node(0);
+        let (frame0, position0) = self.base;
+        let frame1 = exp_so3(&(-(old.w + new.w) * (0.5 * h))) * frame0;
+        let position1 =
+            position0 + (frame0.transpose() * old.v + frame1.transpose() * new.v) * (0.5 * h);
+        self.trial_base = (frame1, position1);
+    }
+
+    /// End shortening of the rod's far end itself (–): 1 − (R_N − R_c0)·axis/L measured from
+    /// the fixed clamp's position along the clamp axis (for a free moving end).
+    fn measured_shortening(&self) -> f64 {
+        let last = self.centerline.positions.len() - 1;
+        1.0 - self.centerline.positions[last].dot(&self.axis) / self.scene.rod.length_m
+    }
+
     /// The axis the moving clamp slides along when it is axially free (its a3, inertial).
     fn free_axis(&self, clamp_frame: &Matrix3<f64>) -> Option<Vector3<f64>> {
-        self.axial_free
+        (self.axial_free || self.scene.ends.moving == EndCondition::Sliding)
             .then(|| clamp_frame.row(2).transpose().normalize())
     }
 
@@ -921,6 +1040,14 @@ impl Simulation {
     /// along a free clamp's axis (what the adaptive steps control and project).
     fn closure_across(&self, line: &Centerline, d: f64, turns: f64) -> f64 {
         let (p, frame) = self.clamp_pose(d, turns);
+        match self.scene.ends.moving {
+            EndCondition::Free => return 0.0,
+            EndCondition::Pinned => {
+                let end = line.positions[line.positions.len() - 1];
+                return (p - end).norm() / self.scene.rod.length_m;
+            }
+            EndCondition::Clamp | EndCondition::Sliding => {}
+        }
         match self.free_axis(&frame) {
             Some(a) => {
                 let end = line.positions[line.positions.len() - 1];
@@ -932,6 +1059,13 @@ impl Simulation {
     }
 
     fn after_substep(&mut self, d1: f64, r1: f64) {
+        self.base = self.trial_base;
+        // A free moving end has no clamp: d is where its end is.
+        let d1 = if self.scene.ends.moving == EndCondition::Free {
+            self.measured_shortening()
+        } else {
+            d1
+        };
         let previous = self.d;
         self.d = d1;
         self.rotation_turns = r1;
@@ -1056,7 +1190,15 @@ impl Simulation {
     /// Closure error of `line` against the clamp at end shortening `d` and rotation `turns`.
     fn closure_of(&self, line: &Centerline, d: f64, turns: f64) -> f64 {
         let (p, frame) = self.clamp_pose(d, turns);
-        closure_error(line, &p, &frame, self.scene.rod.length_m)
+        match self.scene.ends.moving {
+            EndCondition::Free => 0.0,
+            EndCondition::Pinned => {
+                let end = line.positions[line.positions.len() - 1];
+                (p - end).norm() / self.scene.rod.length_m
+            }
+            EndCondition::Sliding => self.closure_across(line, d, turns),
+            EndCondition::Clamp => closure_error(line, &p, &frame, self.scene.rod.length_m),
+        }
     }
 
     /// Adaptive step attempts rejected so far (error too large, Newton or projection
@@ -1148,8 +1290,13 @@ impl Simulation {
                 .all(|n| n.v.norm() < self.rest_velocity && n.w.norm() < self.rest_angular_velocity)
     }
 
-    /// True when the loading targets (and queue) are all reached.
+    /// True when the loading targets (and queue) are all reached, or, where the scene sets
+    /// `loading.duration`, when that time is reached.
     pub fn protocol_done(&self) -> bool {
+        if let Some(duration) = self.scene.loading.duration_s {
+            // The run's length is set: a small allowance for the sum of the steps.
+            return self.solver.time() >= duration - 1e-9 * self.scene.numerics.dt_s;
+        }
         self.d == self.effective_target()
             && self.loading.queue.is_empty()
             && self.rotation_turns == self.loading.twist_target_turns

@@ -1,20 +1,113 @@
-//! External loads: Morison drag from a far-field flow (eq. 23, Appendix 1) and the minute
-//! random disturbance flow of Appendix 5.
+//! External loads of Appendix 1 and 5: Morison drag from a far-field flow (eq. 23), added
+//! mass (eq. 24), buoyant weight under gravity (eq. 25), Stokes drag and rotational drag
+//! (eq. 26–27), and the minute random disturbance flow of Appendix 5. How they enter the
+//! implicit step, with their Jacobians, is docs/numerics.md §12.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
 
-/// Surrounding fluid for the Morison drag law (eq. 23).
+/// Which drag law the fluid exerts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum DragModel {
+    /// Quadratic form and skin-friction drag, eq. 23 (high Reynolds number: cables).
+    #[default]
+    Morison,
+    /// Linear slender-body drag and rotational drag, eq. 26–27 (low Reynolds number: DNA).
+    Stokes,
+}
+
+impl DragModel {
+    /// The name used in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            DragModel::Morison => "morison",
+            DragModel::Stokes => "stokes",
+        }
+    }
+}
+
+impl std::str::FromStr for DragModel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "morison" => Ok(DragModel::Morison),
+            "stokes" => Ok(DragModel::Stokes),
+            other => Err(format!("'{other}' is not one of morison, stokes")),
+        }
+    }
+}
+
+/// Resistance coefficients of the Stokes drag law (eq. 26–27), per unit length.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StokesDrag {
+    /// ξ_n, force per length per normal relative speed (N s/m²).
+    pub normal: f64,
+    /// ξ_t, force per length per tangential relative speed (N s/m²).
+    pub tangential: f64,
+    /// ξ_bending, moment per length per normal relative angular velocity (N s).
+    pub bending: f64,
+    /// ξ_torsional, moment per length per axial relative angular velocity (N s).
+    pub torsional: f64,
+}
+
+impl StokesDrag {
+    /// The coefficients of a straight cylinder of length `length_m` (m) and diameter
+    /// `diameter_m` (m) in a fluid of viscosity `viscosity` (Pa s), docs/numerics.md §12.1:
+    /// translation by Tirado & García de la Torre (J. Chem. Phys. 71, 2581 (1979); 73, 1986
+    /// (1980)), ξ_t = 2πη/(ln p − 0.207 + 0.980/p − 0.133/p²) and
+    /// ξ_n = 4πη/(ln p + 0.839 + 0.185/p + 0.233/p²), p = L/D (the slender-body results of
+    /// Batchelor 1970 and Cox 1970, ξ_n ≈ 2ξ_t ≈ 4πη/ln p, with end corrections); rotation
+    /// about the axis by the exact torque on a spinning infinite cylinder,
+    /// ξ_torsional = πηD² (4πηa², Lamb); about a normal axis the same value (an
+    /// order-of-magnitude choice: slender-body theory puts that dissipation into ξ_n).
+    pub fn slender_cylinder(viscosity: f64, length_m: f64, diameter_m: f64) -> Self {
+        let p = length_m / diameter_m;
+        let lnp = p.ln();
+        let tangential = 2.0 * PI * viscosity / (lnp - 0.207 + 0.980 / p - 0.133 / (p * p));
+        let normal = 4.0 * PI * viscosity / (lnp + 0.839 + 0.185 / p + 0.233 / (p * p));
+        let torsional = PI * viscosity * diameter_m * diameter_m;
+        StokesDrag {
+            normal,
+            tangential,
+            bending: torsional,
+            torsional,
+        }
+    }
+
+    /// The translational resistance matrix diag(ξ_n, ξ_n, ξ_t) (N s/m², body components).
+    pub fn force_matrix(&self) -> Matrix3<f64> {
+        Matrix3::from_diagonal(&Vector3::new(self.normal, self.normal, self.tangential))
+    }
+
+    /// The rotational resistance matrix diag(ξ_b, ξ_b, ξ_tors) (N s, body components).
+    pub fn moment_matrix(&self) -> Matrix3<f64> {
+        Matrix3::from_diagonal(&Vector3::new(self.bending, self.bending, self.torsional))
+    }
+}
+
+/// Surrounding fluid: its drag law (Morison, eq. 23, or Stokes, eq. 26–27), added mass
+/// (eq. 24), buoyancy (eq. 25) and a far-field current.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fluid {
     /// Fluid density ρ_f (kg/m³).
     pub density: f64,
-    /// Normal (form) drag coefficient C_n (–).
+    /// Normal (form) drag coefficient C_n of the Morison law (–).
     pub normal_drag: f64,
-    /// Tangential (skin friction) drag coefficient C_t (–).
+    /// Tangential (skin friction) drag coefficient C_t of the Morison law (–).
     pub tangential_drag: f64,
     /// Uniform far-field current, inertial components (m/s).
     pub current: Vector3<f64>,
+    /// Which drag law acts.
+    pub model: DragModel,
+    /// Dynamic viscosity η (Pa s), for the Stokes coefficients.
+    pub viscosity: f64,
+    /// Stokes coefficients given directly (ξ_n, ξ_t in N s/m², ξ_bending, ξ_torsional in
+    /// N s); `None` each: from the viscosity by [`StokesDrag::slender_cylinder`].
+    pub resistance: [Option<f64>; 4],
+    /// Added-mass coefficient C_a (–): m_a = C_a ρ_f πD²/4 acts on the normal acceleration
+    /// (eq. 24).
+    pub added_mass: f64,
 }
 
 impl Default for Fluid {
@@ -24,11 +117,38 @@ impl Default for Fluid {
             normal_drag: 0.1,
             tangential_drag: 0.01,
             current: Vector3::zeros(),
+            model: DragModel::Morison,
+            viscosity: 1.0e-3,
+            resistance: [None; 4],
+            added_mass: 0.0,
         }
     }
 }
 
 impl Fluid {
+    /// The Stokes coefficients for a rod of length `length_m` and diameter `diameter_m`
+    /// (m): those given directly, the others from the viscosity.
+    pub fn stokes_drag(&self, length_m: f64, diameter_m: f64) -> StokesDrag {
+        let from = StokesDrag::slender_cylinder(self.viscosity, length_m, diameter_m);
+        let [n, t, b, r] = self.resistance;
+        StokesDrag {
+            normal: n.unwrap_or(from.normal),
+            tangential: t.unwrap_or(from.tangential),
+            bending: b.unwrap_or(from.bending),
+            torsional: r.unwrap_or(from.torsional),
+        }
+    }
+
+    /// Added mass per length m_a = C_a ρ_f πD²/4 (kg/m) for a rod of diameter `diameter_m` (m).
+    pub fn added_mass_per_length(&self, diameter_m: f64) -> f64 {
+        self.added_mass * self.density * PI * diameter_m * diameter_m / 4.0
+    }
+
+    /// Mass of fluid displaced per length ρ_f πD²/4 (kg/m), the buoyancy of eq. 25.
+    pub fn displaced_mass_per_length(&self, diameter_m: f64) -> f64 {
+        self.density * PI * diameter_m * diameter_m / 4.0
+    }
+
     /// Morison drag per unit length (N/m, body components) for the flow `relative` = v_f − v
     /// (m/s, body components) on a rod of diameter `diameter_m`, with a3 = (0, 0, 1).
     #[inline]

@@ -8,7 +8,16 @@ use nalgebra::Vector3;
 use serde::Deserialize;
 
 /// Top-level keys of a scene file.
-const TOP_KEYS: &[&str] = &["name", "rod", "fluid", "disturbance", "loading", "numerics"];
+const TOP_KEYS: &[&str] = &[
+    "name",
+    "rod",
+    "fluid",
+    "gravity",
+    "ends",
+    "disturbance",
+    "loading",
+    "numerics",
+];
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -35,6 +44,26 @@ struct FluidSection {
     normal_drag: Option<f64>,
     tangential_drag: Option<f64>,
     current: Option<[f64; 3]>,
+    model: Option<String>,
+    viscosity: Option<f64>,
+    added_mass: Option<f64>,
+    normal_resistance: Option<f64>,
+    tangential_resistance: Option<f64>,
+    bending_resistance: Option<f64>,
+    torsional_resistance: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GravitySection {
+    g: Option<[f64; 3]>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EndsSection {
+    fixed: Option<String>,
+    moving: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -55,6 +84,7 @@ struct LoadingSection {
     return_sweep: Option<bool>,
     hold: Option<f64>,
     twist_rate: Option<f64>,
+    duration: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -163,12 +193,27 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
     }
     let rod: RodSection = section(origin, &table, "rod")?;
     let fluid: FluidSection = section(origin, &table, "fluid")?;
+    let gravity: GravitySection = section(origin, &table, "gravity")?;
+    let ends: EndsSection = section(origin, &table, "ends")?;
     let disturbance: DisturbanceSection = section(origin, &table, "disturbance")?;
     let loading: LoadingSection = section(origin, &table, "loading")?;
     let numerics: NumericsSection = section(origin, &table, "numerics")?;
 
     apply_rod(origin, rod, &mut scene.rod)?;
-    scene.fluid = apply_fluid(fluid)?;
+    scene.fluid = apply_fluid(origin, fluid)?;
+    if let Some([x, y, z]) = gravity.g {
+        scene.gravity = Vector3::new(x, y, z);
+    }
+    if let Some(v) = ends.fixed {
+        scene.ends.fixed = v
+            .parse()
+            .map_err(|reason| invalid(origin, "ends.fixed", reason))?;
+    }
+    if let Some(v) = ends.moving {
+        scene.ends.moving = v
+            .parse()
+            .map_err(|reason| invalid(origin, "ends.moving", reason))?;
+    }
     apply_disturbance(origin, disturbance, &mut scene.disturbance)?;
     apply_loading(loading, &mut scene.loading);
     apply_numerics(origin, numerics, &mut scene.numerics)?;
@@ -262,7 +307,7 @@ pub(super) fn rod_reason(e: &crate::rod::RodError) -> String {
     }
 }
 
-fn apply_fluid(f: FluidSection) -> Result<Option<Fluid>, SceneError> {
+fn apply_fluid(origin: &str, f: FluidSection) -> Result<Option<Fluid>, SceneError> {
     let mut fluid = Fluid::default();
     if let Some(v) = f.density {
         fluid.density = v;
@@ -276,6 +321,23 @@ fn apply_fluid(f: FluidSection) -> Result<Option<Fluid>, SceneError> {
     if let Some([x, y, z]) = f.current {
         fluid.current = Vector3::new(x, y, z);
     }
+    if let Some(v) = f.model {
+        fluid.model = v
+            .parse()
+            .map_err(|reason| invalid(origin, "fluid.model", reason))?;
+    }
+    if let Some(v) = f.viscosity {
+        fluid.viscosity = v;
+    }
+    if let Some(v) = f.added_mass {
+        fluid.added_mass = v;
+    }
+    fluid.resistance = [
+        f.normal_resistance,
+        f.tangential_resistance,
+        f.bending_resistance,
+        f.torsional_resistance,
+    ];
     Ok(if f.enabled.unwrap_or(true) {
         Some(fluid)
     } else {
@@ -326,6 +388,9 @@ fn apply_loading(l: LoadingSection, loading: &mut LoadingSpec) {
     }
     if let Some(v) = l.twist_rate {
         loading.twist_rate_turns_per_s = v;
+    }
+    if let Some(v) = l.duration {
+        loading.duration_s = Some(v);
     }
 }
 
@@ -483,7 +548,29 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
             "current".into(),
             floats(&[f.current.x, f.current.y, f.current.z]),
         );
+        fluid.insert("model".into(), f.model.name().into());
+        fluid.insert("viscosity".into(), f.viscosity.into());
+        fluid.insert("added_mass".into(), f.added_mass.into());
+        let names = [
+            "normal_resistance",
+            "tangential_resistance",
+            "bending_resistance",
+            "torsional_resistance",
+        ];
+        for (name, v) in names.into_iter().zip(f.resistance) {
+            if let Some(v) = v {
+                fluid.insert(name.into(), v.into());
+            }
+        }
     }
+    let mut gravity = Table::new();
+    gravity.insert(
+        "g".into(),
+        floats(&[scene.gravity.x, scene.gravity.y, scene.gravity.z]),
+    );
+    let mut ends = Table::new();
+    ends.insert("fixed".into(), scene.ends.fixed.name().into());
+    ends.insert("moving".into(), scene.ends.moving.name().into());
 
     let d = &scene.disturbance;
     let mut disturbance = Table::new();
@@ -507,6 +594,9 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     loading.insert("return".into(), l.return_sweep.into());
     loading.insert("hold".into(), l.hold_s.into());
     loading.insert("twist_rate".into(), l.twist_rate_turns_per_s.into());
+    if let Some(t) = l.duration_s {
+        loading.insert("duration".into(), t.into());
+    }
 
     let n = &scene.numerics;
     let mut numerics = Table::new();
@@ -537,6 +627,8 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     top.insert("name".into(), scene.name.clone().into());
     top.insert("rod".into(), rod.into());
     top.insert("fluid".into(), fluid.into());
+    top.insert("gravity".into(), gravity.into());
+    top.insert("ends".into(), ends.into());
     top.insert("disturbance".into(), disturbance.into());
     top.insert("loading".into(), loading.into());
     top.insert("numerics".into(), numerics.into());

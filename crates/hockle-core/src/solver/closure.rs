@@ -12,6 +12,11 @@
 //! taken at the midpoint, which is exact to O(Δs²|κ|²)). A nodal κ_j enters the two
 //! intervals beside it with weight ½. The minimum-norm correction is δκ_j = J_jᵀ λ with
 //! (Σ_j J_j J_jᵀ) λ = e, e the six-component pose error.
+//!
+//! Per end condition (docs/numerics.md §12.5): a clamp closes position and frame, a sliding
+//! clamp the position across its axis and the frame, a pinned end the position only (three
+//! conditions), a free end nothing. The rod is reconstructed from the pose of its s = 0 end,
+//! which moves when that end is not clamped.
 
 use crate::geometry::{Centerline, exp_so3, log_so3, rotation_angle, skew};
 use crate::rod::NodeState;
@@ -70,19 +75,47 @@ impl ClosureProjection {
         free_axis: Option<&Vector3<f64>>,
         tol: f64,
     ) -> Result<f64, f64> {
+        let base = (Matrix3::identity(), Vector3::zeros());
+        self.project_from(
+            nodes, line, ds, length_m, position, frame, free_axis, true, [false; 2], &base, tol,
+        )
+    }
+
+    /// [`ClosureProjection::project`] for a rod reconstructed from the pose `base`
+    /// (`body_from_inertial` frame and position, m) of its s = 0 end, matching the far
+    /// end's frame only if `hold_frame` (a pinned end closes its position only: three
+    /// conditions, the others' rows replaced by identity ones with a zero right-hand side).
+    /// `keep_ends` leaves the curvature of the end nodes (0, N) unchanged: an end that
+    /// carries no moment (pinned, free) keeps the κ = κ0 of its row q = 0.
+    #[allow(clippy::too_many_arguments)]
+    pub fn project_from(
+        &mut self,
+        nodes: &mut [NodeState],
+        line: &mut Centerline,
+        ds: f64,
+        length_m: f64,
+        position: &Vector3<f64>,
+        frame: &Matrix3<f64>,
+        free_axis: Option<&Vector3<f64>>,
+        hold_frame: bool,
+        keep_ends: [bool; 2],
+        base: &(Matrix3<f64>, Vector3<f64>),
+        tol: f64,
+    ) -> Result<f64, f64> {
         let last = nodes.len() - 1;
         // Across a free axis only: its component is taken out of the error and the rows.
         let across = match free_axis {
             Some(a) => Matrix3::identity() - a * a.transpose(),
             None => Matrix3::identity(),
         };
-        let measure = |line: &Centerline| match free_axis {
-            Some(_) => {
+        let measure = |line: &Centerline| match (free_axis, hold_frame) {
+            (_, false) => (position - line.positions[last]).norm() / length_m,
+            (Some(_), true) => {
                 let end = line.positions[last];
                 let target = end + across * (position - end);
                 closure_error(line, &target, frame, length_m)
             }
-            None => closure_error(line, position, frame, length_m),
+            (None, true) => closure_error(line, position, frame, length_m),
         };
         let mut error = measure(line);
         for _ in 0..MAX_ITERATIONS {
@@ -93,8 +126,10 @@ impl ClosureProjection {
             let mut e = Vector6::zeros();
             e.fixed_rows_mut::<3>(0)
                 .copy_from(&(across * (position - end)));
-            e.fixed_rows_mut::<3>(3)
-                .copy_from(&log_so3(&(frame.transpose() * line.frames[last])));
+            if hold_frame {
+                e.fixed_rows_mut::<3>(3)
+                    .copy_from(&log_so3(&(frame.transpose() * line.frames[last])));
+            }
             for (i, jac) in self.interval_jacobians.iter_mut().enumerate() {
                 let mid_k = (nodes[i].k + nodes[i + 1].k) * 0.5;
                 let frame_mid = exp_so3(&(-mid_k * (0.5 * ds))) * line.frames[i];
@@ -102,7 +137,11 @@ impl ClosureProjection {
                 let arm = end - (line.positions[i] + line.positions[i + 1]) * 0.5;
                 jac.fixed_view_mut::<3, 3>(0, 0)
                     .copy_from(&(-skew(&arm) * turn));
-                jac.fixed_view_mut::<3, 3>(3, 0).copy_from(&turn);
+                if hold_frame {
+                    jac.fixed_view_mut::<3, 3>(3, 0).copy_from(&turn);
+                } else {
+                    jac.fixed_view_mut::<3, 3>(3, 0).fill(0.0);
+                }
             }
             let mut normal = Matrix6::zeros();
             if let Some(a) = free_axis {
@@ -112,11 +151,19 @@ impl ClosureProjection {
                     .fixed_view_mut::<3, 3>(0, 0)
                     .copy_from(&(a * a.transpose()));
             }
+            if !hold_frame {
+                normal
+                    .fixed_view_mut::<3, 3>(3, 3)
+                    .copy_from(&Matrix3::identity());
+            }
             for (j, jac) in self.node_jacobians.iter_mut().enumerate() {
                 let left = j.checked_sub(1).map(|i| self.interval_jacobians[i]);
                 let right = self.interval_jacobians.get(j).copied();
                 *jac = (left.unwrap_or_else(SMatrix::zeros) + right.unwrap_or_else(SMatrix::zeros))
                     * 0.5;
+                if (j == 0 && keep_ends[0]) || (j == last && keep_ends[1]) {
+                    *jac = SMatrix::zeros();
+                }
                 normal += *jac * jac.transpose();
             }
             let Some(chol) = normal.cholesky() else {
@@ -126,12 +173,7 @@ impl ClosureProjection {
             for (node, jac) in nodes.iter_mut().zip(&self.node_jacobians) {
                 node.k += jac.transpose() * lambda;
             }
-            line.reconstruct(
-                nodes.iter().map(|n| n.k),
-                ds,
-                &Matrix3::identity(),
-                &Vector3::zeros(),
-            );
+            line.reconstruct(nodes.iter().map(|n| n.k), ds, &base.0, &base.1);
             let next = measure(line);
             if !(next.is_finite()) {
                 return Err(next);

@@ -12,14 +12,20 @@
 //!   with bars the interval means, `q_j = q(κ^α_j, f^α_j)` the nodal moments and
 //!   `∂(·)/∂s` the difference of the two nodes over Δs.
 //!
-//! The clamp rows prescribe `v¹, ω¹` at both ends (docs/numerics.md). All rows and unknowns
-//! are scaled by characteristic magnitudes so that pivots and norms are comparable.
+//! The six end rows at each end prescribe `v¹, ω¹` (clamp), `v¹` and `q = 0` (pinned),
+//! `f = 0` and `q = 0` (free), or a clamp's rows with `f3 = 0` for the axial velocity
+//! (sliding) (docs/numerics.md §4, §12.4). The distributed loads of Appendix 1 — Morison
+//! drag (eq. 23), added mass (eq. 24), buoyant weight (eq. 25), Stokes and rotational drag
+//! (eq. 26–27) — enter the momentum rows at the α level with their exact derivatives
+//! (docs/numerics.md §12). All rows and unknowns are scaled by characteristic magnitudes so
+//! that pivots and norms are comparable.
 
 use super::abd::AbdMatrix;
 use super::banded::BandedMatrix;
+use super::ends::{EndCondition, Ends};
 use super::generalized_alpha::{GeneralizedAlpha, RateCoefficients};
-use crate::geometry::skew;
-use crate::rod::{Constitutive, Fluid};
+use crate::geometry::{exp_so3, skew};
+use crate::rod::{Constitutive, Fluid, StokesDrag};
 use nalgebra::{Matrix3, Vector3};
 
 /// Unknowns per node.
@@ -91,6 +97,38 @@ impl Scales {
     }
 }
 
+/// The distributed loads of a step besides Morison drag (docs/numerics.md §12).
+#[derive(Clone, Debug, Default)]
+pub struct StepLoads {
+    /// Net (buoyant) weight per length (m − ρ_f πD²/4) g at each node in the body frame of
+    /// the old level (N/m, eq. 25); empty: no gravity.
+    pub weight_body: Vec<Vector3<f64>>,
+    /// Added mass per length m_a (kg/m), acting on the normal acceleration (eq. 24).
+    pub added_mass: f64,
+    /// Stokes drag and rotational drag coefficients (eq. 26–27); `None`: no Stokes drag.
+    pub stokes: Option<StokesDrag>,
+}
+
+/// The body-frame vector exp(−θ̃) b and its derivative with respect to θ,
+/// exp(−θ̃) b̃ J_r(−θ) (J_r the right Jacobian of SO(3); docs/numerics.md §12.2).
+pub fn rotated_and_derivative(
+    theta: &Vector3<f64>,
+    b: &Vector3<f64>,
+) -> (Vector3<f64>, Matrix3<f64>) {
+    let rot = exp_so3(&(-theta));
+    let phi = -theta;
+    let t2 = phi.norm_squared();
+    let (c1, c2) = if t2 < 1e-8 {
+        (0.5 - t2 / 24.0, 1.0 / 6.0 - t2 / 120.0)
+    } else {
+        let t = t2.sqrt();
+        ((1.0 - t.cos()) / t2, (t - t.sin()) / (t2 * t))
+    };
+    let k = skew(&phi);
+    let jr = Matrix3::identity() - k * c1 + k * k * c2;
+    (rot * b, rot * skew(b) * jr)
+}
+
 /// Everything one step's residual needs besides the unknowns.
 pub struct StepProblem<'a> {
     /// Sampled constitutive law and inertia.
@@ -119,6 +157,11 @@ pub struct StepProblem<'a> {
     pub clamp_axial_free: bool,
     /// Scaling.
     pub scales: Scales,
+    /// Gravity, added mass and Stokes drag.
+    pub loads: &'a StepLoads,
+    /// The end conditions (the moving end already `Sliding` where the clamp motion says
+    /// `axial_free`).
+    pub ends: Ends,
 }
 
 /// The two 12×12 Jacobian blocks of one interval (nodes j and j+1).
@@ -140,6 +183,10 @@ struct NodeLevels {
     f: Vector3<f64>,
     /// Moment q(κ^α, f^α) (N m).
     q: Vector3<f64>,
+    /// Net weight per length at the α-level frame (N/m, body), with gravity.
+    g: Vector3<f64>,
+    /// Its derivative with respect to ω¹ (N s/m).
+    dg: Matrix3<f64>,
 }
 
 #[inline]
@@ -182,6 +229,14 @@ impl StepProblem<'_> {
         out.kd = v3(&yd[6..9]);
         out.f = v3(&xs[9..12]);
         out.q = self.constitutive.moment(j, &out.ka, &out.f);
+        if let Some(b) = self.loads.weight_body.get(j) {
+            // The frame turns over [t_n, t_n + α_f h] by θ = α_f h (ω⁰ + ω^α)/2.
+            let lead = 0.5 * ga.alpha_f * self.h;
+            let theta = (v3(&y0[3..6]) + out.wa) * lead;
+            let (g, dg) = rotated_and_derivative(&theta, b);
+            out.g = g;
+            out.dg = dg * (lead * ga.alpha_f);
+        }
     }
 
     /// Residual of interval `e` (12 rows, unscaled) and, if asked, its Jacobian with
@@ -220,6 +275,7 @@ impl StepProblem<'_> {
         let r3 = ibar.component_mul(&wdb) + wb.cross(&iw) - (qb - qa) * inv - kb.cross(&qbar)
             + fb.cross(&e3);
         let mut r4 = (vdb + wb.cross(&vb)) * mbar - (nb.f - na.f) * inv - kb.cross(&fb);
+        let mut r3 = r3;
         let mut drag_jac = Matrix3::zeros();
         if let Some(fluid) = self.fluid {
             let relative = self.flow_body[e] - vb;
@@ -227,6 +283,25 @@ impl StepProblem<'_> {
             if jac.is_some() {
                 drag_jac = fluid.drag_jacobian(self.diameter_m, &relative);
             }
+        }
+        let loads = self.loads;
+        let mut rot_drag = Matrix3::zeros();
+        if let Some(stokes) = &loads.stokes {
+            // Eq. 26–27: linear in the relative velocities (the fluid does not rotate).
+            drag_jac = stokes.force_matrix();
+            rot_drag = stokes.moment_matrix();
+            r4 -= drag_jac * (self.flow_body[e] - vb);
+            r3 += rot_drag * wb;
+        }
+        let normal = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 0.0));
+        let ma = loads.added_mass;
+        if ma > 0.0 {
+            // Eq. 24 on the normal acceleration of the centerline.
+            r4 += normal * (vdb + wb.cross(&vb)) * ma;
+        }
+        let gravity = !loads.weight_body.is_empty();
+        if gravity {
+            r4 -= (na.g + nb.g) * 0.5;
         }
 
         if let Some((ja, jb)) = jac {
@@ -262,7 +337,10 @@ impl StepProblem<'_> {
             put(jb, 1, 1, &((-id * inv - s_kb * 0.5) * af));
             // Row block 2: angular momentum.
             let di = Matrix3::from_diagonal(&ibar);
-            let dw = di * (0.5 * cm) + (skew(&wb) * di - skew(&iw)) * (0.5 * af);
+            let mut dw = di * (0.5 * cm) + (skew(&wb) * di - skew(&iw)) * (0.5 * af);
+            if loads.stokes.is_some() {
+                dw += rot_drag * (0.5 * af);
+            }
             put(ja, 2, 1, &dw);
             put(jb, 2, 1, &dw);
             let s_q = skew(&qbar) * 0.5;
@@ -278,12 +356,21 @@ impl StepProblem<'_> {
             put(ja, 2, 3, &(ga * inv - s_kb * ga * 0.5 - s_e3f));
             put(jb, 2, 3, &(-gb * inv - s_kb * gb * 0.5 - s_e3f));
             // Row block 3: linear momentum.
-            let dv = id * (0.5 * mbar * cm) + (skew(&wb) * mbar + drag_jac) * (0.5 * af);
+            let mut dv = id * (0.5 * mbar * cm) + (skew(&wb) * mbar + drag_jac) * (0.5 * af);
+            let mut dwl = -skew(&vb) * (0.5 * af * mbar);
+            if ma > 0.0 {
+                dv += normal * (id * (0.5 * cm) + skew(&wb) * (0.5 * af)) * ma;
+                dwl -= normal * skew(&vb) * (0.5 * af * ma);
+            }
             put(ja, 3, 0, &dv);
             put(jb, 3, 0, &dv);
-            let dwl = -skew(&vb) * (0.5 * af * mbar);
-            put(ja, 3, 1, &dwl);
-            put(jb, 3, 1, &dwl);
+            if gravity {
+                put(ja, 3, 1, &(dwl - na.dg * 0.5));
+                put(jb, 3, 1, &(dwl - nb.dg * 0.5));
+            } else {
+                put(ja, 3, 1, &dwl);
+                put(jb, 3, 1, &dwl);
+            }
             let dkl = skew(&fb) * (0.5 * af);
             put(ja, 3, 2, &dkl);
             put(jb, 3, 2, &dkl);
@@ -329,6 +416,9 @@ impl StepProblem<'_> {
                 out[row + 3 + k] = cm * kap * inv_row[1];
                 out[row + 6 + k] = cm * ibar[k] * w * inv_row[2];
                 out[row + 9 + k] = cm * mbar * v * inv_row[3];
+                if k < 2 && self.loads.added_mass > 0.0 {
+                    out[row + 9 + k] += cm * self.loads.added_mass * v * inv_row[3];
+                }
             }
         }
     }
@@ -344,6 +434,81 @@ impl StepProblem<'_> {
         self.assemble(x, out, Some(jac));
     }
 
+    /// The six rows of end `end` at node `node` (0 or N; rows 0..6 or the last six) for an
+    /// end other than the fixed clamp: `velocity`, `angular_velocity` are what a held end
+    /// prescribes (body components, m/s and rad/s). Translational rows: v¹ = V (clamp,
+    /// pinned; sliding with f3 = 0 for the axial one) or f^α = 0 (free); rotational rows:
+    /// ω¹ = Ω (clamp, sliding) or q(κ^α, f^α) = 0 (pinned, free), docs/numerics.md §12.4.
+    #[allow(clippy::too_many_arguments)]
+    fn end_rows<M: JacobianSink>(
+        &self,
+        node: usize,
+        end: EndCondition,
+        velocity: &Vector3<f64>,
+        angular_velocity: &Vector3<f64>,
+        x: &[f64],
+        out: &mut [f64],
+        jac: &mut Option<&mut M>,
+    ) {
+        let sc = &self.scales;
+        let row0 = if node == 0 {
+            0
+        } else {
+            6 + NODE_DOF * (node - 1) + NODE_DOF
+        };
+        let col0 = NODE_DOF * node;
+        let f_scale = sc.unknown[3];
+        let q_scale = sc.unknown[3] / sc.unknown[2];
+        let xs = &x[col0..col0 + NODE_DOF];
+        for r in 0..3 {
+            let force_row = match end {
+                EndCondition::Free => true,
+                EndCondition::Sliding => r == 2,
+                EndCondition::Clamp | EndCondition::Pinned => false,
+            };
+            if force_row {
+                out[row0 + r] = xs[9 + r] / f_scale;
+                if let Some(j) = jac.as_deref_mut() {
+                    j.add(row0 + r, col0 + 9 + r, 1.0);
+                }
+            } else {
+                out[row0 + r] = (xs[r] - velocity[r]) / sc.unknown[0];
+                if let Some(j) = jac.as_deref_mut() {
+                    j.add(row0 + r, col0 + r, 1.0);
+                }
+            }
+        }
+        if end.holds_frame() {
+            for r in 0..3 {
+                out[row0 + 3 + r] = (xs[3 + r] - angular_velocity[r]) / sc.unknown[1];
+                if let Some(j) = jac.as_deref_mut() {
+                    j.add(row0 + 3 + r, col0 + 3 + r, 1.0);
+                }
+            }
+        } else {
+            let c = self.constitutive;
+            let af = self.alpha.alpha_f;
+            let y0 = &self.y0[node];
+            let ka = Vector3::from_fn(|r, _| y0[6 + r] + af * (xs[6 + r] - y0[6 + r]));
+            let f = v3(&xs[9..12]);
+            let q = c.moment(node, &ka, &f);
+            let b = c.stiffness[node];
+            for r in 0..3 {
+                out[row0 + 3 + r] = q[r] / q_scale;
+                if let Some(j) = jac.as_deref_mut() {
+                    j.add(
+                        row0 + 3 + r,
+                        col0 + 6 + r,
+                        b[r] * af * sc.unknown[2] / q_scale,
+                    );
+                }
+            }
+            if let Some(j) = jac.as_deref_mut() {
+                j.add(row0 + 5, col0 + 11, -b.z * c.c5 * f_scale / q_scale);
+            }
+        }
+    }
+
     fn assemble<M: JacobianSink>(&self, x: &[f64], out: &mut [f64], mut jac: Option<&mut M>) {
         let nodes = self.nodes();
         let last = nodes - 1;
@@ -352,31 +517,50 @@ impl StepProblem<'_> {
         if let Some(j) = jac.as_deref_mut() {
             j.clear();
         }
-        // Fixed clamp: v¹ = ω¹ = 0 at node 0.
-        for r in 0..6 {
-            out[r] = x[r] / bc_scale[r / 3];
-            if let Some(j) = jac.as_deref_mut() {
-                j.add(r, r, 1.0);
+        if self.ends.fixed == EndCondition::Clamp {
+            // Fixed clamp: v¹ = ω¹ = 0 at node 0.
+            for r in 0..6 {
+                out[r] = x[r] / bc_scale[r / 3];
+                if let Some(j) = jac.as_deref_mut() {
+                    j.add(r, r, 1.0);
+                }
             }
+        } else {
+            let zero = Vector3::zeros();
+            self.end_rows(0, self.ends.fixed, &zero, &zero, x, out, &mut jac);
         }
-        // Moving clamp at node N.
+        // Moving end at node N.
         let row0 = 6 + NODE_DOF * last;
         let col0 = NODE_DOF * last;
-        for r in 0..3 {
-            out[row0 + r] = (x[col0 + r] - self.clamp_velocity[r]) / bc_scale[0];
-            out[row0 + 3 + r] = (x[col0 + 3 + r] - self.clamp_angular_velocity[r]) / bc_scale[1];
-            if let Some(j) = jac.as_deref_mut() {
-                j.add(row0 + r, col0 + r, 1.0);
-                j.add(row0 + 3 + r, col0 + 3 + r, 1.0);
+        match self.ends.moving {
+            EndCondition::Clamp | EndCondition::Sliding => {
+                for r in 0..3 {
+                    out[row0 + r] = (x[col0 + r] - self.clamp_velocity[r]) / bc_scale[0];
+                    out[row0 + 3 + r] =
+                        (x[col0 + 3 + r] - self.clamp_angular_velocity[r]) / bc_scale[1];
+                    if let Some(j) = jac.as_deref_mut() {
+                        j.add(row0 + r, col0 + r, 1.0);
+                        j.add(row0 + 3 + r, col0 + 3 + r, 1.0);
+                    }
+                }
+                if self.clamp_axial_free || self.ends.moving == EndCondition::Sliding {
+                    // f3 at the moving end: column 11 of the last node, within the band.
+                    out[row0 + 2] = x[col0 + 11] / sc.unknown[3];
+                    if let Some(j) = jac.as_deref_mut() {
+                        j.add(row0 + 2, col0 + 2, -1.0);
+                        j.add(row0 + 2, col0 + 11, 1.0);
+                    }
+                }
             }
-        }
-        if self.clamp_axial_free {
-            // f3 at the moving end: column 11 of the last node, within the band.
-            out[row0 + 2] = x[col0 + 11] / sc.unknown[3];
-            if let Some(j) = jac.as_deref_mut() {
-                j.add(row0 + 2, col0 + 2, -1.0);
-                j.add(row0 + 2, col0 + 11, 1.0);
-            }
+            end => self.end_rows(
+                last,
+                end,
+                &self.clamp_velocity,
+                &self.clamp_angular_velocity,
+                x,
+                out,
+                &mut jac,
+            ),
         }
         let mut ja = [[0.0; 12]; 12];
         let mut jb = [[0.0; 12]; 12];

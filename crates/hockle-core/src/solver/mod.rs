@@ -9,11 +9,13 @@ pub mod closure;
 #[cfg(test)]
 mod dense_reference;
 pub mod discretization;
+pub mod ends;
 pub mod generalized_alpha;
 pub mod numerics;
 pub mod step_control;
 pub mod stepper;
 
+pub use ends::{EndCondition, Ends};
 pub use generalized_alpha::GeneralizedAlpha;
 pub use numerics::{DtMode, LinearSolver, Numerics};
 pub use stepper::{ClampMotion, FailureCause, RodSolver, SolverStats};

@@ -4,11 +4,12 @@
 
 use super::abd::AbdMatrix;
 use super::banded::{BandedError, BandedMatrix};
-use super::discretization::{BANDWIDTH, JacobianSink, NODE_DOF, Scales, StepProblem};
+use super::discretization::{BANDWIDTH, JacobianSink, NODE_DOF, Scales, StepLoads, StepProblem};
+use super::ends::{EndCondition, Ends};
 use super::generalized_alpha::GeneralizedAlpha;
 use super::numerics::{LinearSolver, Numerics};
 use crate::geometry::{Centerline, exp_so3};
-use crate::rod::{Constitutive, Fluid, NodeState, RodParams, RodState};
+use crate::rod::{Constitutive, DragModel, Fluid, NodeState, RodParams, RodState};
 use nalgebra::Vector3;
 
 /// Why one attempt at a (sub)step failed.
@@ -101,6 +102,15 @@ pub struct RodSolver {
     local_error: f64,
     /// Whether steps estimate their local error (adaptive steps).
     estimate_error: bool,
+    /// Gravity, added mass and Stokes drag of the steps.
+    loads: StepLoads,
+    /// Net weight per length (m − ρ_f πD²/4) g at each node, inertial (N/m); empty: none.
+    weight: Vec<Vector3<f64>>,
+    /// The end conditions.
+    ends: Ends,
+    /// Displacement (body, m) and rotation vector (rad) of node 0 over the last
+    /// [`RodSolver::relax_to_equilibrium`] step: h v¹_0 and h ω¹_0.
+    relaxed_end_motion: (Vector3<f64>, Vector3<f64>),
     // Work storage.
     y0: Vec<[f64; 9]>,
     flow_body: Vec<Vector3<f64>>,
@@ -526,7 +536,21 @@ impl RodSolver {
             rod.mass_per_length.at(0.5 * rod.length_m),
         );
         let level = Level::at_rest(state);
+        let loads = StepLoads {
+            weight_body: Vec::new(),
+            added_mass: fluid
+                .as_ref()
+                .map_or(0.0, |f| f.added_mass_per_length(rod.diameter_m)),
+            stokes: fluid
+                .as_ref()
+                .filter(|f| f.model == DragModel::Stokes)
+                .map(|f| f.stokes_drag(rod.length_m, rod.diameter_m)),
+        };
         RodSolver {
+            loads,
+            weight: Vec::new(),
+            ends: Ends::default(),
+            relaxed_end_motion: (Vector3::zeros(), Vector3::zeros()),
             constitutive,
             ds: rod.ds(),
             diameter_m: rod.diameter_m,
@@ -579,6 +603,59 @@ impl RodSolver {
         self.constitutive.c5 = c5;
     }
 
+    /// Sets gravity `g` (m/s², inertial): each node then carries its net weight per length
+    /// (m − ρ_f πD²/4) g (eq. 25; ρ_f = 0 without a fluid). A zero `g` removes gravity.
+    /// Takes effect once [`RodSolver::set_frames`] has given the frames.
+    pub fn set_gravity(&mut self, g: &Vector3<f64>, diameter_m: f64) {
+        if *g == Vector3::zeros() {
+            self.weight.clear();
+            self.loads.weight_body.clear();
+            return;
+        }
+        let displaced = self
+            .fluid
+            .as_ref()
+            .map_or(0.0, |f| f.displaced_mass_per_length(diameter_m));
+        self.weight = self
+            .constitutive
+            .mass
+            .iter()
+            .map(|m| g * (m - displaced))
+            .collect();
+        self.loads.weight_body = self.weight.clone();
+    }
+
+    /// Gives the frames of the current level (from the reconstruction) to the loads that
+    /// need them: the weight in body components, L_j (m − ρ_f πD²/4) g.
+    pub fn set_frames(&mut self, centerline: &Centerline) {
+        for ((b, w), frame) in self
+            .loads
+            .weight_body
+            .iter_mut()
+            .zip(&self.weight)
+            .zip(&centerline.frames)
+        {
+            *b = frame * w;
+        }
+    }
+
+    /// Sets the end conditions of both ends (the fixed clamp at s = 0 and the moving end).
+    pub fn set_ends(&mut self, ends: Ends) {
+        self.ends = ends;
+    }
+
+    /// The end conditions.
+    pub fn ends(&self) -> Ends {
+        self.ends
+    }
+
+    /// Displacement (body components, m) and rotation vector (rad) of node 0 over the last
+    /// [`RodSolver::relax_to_equilibrium`] step (zero for a fixed clamp): what a moving
+    /// s = 0 end's pose must be advanced by.
+    pub fn relaxed_end_motion(&self) -> (Vector3<f64>, Vector3<f64>) {
+        self.relaxed_end_motion
+    }
+
     /// The fluid, if the scene has one.
     pub fn fluid(&self) -> Option<&Fluid> {
         self.fluid.as_ref()
@@ -611,7 +688,10 @@ impl RodSolver {
             constitutive: &self.constitutive,
             ds: self.ds,
             diameter_m: self.diameter_m,
-            fluid: self.fluid.as_ref(),
+            fluid: self
+                .fluid
+                .as_ref()
+                .filter(|f| f.model == DragModel::Morison),
             flow_body: &self.flow_body,
             y0: &self.y0,
             ydot0: &self.level.rates,
@@ -621,6 +701,15 @@ impl RodSolver {
             clamp_angular_velocity: clamp.angular_velocity,
             clamp_axial_free: clamp.axial_free,
             scales: self.scales,
+            loads: &self.loads,
+            ends: Ends {
+                fixed: self.ends.fixed,
+                moving: if clamp.axial_free && self.ends.moving == EndCondition::Clamp {
+                    EndCondition::Sliding
+                } else {
+                    self.ends.moving
+                },
+            },
         }
     }
 
@@ -856,6 +945,8 @@ impl RodSolver {
         match result {
             Ok(iterations) => {
                 let relaxed = self.level.state.clone();
+                let n0 = relaxed.nodes[0];
+                self.relaxed_end_motion = (n0.v * span_s, n0.w * span_s);
                 self.restore_level();
                 for (node, r) in self.level.state.nodes.iter_mut().zip(&relaxed.nodes) {
                     *node = NodeState {
@@ -917,6 +1008,12 @@ impl RodSolver {
         self.level.f_alpha_time = Some(tau);
         self.level.h_last = Some(h);
         self.level.time_s = t_new;
+    }
+
+    /// Node `j` of the level saved by [`RodSolver::save_level`] (the start of a step just
+    /// taken after saving).
+    pub fn saved_node(&self, j: usize) -> NodeState {
+        self.backup.state.nodes[j]
     }
 
     /// Saves the current level (no allocation), to come back to with

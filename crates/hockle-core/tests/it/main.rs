@@ -5,6 +5,7 @@ mod analytic;
 mod dynamics;
 mod equilibrium;
 mod linear_solvers;
+mod loads_ends;
 mod quasi_static;
 mod scene_toml;
 mod solver_jacobian;

@@ -1,9 +1,11 @@
 //! The analytic Jacobian of the step residual equals a central finite-difference Jacobian at
-//! random states (with drag, coupling, anisotropy and a non-homogeneous rod).
+//! random states (with drag, coupling, anisotropy and a non-homogeneous rod; with gravity,
+//! added mass, Stokes drag and every end condition, docs/numerics.md §12).
 
-use hockle_core::rod::{Fluid, Profile, RodParams, RodState};
-use hockle_core::solver::{ClampMotion, Numerics, RodSolver};
-use nalgebra::Vector3;
+use hockle_core::geometry::Centerline;
+use hockle_core::rod::{DragModel, Fluid, Profile, RodParams, RodState};
+use hockle_core::solver::{ClampMotion, EndCondition, Ends, Numerics, RodSolver};
+use nalgebra::{Matrix3, Vector3};
 
 fn lcg(seed: &mut u64) -> f64 {
     *seed = seed
@@ -14,6 +16,57 @@ fn lcg(seed: &mut u64) -> f64 {
 
 #[test]
 fn analytic_jacobian_matches_finite_differences() {
+    let fluid = Fluid {
+        current: Vector3::new(0.05, -0.02, 0.01),
+        ..Fluid::default()
+    };
+    let clamp = ClampMotion {
+        velocity: Vector3::new(0.0, 0.0, -5e-3),
+        angular_velocity: Vector3::new(0.0, 0.0, 0.3),
+        axial_free: true,
+    };
+    check_jacobian(Some(fluid), Vector3::zeros(), Ends::default(), clamp);
+}
+
+/// Gravity with buoyancy, added mass and both drag laws, with each end condition at each
+/// end: the loads' derivatives (the weight turning with the frame, the added mass's rates)
+/// and the end rows (q = 0, f = 0) are exact.
+#[test]
+fn jacobian_with_loads_and_end_conditions_matches_finite_differences() {
+    let g = Vector3::new(3.0, -9.81, 2.0);
+    let clamp = ClampMotion {
+        velocity: Vector3::new(1e-3, 2e-3, -5e-3),
+        angular_velocity: Vector3::new(0.1, -0.2, 0.3),
+        axial_free: false,
+    };
+    let morison = Fluid {
+        density: 500.0,
+        added_mass: 1.0,
+        current: Vector3::new(0.05, -0.02, 0.01),
+        ..Fluid::default()
+    };
+    let stokes = Fluid {
+        density: 500.0,
+        model: DragModel::Stokes,
+        viscosity: 1e-3,
+        added_mass: 0.5,
+        current: Vector3::new(0.01, 0.03, -0.02),
+        ..Fluid::default()
+    };
+    use EndCondition::{Clamp, Free, Pinned, Sliding};
+    let cases = [
+        (Some(morison.clone()), Clamp, Free),
+        (Some(stokes.clone()), Free, Free),
+        (Some(stokes), Pinned, Sliding),
+        (Some(morison), Sliding, Pinned),
+        (None, Clamp, Clamp),
+    ];
+    for (fluid, fixed, moving) in cases {
+        check_jacobian(fluid, g, Ends { fixed, moving }, clamp);
+    }
+}
+
+fn check_jacobian(fluid: Option<Fluid>, g: Vector3<f64>, ends: Ends, clamp: ClampMotion) {
     let mut rod = RodParams {
         intervals: 6,
         coupling: 0.1,
@@ -29,16 +82,23 @@ fn analytic_jacobian_matches_finite_differences() {
         n.k += Vector3::new(lcg(&mut seed), lcg(&mut seed), lcg(&mut seed)) * 3.0;
         n.f = Vector3::new(lcg(&mut seed), lcg(&mut seed), lcg(&mut seed)) * 1e-3;
     }
-    let fluid = Fluid {
-        current: Vector3::new(0.05, -0.02, 0.01),
-        ..Fluid::default()
-    };
-    let mut solver = RodSolver::new(&rod, Some(fluid), &Numerics::default(), state);
-    let clamp = ClampMotion {
-        velocity: Vector3::new(0.0, 0.0, -5e-3),
-        angular_velocity: Vector3::new(0.0, 0.0, 0.3),
-        axial_free: true,
-    };
+    let mut line = Centerline::with_nodes(rod.intervals + 1);
+    line.reconstruct(
+        state.nodes.iter().map(|n| n.k),
+        rod.ds(),
+        &Matrix3::identity(),
+        &Vector3::zeros(),
+    );
+    let mut solver = RodSolver::new(&rod, fluid, &Numerics::default(), state);
+    solver.set_ends(ends);
+    solver.set_gravity(&g, rod.diameter_m);
+    solver.set_frames(&line);
+    let flow: Vec<Vector3<f64>> = (0..=rod.intervals)
+        .map(|_| Vector3::new(lcg(&mut seed), lcg(&mut seed), lcg(&mut seed)) * 0.05)
+        .collect();
+    if solver.fluid().is_some() {
+        solver.set_flow(&line, &flow, 0.05);
+    }
     let h = 0.05;
     // Evaluate at a point away from the old level so that every term is exercised.
     let mut x = solver.current_unknowns();
@@ -66,7 +126,7 @@ fn analytic_jacobian_matches_finite_differences() {
             let err = (fd - an).abs() / (1.0 + an.abs());
             assert!(
                 err < 1e-5,
-                "row {row} col {col}: analytic {an:.9e} vs finite difference {fd:.9e}"
+                "{ends:?}: row {row} col {col}: analytic {an:.9e} vs finite difference {fd:.9e}"
             );
             worst = worst.max(err);
         }
