@@ -114,6 +114,7 @@ impl RodModel for DemoModel {
             writhe: 0.0,
             closure_error: 0.0,
             newton_iters: 0,
+            ..Observables::default()
         };
         s.direction = self.direction;
         s

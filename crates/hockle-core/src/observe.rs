@@ -3,7 +3,8 @@
 //! (eq. 22), twist, writhe and link, and the closure error of the reconstruction.
 
 /// CSV header of the observables, in the order the README's `hockle sim` lists.
-pub const CSV_HEADER: &str = "t,d,P,T,U,U_b,U_t,phi,Tw,Wr,closure,newton_iters";
+pub const CSV_HEADER: &str =
+    "t,d,P,T,U,U_b,U_t,phi,Tw,Wr,closure,newton_iters,contacts,contact_force";
 
 /// One row of observables at one time level.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -32,6 +33,10 @@ pub struct Observables {
     pub closure_error: f64,
     /// Newton iterations used by the last step (all substeps together).
     pub newton_iters: u32,
+    /// Pairs of tube pieces within the contact's activation distance (0 with contact off).
+    pub contacts: u32,
+    /// Sum of the contact pair forces (N; 0 with contact off).
+    pub contact_force: f64,
 }
 
 impl Observables {
@@ -43,7 +48,7 @@ impl Observables {
     /// The row as CSV, matching [`CSV_HEADER`].
     pub fn csv_row(&self) -> String {
         format!(
-            "{:.6},{:.8},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.3e},{}",
+            "{:.6},{:.8},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.3e},{},{},{:.6e}",
             self.t,
             self.d,
             self.end_tension,
@@ -55,7 +60,9 @@ impl Observables {
             self.twist,
             self.writhe,
             self.closure_error,
-            self.newton_iters
+            self.newton_iters,
+            self.contacts,
+            self.contact_force
         )
     }
 }

@@ -6,6 +6,7 @@
 //! (`assets/presets/default.toml` lists them all with their units). Unknown keys and invalid
 //! values are refused with a [`SceneError`] that names the key path and the file.
 
+use crate::contact::ContactModel;
 use crate::rod::{Disturbance, Fluid, RodParams};
 use crate::solver::{EndCondition, Ends, Numerics};
 use nalgebra::Vector3;
@@ -44,6 +45,53 @@ impl Default for LoadingSpec {
     }
 }
 
+/// Self-contact of a scene (docs/numerics.md §13).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactSpec {
+    /// Whether the rod is kept from passing through itself.
+    pub self_contact: bool,
+    /// Diameter of the contact tube (m); `None`: the rod's diameter.
+    pub diameter_m: Option<f64>,
+    /// Barrier stiffness κ_c (N/m³); `None`: from the rod ([`ContactModel::for_rod`]).
+    pub stiffness: Option<f64>,
+}
+
+impl ContactSpec {
+    /// The contact model of `rod` on its grid, or `None` with contact off.
+    pub fn model(&self, rod: &RodParams) -> Option<ContactModel> {
+        if !self.self_contact {
+            return None;
+        }
+        let d = self.diameter_m.unwrap_or(rod.diameter_m);
+        let a = rod.reference_bending_stiffness();
+        let mut model = ContactModel::for_rod(d, a, rod.ds());
+        if let Some(k) = self.stiffness {
+            model.stiffness = k;
+        }
+        Some(model)
+    }
+
+    fn validate(&self, rod: &RodParams) -> Result<(), InvalidField> {
+        if let Some(d) = self.diameter_m
+            && !(d.is_finite() && d > 0.0 && d < rod.length_m)
+        {
+            return Err(bad(
+                "contact.diameter",
+                format!("{d} must be a positive diameter in m, below the rod's length"),
+            ));
+        }
+        if let Some(k) = self.stiffness
+            && !(k.is_finite() && k > 0.0)
+        {
+            return Err(bad(
+                "contact.stiffness",
+                format!("{k} must be a positive barrier stiffness in N/m³"),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// A whole scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
@@ -63,6 +111,8 @@ pub struct Scene {
     pub loading: LoadingSpec,
     /// Discretization and solver settings.
     pub numerics: Numerics,
+    /// Self-contact (off by default).
+    pub contact: ContactSpec,
 }
 
 impl Default for Scene {
@@ -76,6 +126,7 @@ impl Default for Scene {
             ends: Ends::default(),
             loading: LoadingSpec::default(),
             numerics: Numerics::default(),
+            contact: ContactSpec::default(),
         }
     }
 }
@@ -459,6 +510,7 @@ impl Scene {
             ));
         }
         self.loading.validate()?;
+        self.contact.validate(&self.rod)?;
         validate_ends(&self.ends, &self.loading)?;
         validate_numerics(&self.numerics)
     }

@@ -24,6 +24,10 @@ use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
 use std::f64::consts::PI;
 
+/// Surface gap, as a fraction of the contact diameter, below which a reconstructed shape
+/// counts as passing through itself (–).
+const INTERPENETRATION_TOLERANCE: f64 = 5e-3;
+
 /// Live loading targets that the viewer (or a protocol) changes between steps.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Loading {
@@ -296,6 +300,7 @@ impl Simulation {
         solver.set_ends(scene.ends);
         solver.set_gravity(&scene.gravity, rod.diameter_m);
         solver.set_frames(&centerline);
+        solver.set_contact(scene.contact.model(rod));
         let spec = &scene.loading;
         let loading = Loading {
             d_target: spec.d_end,
@@ -670,6 +675,7 @@ impl Simulation {
             self.draw_flow(h);
             self.solver.save_level();
             self.solver.set_frames(&self.centerline);
+            self.solver.begin_contact_step(&self.centerline, h);
             let outcome = self.solver.advance(h, &motion).and_then(|it| {
                 self.advance_base(h);
                 self.trial_centerline.reconstruct(
@@ -678,6 +684,10 @@ impl Simulation {
                     &self.trial_base.0,
                     &self.trial_base.1,
                 );
+                if let Err(cause) = self.check_contact() {
+                    self.solver.restore_level();
+                    return Err(cause);
+                }
                 let before = self.closure_error();
                 let after = self.closure_of(&self.trial_centerline, d1, r1);
                 if after > self.scene.numerics.max_closure && after > before {
@@ -897,6 +907,7 @@ impl Simulation {
                 }
                 self.solver.save_level();
                 self.solver.set_frames(&self.centerline);
+                self.solver.begin_contact_step(&self.centerline, h);
                 let verdict = match self.solver.advance(h, &motion) {
                     Ok(it) => {
                         iters += it;
@@ -915,7 +926,13 @@ impl Simulation {
                         let error = self.solver.local_error().max(drift);
                         match self.controller.judge(h, error) {
                             Verdict::Accept { .. } => match self.project_closure(d1, r1) {
-                                Ok(()) => None,
+                                Ok(()) => match self.check_contact() {
+                                    Ok(()) => None,
+                                    Err(cause) => {
+                                        last_cause = Some(cause);
+                                        Some(self.controller.failed(h))
+                                    }
+                                },
                                 Err(closure) => {
                                     last_cause = Some(FailureCause::ProjectionFailed { closure });
                                     Some(self.controller.failed(h))
@@ -969,6 +986,22 @@ impl Simulation {
             newton_iters: iters,
             substeps: u32::try_from(substeps).unwrap_or(u32::MAX),
         })
+    }
+
+    /// Refuses a trial shape that passes through itself: with self-contact on, a surface gap
+    /// below −[`INTERPENETRATION_TOLERANCE`] × D between two candidate pieces of the
+    /// reconstructed tube. (The step's barrier acts on positions predicted from its
+    /// velocities, which the reconstruction from the curvature follows to O(h²).)
+    fn check_contact(&self) -> Result<(), FailureCause> {
+        let Some(gap_m) = self.solver.contact_min_gap(&self.trial_centerline.positions) else {
+            return Ok(());
+        };
+        let d = self.solver.contact().map_or(0.0, |c| c.model.diameter_m);
+        if gap_m < -INTERPENETRATION_TOLERANCE * d {
+            Err(FailureCause::Interpenetration { gap_m })
+        } else {
+            Ok(())
+        }
     }
 
     /// Projects the far end of the trial reconstruction (and the solver's curvature) onto
@@ -1234,6 +1267,13 @@ impl Simulation {
             writhe: self.writhe,
             closure_error: self.closure_error(),
             newton_iters: self.last_iters,
+            contacts: self.solver.contact().map_or(0, |c| {
+                u32::try_from(c.set().active().len()).unwrap_or(u32::MAX)
+            }),
+            contact_force: self
+                .solver
+                .contact()
+                .map_or(0.0, |c| c.set().total_force(&c.model)),
         }
     }
 

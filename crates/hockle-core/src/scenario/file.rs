@@ -17,6 +17,7 @@ const TOP_KEYS: &[&str] = &[
     "disturbance",
     "loading",
     "numerics",
+    "contact",
 ];
 
 #[derive(Debug, Default, Deserialize)]
@@ -57,6 +58,15 @@ struct FluidSection {
 #[serde(deny_unknown_fields)]
 struct GravitySection {
     g: Option<[f64; 3]>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ContactSection {
+    #[serde(rename = "self")]
+    self_contact: Option<bool>,
+    diameter: Option<f64>,
+    stiffness: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -198,6 +208,16 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
     let disturbance: DisturbanceSection = section(origin, &table, "disturbance")?;
     let loading: LoadingSection = section(origin, &table, "loading")?;
     let numerics: NumericsSection = section(origin, &table, "numerics")?;
+    let contact: ContactSection = section(origin, &table, "contact")?;
+    if let Some(on) = contact.self_contact {
+        scene.contact.self_contact = on;
+    }
+    if contact.diameter.is_some() {
+        scene.contact.diameter_m = contact.diameter;
+    }
+    if contact.stiffness.is_some() {
+        scene.contact.stiffness = contact.stiffness;
+    }
 
     apply_rod(origin, rod, &mut scene.rod)?;
     scene.fluid = apply_fluid(origin, fluid)?;
@@ -623,6 +643,15 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
         Value::Integer(i64::try_from(n.max_substeps).unwrap_or(i64::MAX)),
     );
 
+    let mut contact = Table::new();
+    contact.insert("self".into(), scene.contact.self_contact.into());
+    if let Some(d) = scene.contact.diameter_m {
+        contact.insert("diameter".into(), d.into());
+    }
+    if let Some(k) = scene.contact.stiffness {
+        contact.insert("stiffness".into(), k.into());
+    }
+
     let mut top = Table::new();
     top.insert("name".into(), scene.name.clone().into());
     top.insert("rod".into(), rod.into());
@@ -632,6 +661,7 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     top.insert("disturbance".into(), disturbance.into());
     top.insert("loading".into(), loading.into());
     top.insert("numerics".into(), numerics.into());
+    top.insert("contact".into(), contact.into());
     toml::to_string(&top).map_err(|e| SceneError::Invalid {
         origin: format!("scene '{}'", scene.name),
         key: "scene".into(),

@@ -100,6 +100,26 @@ impl ContactStep {
         !self.set.candidates().is_empty()
     }
 
+    /// The smallest surface gap (m) among this step's candidate pairs for the node
+    /// `positions` (m); infinite without candidates.
+    pub fn min_gap_at(&self, positions: &[Vector3<f64>]) -> f64 {
+        self.set
+            .candidates()
+            .iter()
+            .map(|&(a, b)| {
+                let (a, b) = (a as usize, b as usize);
+                crate::contact::distance::closest_points(
+                    &positions[a],
+                    &positions[a + 1],
+                    &positions[b],
+                    &positions[b + 1],
+                )
+                .distance_m
+                    - self.model.diameter_m
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// The contacts at the last residual.
     pub fn set(&self) -> &ContactSet {
         &self.set

@@ -162,6 +162,8 @@ pub struct StepProblem<'a> {
     /// The end conditions (the moving end already `Sliding` where the clamp motion says
     /// `axial_free`).
     pub ends: Ends,
+    /// Self-contact of the step (docs/numerics.md §13); `None`: contact off.
+    pub contact: Option<&'a std::cell::RefCell<super::contact_step::ContactStep>>,
 }
 
 /// The two 12×12 Jacobian blocks of one interval (nodes j and j+1).
@@ -598,6 +600,13 @@ impl StepProblem<'_> {
                     }
                 }
             }
+        }
+        if let Some(contact) = self.contact {
+            // The Jacobian's contact part is a low-rank update applied at the solve
+            // (`ContactStep::correct_solution`), not an entry of the banded matrix.
+            contact
+                .borrow_mut()
+                .add_to_residual(x, out, self.ds, &self.scales);
         }
     }
 }

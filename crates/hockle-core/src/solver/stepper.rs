@@ -4,13 +4,16 @@
 
 use super::abd::AbdMatrix;
 use super::banded::{BandedError, BandedMatrix};
+use super::contact_step::ContactStep;
 use super::discretization::{BANDWIDTH, JacobianSink, NODE_DOF, Scales, StepLoads, StepProblem};
 use super::ends::{EndCondition, Ends};
 use super::generalized_alpha::GeneralizedAlpha;
 use super::numerics::{LinearSolver, Numerics};
+use crate::contact::ContactModel;
 use crate::geometry::{Centerline, exp_so3};
 use crate::rod::{Constitutive, DragModel, Fluid, NodeState, RodParams, RodState};
 use nalgebra::Vector3;
+use std::cell::RefCell;
 
 /// Why one attempt at a (sub)step failed.
 #[derive(Clone, Copy, Debug, thiserror::Error, PartialEq)]
@@ -68,6 +71,12 @@ pub enum FailureCause {
         /// Closure error left after the projection's iterations (–).
         closure: f64,
     },
+    /// The reconstructed rod passes through itself after the step (self-contact on).
+    #[error("the step would make the rod pass through itself (surface gap {gap_m:.3e} m)")]
+    Interpenetration {
+        /// The most negative surface gap between two pieces of the tube (m).
+        gap_m: f64,
+    },
 }
 
 /// Prescribed motion of the moving clamp over one step, body components of its frame.
@@ -114,6 +123,8 @@ pub struct RodSolver {
     // Work storage.
     y0: Vec<[f64; 9]>,
     flow_body: Vec<Vector3<f64>>,
+    /// Self-contact of the steps (docs/numerics.md §13); `None`: off.
+    contact: Option<RefCell<ContactStep>>,
     work: NewtonWork,
 }
 
@@ -292,7 +303,7 @@ fn chord(
         for (d, r) in w.dx.iter_mut().zip(&w.res) {
             *d = -r;
         }
-        jac.solve(&mut w.dx);
+        solve_with_contact(jac, problem, &mut w.dx);
         let step_norm = inf_norm(&w.dx);
         if !step_norm.is_finite()
             || step_norm > CHORD_CONTRACTION * previous
@@ -362,6 +373,17 @@ fn newton(
     result
 }
 
+/// Solves the Newton system in place with the factors of `jac`, corrected for the contact
+/// pairs of the last residual by the Woodbury formula (docs/numerics.md §13).
+fn solve_with_contact(jac: &NewtonMatrix, problem: &StepProblem<'_>, dx: &mut [f64]) {
+    jac.solve(dx);
+    if let Some(contact) = problem.contact {
+        contact
+            .borrow()
+            .correct_solution(|b| jac.solve(b), dx, problem.ds, &problem.scales);
+    }
+}
+
 /// Forms and factors the Jacobian at `w.x` for chord iterations; false if it is singular
 /// or not finite (then damped Newton takes over and reports).
 fn fresh_factors(problem: &StepProblem<'_>, w: &mut NewtonWork) -> bool {
@@ -404,7 +426,7 @@ fn full_newton(
         for (d, r) in w.dx.iter_mut().zip(&w.res) {
             *d = -r;
         }
-        jac.solve(&mut w.dx);
+        solve_with_contact(jac, problem, &mut w.dx);
         let step_norm = inf_norm(&w.dx);
         if !step_norm.is_finite() {
             return Err(FailureCause::NonFinite);
@@ -565,6 +587,7 @@ impl RodSolver {
             estimate_error: numerics.is_adaptive(),
             y0: vec![[0.0; 9]; nodes],
             flow_body: vec![Vector3::zeros(); nodes - 1],
+            contact: None,
             work: NewtonWork {
                 x: vec![0.0; n],
                 x_trial: vec![0.0; n],
@@ -683,6 +706,40 @@ impl RodSolver {
         self.flow_body.fill(Vector3::zeros());
     }
 
+    /// Turns self-contact on with `model`, or off with `None`.
+    pub fn set_contact(&mut self, model: Option<ContactModel>) {
+        let nodes = self.level.state.nodes.len();
+        self.contact = model.map(|m| RefCell::new(ContactStep::new(m, nodes)));
+    }
+
+    /// The self-contact of the last step, if on.
+    pub fn contact(&self) -> Option<std::cell::Ref<'_, ContactStep>> {
+        self.contact.as_ref().map(RefCell::borrow)
+    }
+
+    /// The smallest surface gap of the tube (m) at the node `positions` (m) among the
+    /// candidate pairs of the last step; `None` with contact off.
+    pub fn contact_min_gap(&self, positions: &[Vector3<f64>]) -> Option<f64> {
+        self.contact
+            .as_ref()
+            .map(|c| c.borrow().min_gap_at(positions))
+    }
+
+    /// Prepares the contact of the next step of length `h` (s) from the rod's current shape
+    /// `centerline` (positions from the fixed end, m) and the current velocities: finds the
+    /// candidate pairs for the motion the step can make. Does nothing with contact off.
+    pub fn begin_contact_step(&mut self, centerline: &Centerline, h: f64) {
+        let Some(contact) = self.contact.as_mut() else {
+            return;
+        };
+        let nodes = &self.level.state.nodes;
+        let v: Vec<Vector3<f64>> = nodes.iter().map(|n| n.v).collect();
+        let w: Vec<Vector3<f64>> = nodes.iter().map(|n| n.w).collect();
+        contact
+            .get_mut()
+            .begin_step(&centerline.positions, &centerline.frames, &v, &w, h);
+    }
+
     fn problem(&self, h: f64, clamp: &ClampMotion) -> StepProblem<'_> {
         StepProblem {
             constitutive: &self.constitutive,
@@ -693,6 +750,7 @@ impl RodSolver {
                 .as_ref()
                 .filter(|f| f.model == DragModel::Morison),
             flow_body: &self.flow_body,
+            contact: self.contact.as_ref(),
             y0: &self.y0,
             ydot0: &self.level.rates,
             alpha: self.alpha,
