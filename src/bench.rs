@@ -38,6 +38,7 @@
 //! `DIR/work_precision_<problem>.png`.
 
 use crate::analytic;
+use crate::figure::plot::{SERIES_COLORS, register_font};
 use crate::observe;
 use crate::rod::DisturbanceKind;
 use crate::scenario::{Scene, SceneError};
@@ -715,29 +716,6 @@ fn write_csv(path: &Path, records: &[Record]) -> anyhow::Result<()> {
     }
     std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
 }
-
-/// Registers the label font once (plotters' `ab_glyph` backend needs one; this is the
-/// Ubuntu Light face that egui ships, so no system font library is involved).
-pub(crate) fn register_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            plotters::style::FontStyle::Normal,
-            epaint_default_fonts::UBUNTU_LIGHT,
-        );
-    });
-}
-
-/// Dark, distinguishable series colours.
-pub(crate) const SERIES_COLORS: [plotters::style::RGBColor; 6] = [
-    plotters::style::RGBColor(0, 90, 181),
-    plotters::style::RGBColor(220, 50, 32),
-    plotters::style::RGBColor(0, 140, 70),
-    plotters::style::RGBColor(120, 60, 170),
-    plotters::style::RGBColor(200, 120, 0),
-    plotters::style::RGBColor(60, 60, 60),
-];
 
 /// A log-axis tick label: only at 1, 2 and 5 times a power of ten (the others crowd).
 fn log_label(v: &f64) -> String {

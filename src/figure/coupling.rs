@@ -9,10 +9,9 @@
 
 use super::csv::{SeriesCsv, write_text};
 use super::dynamic::{self, Sample};
-use super::plot::{Canvas, Curve, LegendAt, Panel};
+use super::plot::{Canvas, Curve, LegendAt, Panel, SERIES_COLORS};
 use super::snapshots::{self, ALONG_AXIS, OBLIQUE};
 use super::{FigureOptions, Outcome};
-use crate::bench::SERIES_COLORS;
 use crate::observe::Normalization;
 use crate::simulation::Simulation;
 use crate::snapshot::RodSnapshot;

@@ -2,9 +2,9 @@
 //! (R = 0) against the coupling factor k_c, first three modes, from eq. 21 (the buckling
 //! condition eq. 14 with the reaction torque T = −k_c (C/A) P of eq. 19–20).
 
+use super::plot::{SERIES_COLORS, register_font};
 use super::{FigureOptions, Outcome};
 use crate::analytic;
-use crate::bench::{SERIES_COLORS, register_font};
 use std::fmt::Write as _;
 use std::path::Path;
 

@@ -10,10 +10,9 @@
 
 use super::csv::SeriesCsv;
 use super::dynamic::{self, Sample, Transition};
-use super::plot::{self, BLACK_COLOR, Curve, Marker, Panel};
+use super::plot::{self, BLACK_COLOR, Curve, Marker, Panel, SERIES_COLORS};
 use super::quasi_static::{TWO_PANELS, p_of_d_panel};
 use super::{FigureOptions, Outcome, equilibria};
-use crate::bench::SERIES_COLORS;
 use crate::equilibrium::BranchSet;
 use std::ops::ControlFlow;
 

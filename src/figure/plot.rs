@@ -2,7 +2,6 @@
 //! and asterisk markers, text notes, legend) drawn with plotters into an RGB buffer, the
 //! equilibrium branches as curves, and panel layouts saved as one PNG.
 
-use crate::bench::register_font;
 use crate::equilibrium::{BranchPoint, BranchSet, SpecialKind};
 use anyhow::Context;
 use plotters::coord::Shift;
@@ -15,6 +14,29 @@ pub type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
 /// Black, for the sweep up of Fig. 8.
 pub const BLACK_COLOR: RGBColor = RGBColor(0, 0, 0);
+
+/// Registers the label font once (plotters' `ab_glyph` backend needs one; this is the
+/// Ubuntu Light face that egui ships, so no system font library is involved).
+pub fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            plotters::style::FontStyle::Normal,
+            epaint_default_fonts::UBUNTU_LIGHT,
+        );
+    });
+}
+
+/// Dark, distinguishable series colours, shared by the figures and the `hockle bench` plots.
+pub const SERIES_COLORS: [RGBColor; 6] = [
+    RGBColor(0, 90, 181),
+    RGBColor(220, 50, 32),
+    RGBColor(0, 140, 70),
+    RGBColor(120, 60, 170),
+    RGBColor(200, 120, 0),
+    RGBColor(60, 60, 60),
+];
 
 /// A polyline in data coordinates.
 #[derive(Clone, Debug)]

@@ -6,9 +6,8 @@
 
 use super::csv::SeriesCsv;
 use super::dynamic::{self, Sample};
-use super::plot::{self, Curve, LegendAt, Panel};
+use super::plot::{self, Curve, LegendAt, Panel, SERIES_COLORS};
 use super::{FigureOptions, Outcome, equilibria};
-use crate::bench::SERIES_COLORS;
 use crate::equilibrium::{BranchPoint, BranchSet};
 use std::ops::ControlFlow;
 
