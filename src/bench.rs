@@ -40,12 +40,12 @@
 use crate::analytic;
 use crate::figure::plot::{SERIES_COLORS, register_font};
 use crate::observe;
+use crate::progress::Progress;
 use crate::rod::DisturbanceKind;
 use crate::scenario::{Scene, SceneError};
 use crate::simulation::{SimError, Simulation};
 use crate::solver::{DtMode, LinearSolver, Numerics};
 use anyhow::Context;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use nalgebra::Vector3;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -873,44 +873,30 @@ fn best_of(
 
 /// The runs done so far and the progress bar over them.
 struct Runs {
-    bar: ProgressBar,
+    bar: Progress,
     records: Vec<Record>,
 }
 
 impl Runs {
     fn new(total: u64, quiet: bool) -> Self {
-        let target = if quiet {
-            ProgressDrawTarget::hidden()
-        } else {
-            ProgressDrawTarget::stderr()
-        };
-        let bar = ProgressBar::with_draw_target(Some(total), target);
-        if let Ok(style) = ProgressStyle::with_template(
-            "bench [{elapsed_precise}] {wide_bar} {pos}/{len} runs: {msg}",
-        ) {
-            bar.set_style(style);
-        }
-        if !quiet {
-            bar.enable_steady_tick(std::time::Duration::from_millis(250));
-        }
         Runs {
-            bar,
+            bar: Progress::bar(total, "runs", "bench", quiet),
             records: Vec::new(),
         }
     }
 
     /// Names the run that starts now.
     fn start(&self, label: &str) {
-        self.bar.set_message(label.to_owned());
+        self.bar.message(label);
     }
 
     /// A run that is not a record (a reference) is done.
     fn skip(&self) {
-        self.bar.inc(1);
+        self.bar.inc();
     }
 
     fn push(&mut self, r: Record) {
-        self.bar.inc(1);
+        self.bar.inc();
         self.records.push(r);
     }
 }
@@ -1073,7 +1059,7 @@ pub fn run(options: &BenchOptions) -> anyhow::Result<Vec<Record>> {
             runs.push(best_of(long_repeats, || fig7(settings))?);
         }
     }
-    runs.bar.finish_and_clear();
+    runs.bar.finish();
     let mut records = runs.records;
 
     fill_orders(&mut records);

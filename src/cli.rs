@@ -22,19 +22,19 @@
 //! non-zero exit status, never a panic.
 
 use crate::observe::CSV_HEADER;
+use crate::progress::Progress;
 use crate::rod::{DisturbanceKind, RodParams};
 use crate::scenario::{InvalidField, PRESET_NAMES, Scene, SceneError};
 use crate::simulation::Simulation;
 use crate::solver::DtMode;
 use anyhow::{Context, bail};
 use clap::{Args, Parser, Subcommand};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::Write;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::str::FromStr;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// `hockle`: nonlinear dynamics of Kirchhoff rods (Goyal, Perkins & Lee 2005).
 ///
@@ -485,51 +485,6 @@ where
     }
 }
 
-/// A progress bar on stderr over `total` steps, shown only once the run has lasted a
-/// second (short runs stay silent) and never with `quiet`.
-pub struct Progress {
-    bar: ProgressBar,
-    started: Instant,
-    quiet: bool,
-    shown: bool,
-}
-
-impl Progress {
-    /// A hidden bar over `total` steps labelled `what`.
-    pub fn new(total: u64, what: &str, quiet: bool) -> Self {
-        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
-        if let Ok(style) = ProgressStyle::with_template(
-            "{msg} [{elapsed_precise}] {wide_bar} {pos}/{len} steps (eta {eta})",
-        ) {
-            bar.set_style(style);
-        }
-        bar.set_message(what.to_owned());
-        Progress {
-            bar,
-            started: Instant::now(),
-            quiet,
-            shown: false,
-        }
-    }
-
-    /// Sets the position (steps done); shows the bar once a second has passed.
-    pub fn set(&mut self, steps: u64) {
-        if !self.quiet && !self.shown && self.started.elapsed() >= Duration::from_secs(1) {
-            self.bar.set_draw_target(ProgressDrawTarget::stderr());
-            self.shown = true;
-        }
-        if steps > self.bar.length().unwrap_or(0) {
-            self.bar.set_length(steps);
-        }
-        self.bar.set_position(steps);
-    }
-
-    /// Removes the bar.
-    pub fn finish(&self) {
-        self.bar.finish_and_clear();
-    }
-}
-
 /// What a run driven by [`drive`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunSummary {
@@ -581,7 +536,7 @@ where
     let expected = scene.expected_steps();
     // A guard against a protocol that never ends (it should after `expected` steps).
     let max_steps = expected.saturating_mul(4).saturating_add(10_000);
-    let mut progress = Progress::new(expected, label, quiet);
+    let progress = Progress::bar(expected, "steps", label, quiet);
     let mut last_sampled = 0;
     let mut step: u64 = 0;
     let result = loop {

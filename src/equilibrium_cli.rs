@@ -4,12 +4,12 @@
 
 use crate::cli::SceneArgs;
 use crate::equilibrium::{self, BranchSet, ContinuationOptions, SpecialKind, TraceReport};
+use crate::progress::Progress;
 use anyhow::Context;
 use clap::Args;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// The CSV header of `hockle equilibrium`.
 pub const EQUILIBRIUM_CSV_HEADER: &str = "branch,d,P,T,U,U_b,U_t,phi,stable";
@@ -111,17 +111,7 @@ pub fn run(args: &EquilibriumArgs) -> anyhow::Result<()> {
         ContinuationOptions::default()
     };
     opts.modes = args.modes;
-    let bar = if args.scene.quiet {
-        ProgressBar::hidden()
-    } else {
-        let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-        bar.set_style(
-            ProgressStyle::with_template("{spinner} {elapsed} {msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
-        );
-        bar.enable_steady_tick(Duration::from_millis(120));
-        bar
-    };
+    let bar = Progress::spinner(&format!("equilibrium {}", scene.name), args.scene.quiet);
     let start = Instant::now();
     let mut count = 0usize;
     let (set, report) = equilibrium::trace_with(
@@ -131,7 +121,7 @@ pub fn run(args: &EquilibriumArgs) -> anyhow::Result<()> {
         &mut |branch, p, _| {
             count += 1;
             if count.is_multiple_of(8) {
-                bar.set_message(format!(
+                bar.message(format!(
                     "branch {}: d = {:.3}, P = {:.3} ({count} equilibria)",
                     branch + 1,
                     p.d,
@@ -141,7 +131,7 @@ pub fn run(args: &EquilibriumArgs) -> anyhow::Result<()> {
         },
     )
     .with_context(|| format!("cannot trace the equilibria of scene '{}'", scene.name))?;
-    bar.finish_and_clear();
+    bar.finish();
     write_csv(&args.csv, &set)?;
     print!("{}", summary(&set, &report));
     if !args.scene.quiet {

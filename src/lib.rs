@@ -16,6 +16,7 @@ pub mod bench;
 pub mod cli;
 pub mod equilibrium_cli;
 pub mod figure;
+pub mod progress;
 pub mod render_run;
 pub mod sim_thread;
 pub mod ui;

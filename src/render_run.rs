@@ -3,6 +3,7 @@
 //! 15 kB each at N = 100), so that one camera can frame what the whole run sweeps
 //! ([`hockle_render::headless::run_cameras`]).
 
+use crate::progress::Progress;
 use crate::sim_thread::RodModel;
 use anyhow::Context;
 use hockle_core::observe::CSV_HEADER;
@@ -100,17 +101,12 @@ pub fn run_render_with<M: RodModel>(
     let total_frames = opts
         .max_frames
         .map_or(estimated_steps(scene) / every as u64 + 1, |m| m as u64);
-    let bar = if opts.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let bar = indicatif::ProgressBar::new(total_frames);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "{spinner} {msg} [{bar:40}] {pos}/{len} frames ({per_sec}, eta {eta})",
-        ) {
-            bar.set_style(style.progress_chars("=> "));
-        }
-        bar
-    };
+    let bar = Progress::bar(
+        total_frames,
+        "frames",
+        &format!("render {}", scene.name),
+        opts.quiet,
+    );
 
     // Simulate first, keeping the frames' snapshots turned to the run view: the fixed camera
     // frames what the whole run sweeps.
@@ -124,8 +120,8 @@ pub fn run_render_with<M: RodModel>(
             if step.is_multiple_of(every) {
                 writeln!(csv, "{}", snap.observables.csv_row())?;
                 frames.push(rotated(&snap, rot));
-                bar.set_message(format!("simulating, d = {:.3}", snap.observables.d));
-                bar.inc(1);
+                bar.message(format!("simulating, d = {:.3}", snap.observables.d));
+                bar.inc();
                 if opts.max_frames.is_some_and(|m| frames.len() >= m) {
                     return Ok(());
                 }
@@ -144,9 +140,7 @@ pub fn run_render_with<M: RodModel>(
 
     // Render what was simulated (also the frames before a solver failure).
     let run = run_cameras(&frames, opts.size, opts.camera);
-    bar.set_length(frames.len() as u64);
-    bar.set_position(0);
-    bar.set_message("rendering");
+    bar.restart(frames.len() as u64, "frames", "rendering");
     let writer = PngWriter::new(4)?;
     let rendered = (|| -> anyhow::Result<usize> {
         for (i, (snap, camera)) in frames.iter().zip(&run.cameras).enumerate() {
@@ -166,12 +160,12 @@ pub fn run_render_with<M: RodModel>(
                 // The writer stopped on an error; it is reported by finish().
                 anyhow::bail!("the PNG writer stopped");
             }
-            bar.inc(1);
+            bar.inc();
         }
         Ok(frames.len())
     })();
     let encoded = writer.finish();
-    bar.finish_and_clear();
+    bar.finish();
     let frames = match (simulated, rendered, encoded) {
         (_, _, Err(e)) => return Err(e.into()),
         (_, Err(e), Ok(_)) | (Err(e), Ok(_), Ok(_)) => return Err(e),

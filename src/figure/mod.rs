@@ -52,6 +52,7 @@ mod quasi_static;
 pub mod snapshots;
 mod transition;
 
+use crate::progress::Progress;
 use anyhow::Context;
 use std::path::PathBuf;
 use std::str::FromStr;
@@ -162,24 +163,13 @@ pub fn make_all(opts: &FigureOptions, quiet: bool) -> Vec<Report> {
     let threads = std::thread::available_parallelism()
         .map_or(1, |n| n.get())
         .min(jobs.len());
-    let bar = if quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let bar = indicatif::ProgressBar::new(jobs.len() as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "figures [{elapsed_precise}] {bar:30} {pos}/{len} {msg}",
-        ) {
-            bar.set_style(style);
-        }
-        bar.enable_steady_tick(Duration::from_millis(250));
-        bar
-    };
+    let bar = Progress::bar(jobs.len() as u64, "figures", "figures", quiet);
     let next = AtomicUsize::new(0);
     let reports = Mutex::new(Vec::new());
     let running = Mutex::new(Vec::<u32>::new());
     let show = |running: &[u32]| {
         let names: Vec<String> = running.iter().map(|n| format!("fig{n}")).collect();
-        bar.set_message(format!("running {}", names.join(" ")));
+        bar.message(format!("running {}", names.join(" ")));
     };
     std::thread::scope(|scope| {
         for _ in 0..threads {
@@ -198,7 +188,7 @@ pub fn make_all(opts: &FigureOptions, quiet: bool) -> Vec<Report> {
                         r.retain(|&m| m != n);
                         show(&r);
                     }
-                    bar.inc(1);
+                    bar.inc();
                     if let Ok(mut all) = reports.lock() {
                         all.push(Report {
                             figure: n,
@@ -210,7 +200,7 @@ pub fn make_all(opts: &FigureOptions, quiet: bool) -> Vec<Report> {
             });
         }
     });
-    bar.finish_and_clear();
+    bar.finish();
     let mut reports = reports.into_inner().unwrap_or_else(|e| e.into_inner());
     reports.sort_by_key(|r| FIGURES.iter().position(|&n| n == r.figure));
     reports
