@@ -14,9 +14,7 @@ pub use hockle_render as render;
 
 pub mod bench;
 pub mod cli;
-pub mod equilibrium_cli;
 pub mod figure;
 pub mod progress;
-pub mod render_run;
 pub mod sim_thread;
 pub mod ui;

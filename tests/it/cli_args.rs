@@ -2,7 +2,8 @@
 //! are reached before the solver runs.
 
 use clap::Parser;
-use hockle::cli::{Cli, Command, RenderArgs, SimArgs, Size, ViewArgs, dispatch, run_sim};
+use hockle::cli::sim::run as run_sim;
+use hockle::cli::{Cli, Command, RenderArgs, SimArgs, Size, ViewArgs, dispatch};
 use hockle::rod::DisturbanceKind;
 use hockle::scenario::Scene;
 use hockle::solver::DtMode;

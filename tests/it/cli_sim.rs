@@ -1,7 +1,8 @@
 //! `hockle sim` end to end: the CSV it writes. These need the core solver (issue 2).
 
 use clap::Parser;
-use hockle::cli::{Cli, Command, SimArgs, run_sim};
+use hockle::cli::sim::run as run_sim;
+use hockle::cli::{Cli, Command, SimArgs};
 use hockle::observe::CSV_HEADER;
 
 fn sim_args(args: &[&str]) -> SimArgs {
@@ -110,7 +111,7 @@ fn drive_stops_when_the_callback_breaks() {
         .resolve()
         .expect("scene");
     let mut steps_seen = Vec::new();
-    let summary = hockle::cli::drive(&scene, 5, true, "test", |_, step| {
+    let summary = hockle::cli::sim::drive(&scene, 5, true, "test", |_, step| {
         steps_seen.push(step);
         Ok(if steps_seen.len() == 3 {
             ControlFlow::Break(())
@@ -128,10 +129,10 @@ fn drive_stops_when_the_callback_breaks() {
 fn zero_every_is_refused_before_anything_runs() {
     let scene = hockle::scenario::Scene::default();
     let csv = std::env::temp_dir().join(format!("hockle-every0-{}.csv", std::process::id()));
-    let e = hockle::cli::simulate_to_csv(&scene, &csv, 0, true).expect_err("every = 0");
+    let e = hockle::cli::sim::simulate_to_csv(&scene, &csv, 0, true).expect_err("every = 0");
     assert!(e.to_string().contains("--every"), "{e}");
     assert!(!csv.exists());
-    let e = hockle::cli::drive(&scene, 0, true, "test", |_, _| {
+    let e = hockle::cli::sim::drive(&scene, 0, true, "test", |_, _| {
         Ok(std::ops::ControlFlow::Continue(()))
     })
     .expect_err("every = 0");

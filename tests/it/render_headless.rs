@@ -5,9 +5,8 @@
 use crate::render_support;
 
 use crate::demo::DemoModel;
+use hockle::cli::render::{RenderOptions, run_render, run_render_with};
 use hockle::render::headless::CameraMode;
-use hockle::render_run::run_render_with;
-use hockle::render_run::{RenderOptions, run_render};
 use hockle::scenario::Scene;
 use std::path::Path;
 

@@ -1,22 +1,24 @@
-//! The `hockle render` run: a scene simulated to PNG frames with the matching observables
-//! CSV. The run is simulated first, keeping the snapshots of the frames to render (about
+//! `hockle render`: a scene simulated to PNG frames with the matching observables CSV. The run is simulated first, keeping the snapshots of the frames to render (about
 //! 15 kB each at N = 100), so that one camera can frame what the whole run sweeps
 //! ([`hockle_render::headless::run_cameras`]).
 
+use super::scene_args::SceneArgs;
+use super::values::{Size, positive_count};
+use crate::observe::CSV_HEADER;
 use crate::progress::Progress;
-use crate::sim_thread::RodModel;
-use anyhow::Context;
-use hockle_core::observe::CSV_HEADER;
-use hockle_core::scenario::Scene;
-use hockle_core::simulation::Simulation;
-use hockle_core::snapshot::RodSnapshot;
-use hockle_render::headless::{
+use crate::render::headless::{
     CameraMode, RUN_TUBE_RADIUS_PER_LENGTH, ViewSettings, axis_to_x, rotated, run_cameras,
     snapshot_image,
 };
-use hockle_render::mesh::MeshOptions;
-use hockle_render::png_writer::PngWriter;
-use hockle_render::{GpuContext, Renderer};
+use crate::render::mesh::MeshOptions;
+use crate::render::png_writer::PngWriter;
+use crate::render::{GpuContext, Renderer};
+use crate::scenario::Scene;
+use crate::sim_thread::RodModel;
+use crate::simulation::Simulation;
+use crate::snapshot::RodSnapshot;
+use anyhow::Context;
+use clap::Args;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -178,4 +180,56 @@ pub fn run_render_with<M: RodModel>(
         );
     }
     Ok(())
+}
+
+/// `hockle render`: offscreen PNG frames and the matching CSV.
+#[derive(Clone, Debug, Args)]
+pub struct RenderArgs {
+    /// The scene and its overrides.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Output directory for frame_000000.png … and observables.csv.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Render one frame every K time steps.
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = positive_count())]
+    pub every: usize,
+    /// Image size in pixels.
+    #[arg(long, value_name = "WxH", default_value = "1280x720")]
+    pub size: Size,
+    /// Stop after this many frames.
+    #[arg(long = "max-frames", value_name = "N")]
+    pub max_frames: Option<u64>,
+    /// Camera: `fixed` (one camera framing the whole run) or `follow` (tracks the rod).
+    #[arg(long, value_name = "fixed|follow", default_value = "fixed")]
+    pub camera: CameraMode,
+}
+
+impl RenderArgs {
+    /// The options of [`run_render`] these arguments ask for.
+    ///
+    /// # Errors
+    /// A `--max-frames` beyond this machine's address space.
+    pub fn options(&self) -> anyhow::Result<RenderOptions> {
+        let max_frames = match self.max_frames {
+            Some(n) => Some(usize::try_from(n).context("--max-frames: too large")?),
+            None => None,
+        };
+        Ok(RenderOptions {
+            out_dir: self.out.clone(),
+            every: self.every,
+            size: (self.size.width, self.size.height),
+            quiet: self.scene.quiet,
+            max_frames,
+            camera: self.camera,
+        })
+    }
+}
+
+/// `hockle render`: renders `scene` (already resolved from `args.scene`) as `args` ask.
+///
+/// # Errors
+/// As [`run_render`].
+pub fn run(args: &RenderArgs, scene: Scene) -> anyhow::Result<()> {
+    run_render(scene, args.options()?)
 }

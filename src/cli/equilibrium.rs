@@ -2,7 +2,7 @@
 //! scene's rod and twist ([`crate::equilibrium`]) as CSV, with the bifurcations and folds
 //! found printed to stdout.
 
-use crate::cli::SceneArgs;
+use super::scene_args::SceneArgs;
 use crate::equilibrium::{self, BranchSet, ContinuationOptions, SpecialKind, TraceReport};
 use crate::progress::Progress;
 use anyhow::Context;
