@@ -15,6 +15,8 @@ pub use hockle_render as render;
 pub mod bench;
 pub mod cli;
 pub mod figure;
+pub mod model;
 pub mod progress;
+pub mod run;
 pub mod sim_thread;
 pub mod ui;

@@ -20,66 +20,22 @@
 //!
 //! The worker is generic over [`RodModel`] so that the command/snapshot layer can be tested
 //! without the solver (and the viewer run on demo geometry); [`Simulation`] implements it.
+//!
+//! While recording ([`Command::Record`]) the history keeps the snapshots of the steps that the
+//! sampling rule of [`crate::run`] picks ([`Every::includes`]), counting the steps since the
+//! last reset.
 
+use crate::model::RodModel;
 use crate::observe::Observables;
+use crate::run::Every;
 use crate::scenario::Scene;
-use crate::simulation::{Loading, Simulation, StepReport};
+use crate::simulation::{Loading, Simulation};
 use crate::snapshot::{RodSnapshot, SweepDirection};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
-
-/// What the worker needs of a rod simulation.
-pub trait RodModel: Send + 'static {
-    /// Advances one time step.
-    ///
-    /// # Errors
-    /// The solver's message; the model keeps its last good state.
-    fn step(&mut self) -> Result<StepReport, String>;
-    /// The live loading targets.
-    fn loading(&self) -> &Loading;
-    /// The live loading targets, for changing.
-    fn loading_mut(&mut self) -> &mut Loading;
-    /// Sets the tension–torsion coupling k_c (–).
-    fn set_coupling(&mut self, k_c: f64);
-    /// A snapshot of the current state.
-    fn snapshot(&self) -> RodSnapshot;
-    /// True when the clamps have reached their targets and the rod is at rest.
-    fn is_at_rest(&self) -> bool;
-    /// The time step Δt (s).
-    fn time_step_s(&self) -> f64;
-    /// True when the loading protocol (targets and queue) is complete.
-    fn protocol_done(&self) -> bool;
-}
-
-impl RodModel for Simulation {
-    fn step(&mut self) -> Result<StepReport, String> {
-        Simulation::step(self).map_err(|e| e.to_string())
-    }
-    fn loading(&self) -> &Loading {
-        Simulation::loading(self)
-    }
-    fn loading_mut(&mut self) -> &mut Loading {
-        Simulation::loading_mut(self)
-    }
-    fn set_coupling(&mut self, k_c: f64) {
-        Simulation::set_coupling(self, k_c);
-    }
-    fn snapshot(&self) -> RodSnapshot {
-        Simulation::snapshot(self)
-    }
-    fn is_at_rest(&self) -> bool {
-        Simulation::is_at_rest(self)
-    }
-    fn time_step_s(&self) -> f64 {
-        self.scene().numerics.dt_s
-    }
-    fn protocol_done(&self) -> bool {
-        Simulation::protocol_done(self)
-    }
-}
 
 /// Builds a model from a scene (initial state and on every [`Command::Reset`]).
 pub type ModelFactory<M> = Box<dyn Fn(&Scene) -> Result<M, String> + Send>;
@@ -114,8 +70,9 @@ pub enum Command {
     /// Start over from this scene (a new model): playing, at the speed the worker was started
     /// with, the readouts (steps, ms/step, real-time factor) cleared.
     Reset(Box<Scene>),
-    /// Keep every K-th step's snapshot in the history (for recording a PNG sequence);
-    /// `None` stops.
+    /// Keep the snapshots of the steps K, 2K, … since the last reset in the history (for
+    /// recording a PNG sequence; the sampling rule of [`crate::run`]); `None` (or K = 0)
+    /// stops.
     Record(Option<usize>),
     /// End the worker.
     Shutdown,
@@ -367,7 +324,7 @@ struct Worker<M: RodModel> {
     /// Commands handled so far.
     handled: u64,
     error: Option<String>,
-    record_every: Option<usize>,
+    record_every: Option<Every>,
     pending_reset: bool,
     step_requested: bool,
     /// Wall-clock start and simulated time at the start of the current running stretch.
@@ -500,7 +457,7 @@ impl<M: RodModel> Worker<M> {
                 }
                 Err(e) => self.error = Some(format!("reset failed: {e}")),
             },
-            Command::Record(k) => self.record_every = k.filter(|&k| k > 0),
+            Command::Record(k) => self.record_every = k.and_then(Every::new),
             Command::Shutdown => return Flow::Stop,
             // Non-finite or non-positive values: ignored, but the count is published.
             _ => {}
@@ -553,7 +510,7 @@ impl<M: RodModel> Worker<M> {
     fn record(&mut self, snap: &Arc<RodSnapshot>) {
         let keep = self
             .record_every
-            .is_some_and(|k| self.stats.steps.is_multiple_of(k as u64));
+            .is_some_and(|every| every.includes(self.stats.steps));
         let mut history = lock(&self.shared.history);
         if history.len() >= HISTORY_CAP {
             history.drain(..HISTORY_CAP / 2);

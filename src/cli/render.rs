@@ -1,25 +1,25 @@
-//! `hockle render`: a scene simulated to PNG frames with the matching observables CSV. The run is simulated first, keeping the snapshots of the frames to render (about
-//! 15 kB each at N = 100), so that one camera can frame what the whole run sweeps
-//! ([`hockle_render::headless::run_cameras`]).
+//! `hockle render`: a scene simulated to PNG frames with the matching observables CSV, by the
+//! run loop and the output writer of [`crate::run`]. The run is simulated first, keeping the
+//! snapshots of the frames to render (about 15 kB each at N = 100), so that one camera can
+//! frame what the whole run sweeps ([`crate::render::headless::run_cameras`]).
 
 use super::scene_args::SceneArgs;
 use super::values::{Size, positive_count};
-use crate::observe::CSV_HEADER;
+use crate::model::RodModel;
 use crate::progress::Progress;
 use crate::render::headless::{
     CameraMode, RUN_TUBE_RADIUS_PER_LENGTH, ViewSettings, axis_to_x, rotated, run_cameras,
     snapshot_image,
 };
 use crate::render::mesh::MeshOptions;
-use crate::render::png_writer::PngWriter;
 use crate::render::{GpuContext, Renderer};
+use crate::run::{Every, OBSERVABLES_CSV, RunOutput, drive_model};
 use crate::scenario::Scene;
-use crate::sim_thread::RodModel;
 use crate::simulation::Simulation;
 use crate::snapshot::RodSnapshot;
 use anyhow::Context;
 use clap::Args;
-use std::io::Write;
+use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 /// Options of [`run_render`].
@@ -27,13 +27,14 @@ use std::path::PathBuf;
 pub struct RenderOptions {
     /// Folder the frames and `observables.csv` are written to (created if missing).
     pub out_dir: PathBuf,
-    /// Render one frame every `every` time steps (0 is treated as 1).
+    /// Render one frame every `every` time steps, plus the final state (0 is treated as 1).
     pub every: usize,
     /// Frame size (width, height) in pixels.
     pub size: (u32, u32),
     /// No progress bar.
     pub quiet: bool,
-    /// Stop after this many frames even if the protocol is not done.
+    /// Stop after this many frames even if the protocol is not done (then without the
+    /// final state).
     pub max_frames: Option<usize>,
     /// How the camera is pointed.
     pub camera: CameraMode,
@@ -52,33 +53,24 @@ impl Default for RenderOptions {
     }
 }
 
-/// Estimated number of time steps of the scene's protocol (for the progress bar).
-fn estimated_steps(scene: &Scene) -> u64 {
-    let l = &scene.loading;
-    let travel = l.d_end.abs() * scene.rod.length_m * if l.return_sweep { 2.0 } else { 1.0 };
-    let secs = l.hold_s + travel / l.rate_m_per_s.max(1e-12);
-    (secs / scene.numerics.dt_s.max(1e-12))
-        .ceil()
-        .clamp(1.0, 1e12) as u64
-}
-
-/// Runs `scene` until its protocol is done (or `opts.max_frames` frames are written),
-/// rendering a frame every `opts.every` steps (the initial state is frame 0) to
-/// `out_dir/frame_000000.png …` and one CSV row per frame to `out_dir/observables.csv`.
-/// PNGs are encoded on a separate thread; a progress bar goes to stderr unless `quiet`.
+/// Runs `scene` until its protocol is done (or `opts.max_frames` frames are sampled), with
+/// the run loop and the sampling rule of [`crate::run`]: frame 0 is the initial state, then
+/// one frame every `opts.every` steps and the final state, to `out_dir/frame_000000.png …`,
+/// with one CSV row per frame in `out_dir/observables.csv` (the file `hockle sim` writes for
+/// the same scene and `--every`). The run is simulated first and rendered after; PNGs are
+/// encoded on a separate thread; a progress bar goes to stderr unless `quiet`.
 ///
 /// # Errors
-/// No GPU adapter, an invalid scene, a solver failure (frames so far are kept), or an I/O
-/// failure writing the output.
+/// No GPU adapter, an invalid scene, a solver failure (the frames before it are rendered and
+/// kept), or an I/O failure writing the output.
 pub fn run_render(scene: Scene, opts: RenderOptions) -> anyhow::Result<()> {
-    // Build the simulation only once the output folder and the GPU are known to work.
     run_render_with(&scene, opts, |s| {
         Simulation::new(s).context("cannot build the simulation")
     })
 }
 
 /// [`run_render`] on any [`RodModel`] (tests and demos use synthetic models); `make` builds
-/// it from the scene after the output folder and the GPU are set up.
+/// it from the scene once the output folder and the GPU are known to work.
 ///
 /// # Errors
 /// As [`run_render`].
@@ -87,65 +79,35 @@ pub fn run_render_with<M: RodModel>(
     opts: RenderOptions,
     make: impl FnOnce(&Scene) -> anyhow::Result<M>,
 ) -> anyhow::Result<()> {
-    let every = opts.every.max(1);
-    std::fs::create_dir_all(&opts.out_dir)
-        .with_context(|| format!("cannot create {}", opts.out_dir.display()))?;
+    let every = Every::new(opts.every).unwrap_or(Every::STEP);
+    let mut out = RunOutput::with_frames(&opts.out_dir)?;
     let gpu = GpuContext::new_headless()?;
     let mut renderer = Renderer::new(gpu);
-    let mut sim = make(scene)?;
-    let csv_path = opts.out_dir.join("observables.csv");
-    let mut csv = std::io::BufWriter::new(
-        std::fs::File::create(&csv_path)
-            .with_context(|| format!("cannot create {}", csv_path.display()))?,
-    );
-    writeln!(csv, "{CSV_HEADER}")?;
-
-    let total_frames = opts
-        .max_frames
-        .map_or(estimated_steps(scene) / every as u64 + 1, |m| m as u64);
-    let bar = Progress::bar(
-        total_frames,
-        "frames",
-        &format!("render {}", scene.name),
-        opts.quiet,
-    );
+    let mut model = make(scene)?;
+    let label = format!("render {}", scene.name);
+    let progress = Progress::bar(scene.expected_steps(), "steps", &label, opts.quiet);
 
     // Simulate first, keeping the frames' snapshots turned to the run view: the fixed camera
     // frames what the whole run sweeps.
-    let first = sim.snapshot();
-    let rot = axis_to_x(&first);
+    let rot = axis_to_x(&model.snapshot());
     let mut frames: Vec<RodSnapshot> = Vec::new();
-    let simulated = (|| -> anyhow::Result<()> {
-        let mut step = 0usize;
-        let mut snap = first;
-        loop {
-            if step.is_multiple_of(every) {
-                writeln!(csv, "{}", snap.observables.csv_row())?;
-                frames.push(rotated(&snap, rot));
-                bar.message(format!("simulating, d = {:.3}", snap.observables.d));
-                bar.inc();
-                if opts.max_frames.is_some_and(|m| frames.len() >= m) {
-                    return Ok(());
-                }
-            }
-            if sim.protocol_done() {
-                return Ok(());
-            }
-            sim.step().map_err(|e| {
-                anyhow::anyhow!("the solver failed at t = {:.4} s: {e}", snap.observables.t)
-            })?;
-            step += 1;
-            snap = sim.snapshot();
-        }
-    })();
-    csv.flush().context("cannot write observables.csv")?;
+    let simulated = drive_model(&mut model, scene, every, &progress, |m, _| {
+        let snap = m.snapshot();
+        out.row(&snap.observables)?;
+        frames.push(rotated(&snap, rot));
+        Ok(if opts.max_frames.is_some_and(|max| frames.len() >= max) {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        })
+    });
+    out.flush()?;
 
     // Render what was simulated (also the frames before a solver failure).
     let run = run_cameras(&frames, opts.size, opts.camera);
-    bar.restart(frames.len() as u64, "frames", "rendering");
-    let writer = PngWriter::new(4)?;
-    let rendered = (|| -> anyhow::Result<usize> {
-        for (i, (snap, camera)) in frames.iter().zip(&run.cameras).enumerate() {
+    progress.restart(frames.len() as u64, "frames", &label);
+    let rendered = (|| -> anyhow::Result<()> {
+        for (snap, camera) in frames.iter().zip(&run.cameras) {
             let view = ViewSettings {
                 camera: Some(*camera),
                 mesh: MeshOptions {
@@ -156,26 +118,30 @@ pub fn run_render_with<M: RodModel>(
                 },
                 ..ViewSettings::default()
             };
-            let img = snapshot_image(&mut renderer, snap, opts.size, &view)?;
-            let path = opts.out_dir.join(format!("frame_{i:06}.png"));
-            if !writer.send(path, img) {
-                // The writer stopped on an error; it is reported by finish().
-                anyhow::bail!("the PNG writer stopped");
-            }
-            bar.inc();
+            out.frame(snapshot_image(&mut renderer, snap, opts.size, &view)?)?;
+            progress.inc();
         }
-        Ok(frames.len())
+        Ok(())
     })();
-    let encoded = writer.finish();
-    bar.finish();
-    let frames = match (simulated, rendered, encoded) {
+    progress.finish();
+    // A stopped encoder is reported by finish() with its own error, so that comes first.
+    let written = out.finish();
+    let written = match (simulated, rendered, written) {
         (_, _, Err(e)) => return Err(e.into()),
-        (_, Err(e), Ok(_)) | (Err(e), Ok(_), Ok(_)) => return Err(e),
-        (Ok(()), Ok(frames), Ok(_)) => frames,
+        (_, Err(e), Ok(_)) => return Err(e),
+        (Err(e), Ok(()), Ok(w)) => {
+            return Err(anyhow::Error::from(e).context(format!(
+                "the {} frames before the failure are in {}",
+                w.frames,
+                opts.out_dir.display()
+            )));
+        }
+        (Ok(_), Ok(()), Ok(w)) => w,
     };
     if !opts.quiet {
         eprintln!(
-            "wrote {frames} frames and observables.csv to {}",
+            "wrote {} frames and {OBSERVABLES_CSV} to {}",
+            written.frames,
             opts.out_dir.display()
         );
     }

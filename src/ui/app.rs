@@ -8,14 +8,13 @@ use super::panels::{self, ExportAction, ExportChoice, ViewChoice};
 use super::plots::{self, PlotHistory};
 use super::presets;
 use super::viewport::Viewport3d;
-use crate::observe::{CSV_HEADER, Observables};
+use crate::observe::Observables;
 use crate::render::headless::{ViewSettings, snapshot_image};
-use crate::render::png_writer::PngWriter;
 use crate::rod::RodParams;
+use crate::run::RunOutput;
 use crate::scenario::Scene;
 use crate::sim_thread::{Command, SimFrame, SimHandle};
 use egui::mutex::RwLock;
-use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -23,12 +22,11 @@ use std::time::{Duration, Instant};
 /// Rows of observables kept for "Save CSV".
 const MAX_ROWS: usize = 2_000_000;
 
-/// An active PNG-sequence recording.
+/// An active PNG-sequence recording: frames and their CSV rows through the run output of
+/// `hockle render` ([`RunOutput`]).
 struct Recording {
-    writer: PngWriter,
-    csv: std::io::BufWriter<std::fs::File>,
+    out: RunOutput,
     folder: PathBuf,
-    frames: usize,
     size: (u32, u32),
 }
 
@@ -247,15 +245,9 @@ impl ViewerApp {
 
     fn start_recording(&mut self) -> anyhow::Result<()> {
         let folder = PathBuf::from(&self.export.folder);
-        std::fs::create_dir_all(&folder)?;
-        let mut csv =
-            std::io::BufWriter::new(std::fs::File::create(folder.join("observables.csv"))?);
-        writeln!(csv, "{CSV_HEADER}")?;
         self.recording = Some(Recording {
-            writer: PngWriter::new(4)?,
-            csv,
+            out: RunOutput::with_frames(&folder)?,
             folder,
-            frames: 0,
             size: self.export.size,
         });
         self.export_status = "recording…".into();
@@ -263,14 +255,10 @@ impl ViewerApp {
     }
 
     fn stop_recording(&mut self) {
-        if let Some(mut r) = self.recording.take() {
-            let csv = r.csv.flush();
-            let frames = r.frames;
-            let folder = r.folder.clone();
-            self.export_status = match (r.writer.finish(), csv) {
-                (Ok(_), Ok(())) => format!("wrote {frames} frames to {}", folder.display()),
-                (Err(e), _) => format!("recording failed: {e}"),
-                (_, Err(e)) => format!("recording failed: {e}"),
+        if let Some(r) = self.recording.take() {
+            self.export_status = match r.out.finish() {
+                Ok(written) => format!("wrote {} frames to {}", written.frames, r.folder.display()),
+                Err(e) => format!("recording failed: {e}"),
             };
         }
     }
@@ -288,15 +276,13 @@ impl ViewerApp {
         let result = snapshot_image(view.renderer_mut(), snap, rec.size, &settings)
             .map_err(anyhow::Error::from)
             .and_then(|img| {
-                let path = rec.folder.join(format!("frame_{:06}.png", rec.frames));
-                anyhow::ensure!(rec.writer.send(path, img), "the PNG writer stopped");
-                writeln!(rec.csv, "{}", snap.observables.csv_row())?;
+                rec.out.frame(img)?;
+                rec.out.row(&snap.observables)?;
                 Ok(())
             });
         match result {
             Ok(()) => {
-                rec.frames += 1;
-                self.export_status = format!("recording… {} frames", rec.frames);
+                self.export_status = format!("recording… {} frames", rec.out.frames());
             }
             Err(e) => {
                 self.export_status = format!("recording stopped: {e:#}");
@@ -306,16 +292,17 @@ impl ViewerApp {
         }
     }
 
+    /// Writes every step's observables since the last reset to
+    /// `folder/observables_all_steps.csv` (the format of `hockle sim`).
     fn save_csv(&self) -> anyhow::Result<PathBuf> {
         let folder = PathBuf::from(&self.export.folder);
         std::fs::create_dir_all(&folder)?;
         let path = folder.join("observables_all_steps.csv");
-        let mut w = std::io::BufWriter::new(std::fs::File::create(&path)?);
-        writeln!(w, "{CSV_HEADER}")?;
+        let mut out = RunOutput::csv(&path)?;
         for o in &self.rows {
-            writeln!(w, "{}", o.csv_row())?;
+            out.row(o)?;
         }
-        w.flush()?;
+        out.finish()?;
         Ok(path)
     }
 }

@@ -49,11 +49,11 @@ pub fn run_viewer(scene: Scene, opts: ViewOptions) -> anyhow::Result<()> {
 }
 
 /// [`run_viewer`] on the rod model that `factory` builds from the scene instead of the solver
-/// (a [`crate::sim_thread::RodModel`]: tests drive the window with synthetic geometry).
+/// (a [`crate::model::RodModel`]: tests drive the window with synthetic geometry).
 ///
 /// # Errors
 /// As [`run_viewer`].
-pub fn run_viewer_with<M: crate::sim_thread::RodModel>(
+pub fn run_viewer_with<M: crate::model::RodModel>(
     scene: Scene,
     opts: ViewOptions,
     factory: crate::sim_thread::ModelFactory<M>,

@@ -111,7 +111,7 @@ fn drive_stops_when_the_callback_breaks() {
         .resolve()
         .expect("scene");
     let mut steps_seen = Vec::new();
-    let summary = hockle::cli::sim::drive(&scene, 5, true, "test", |_, step| {
+    let summary = hockle::run::drive(&scene, 5, true, "test", |_, step| {
         steps_seen.push(step);
         Ok(if steps_seen.len() == 3 {
             ControlFlow::Break(())
@@ -132,7 +132,7 @@ fn zero_every_is_refused_before_anything_runs() {
     let e = hockle::cli::sim::simulate_to_csv(&scene, &csv, 0, true).expect_err("every = 0");
     assert!(e.to_string().contains("--every"), "{e}");
     assert!(!csv.exists());
-    let e = hockle::cli::sim::drive(&scene, 0, true, "test", |_, _| {
+    let e = hockle::run::drive(&scene, 0, true, "test", |_, _| {
         Ok(std::ops::ControlFlow::Continue(()))
     })
     .expect_err("every = 0");

@@ -2,10 +2,10 @@
 //! the rod equations) that follows the live targets, so the window, the controls and the
 //! plots can run and be tested before (or without) the core solver.
 
+use hockle::model::RodModel;
 use hockle::observe::Observables;
 use hockle::render::synthetic;
 use hockle::scenario::Scene;
-use hockle::sim_thread::RodModel;
 use hockle::simulation::{Loading, StepReport};
 use hockle::snapshot::{RodSnapshot, SweepDirection};
 

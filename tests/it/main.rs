@@ -12,6 +12,7 @@ mod render;
 mod render_color;
 mod render_headless;
 mod render_support;
+mod sampling;
 mod ui_equilibria;
 mod ui_honest;
 mod ui_kittest;

@@ -30,8 +30,10 @@ fn csv_times(out: &Path) -> Vec<f64> {
 }
 
 /// The frame/CSV bookkeeping of `hockle render` on the demo model (no solver needed): the
-/// protocol's end stops the run, frames are every K steps from the initial state, and the
-/// CSV has exactly one row per frame, at the frames' times.
+/// protocol's end stops the run, frames are every K steps from the initial state plus the
+/// final state (the sampling rule of `hockle::run`; with `--max-frames` the run stops at the
+/// limit, without a final frame), and the CSV has exactly one row per frame, at the frames'
+/// times.
 #[test]
 fn render_on_the_demo_model_writes_every_kth_frame_and_matching_rows() {
     if render_support::renderer_or_skip("run_render_demo").is_none() {
@@ -41,7 +43,10 @@ fn render_on_the_demo_model_writes_every_kth_frame_and_matching_rows() {
     scene.loading.d_end = 0.05; // demo: 0.005 per step at 5e-2 m/s, Δt = 0.1 s: 10 steps
     scene.loading.rate_m_per_s = 5e-2;
     let dt = scene.numerics.dt_s;
-    for (max_frames, expected) in [(None, 4usize), (Some(2), 2)] {
+    // 10 steps with K = 3: steps 0, 3, 6, 9 and the final step 10.
+    let all: &[u32] = &[0, 3, 6, 9, 10];
+    for (max_frames, steps) in [(None, all), (Some(2), &all[..2])] {
+        let expected = steps.len();
         let out = render_support::output_dir().join(format!("run_render_demo_{expected}"));
         let _ = std::fs::remove_dir_all(&out);
         let opts = RenderOptions {
@@ -62,8 +67,11 @@ fn render_on_the_demo_model_writes_every_kth_frame_and_matching_rows() {
         assert_eq!(img.dimensions(), (333, 217));
         let t = csv_times(&out);
         assert_eq!(t.len(), expected, "one CSV row per frame");
-        for (i, t) in t.iter().enumerate() {
-            assert!((t - 3.0 * dt * i as f64).abs() < 1e-9, "row {i} at t = {t}");
+        for (i, (t, &step)) in t.iter().zip(steps).enumerate() {
+            assert!(
+                (t - f64::from(step) * dt).abs() < 1e-9,
+                "row {i} at t = {t}"
+            );
         }
     }
 }

@@ -7,8 +7,9 @@
 use crate::demo::DemoModel;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
+use hockle::model::RodModel;
 use hockle::scenario::Scene;
-use hockle::sim_thread::{ModelFactory, RodModel, SimFrame, SimHandle};
+use hockle::sim_thread::{ModelFactory, SimFrame, SimHandle};
 use hockle::simulation::{Loading, StepReport};
 use hockle::snapshot::RodSnapshot;
 use hockle::ui::app::ViewerApp;

@@ -8,8 +8,9 @@
 use crate::render_support;
 
 use crate::demo::DemoModel;
+use hockle::model::RodModel;
 use hockle::scenario::Scene;
-use hockle::sim_thread::{Command, ModelFactory, RodModel, SimFrame, SimHandle};
+use hockle::sim_thread::{Command, ModelFactory, SimFrame, SimHandle};
 use hockle::simulation::{Loading, StepReport};
 use hockle::snapshot::RodSnapshot;
 use hockle::ui::app::ViewerApp;
