@@ -1,4 +1,4 @@
-//! `hockle bench`: the work–precision study ([`crate::bench`]).
+//! `hockle bench`: the work–precision study ([`crate::study`]).
 
 use anyhow::Context;
 use clap::Args;
@@ -21,7 +21,7 @@ pub struct BenchArgs {
 
 /// `hockle bench`: runs the study and writes its outputs to `args.out`.
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
-    crate::bench::run(&crate::bench::BenchOptions {
+    crate::study::run(&crate::study::StudyOptions {
         quick: args.quick,
         out: args.out.clone(),
         quiet: args.quiet,

@@ -23,8 +23,8 @@ fn quick_bench_writes_the_csv_and_the_plots() {
 
     let csv = std::fs::read_to_string(dir.join("work_precision.csv")).expect("csv written");
     let mut lines = csv.lines();
-    assert_eq!(lines.next(), Some(hockle::bench::CSV_HEADER));
-    let header: Vec<&str> = hockle::bench::CSV_HEADER.split(',').collect();
+    assert_eq!(lines.next(), Some(hockle::study::CSV_HEADER));
+    let header: Vec<&str> = hockle::study::CSV_HEADER.split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     for row in &rows {

@@ -1,0 +1,436 @@
+//! The problems of the study, each run timed and measured against an exact answer or a much
+//! finer run (the list in [`super`]): the planar elastica, the R = 1 onset, the released
+//! clamped mode (dynamic, energy), the closure of a long sweep and the Fig. 7 protocol.
+
+use super::record::{Record, StudyError};
+use crate::analytic;
+use crate::observe;
+use crate::rod::DisturbanceKind;
+use crate::scenario::Scene;
+use crate::simulation::{SimError, Simulation};
+use crate::solver::{DtMode, LinearSolver};
+use nalgebra::Vector3;
+use std::time::Instant;
+
+const ELASTICA_KIND: &str = "max |P - P_elastica(d)| on d in [0.05 0.95] (normalized)";
+const ONSET_KIND: &str = "|P(0+) - P_eq14| (normalized)";
+pub(super) const ONSET_SELF_KIND: &str = "|P(0+; N) - P(0+; 2N)| (normalized)";
+const DYNAMIC_KIND: &str = "|x_mid - x_mid_ref| at t = 0.4 s (m)";
+const ENERGY_KIND: &str = "max |E - E0|/E0";
+const CLOSURE_KIND: &str = "max closure error (|dR|/L + angle rad)";
+
+/// Midspan deflection of the released clamped mode (m).
+const MODE_AMPLITUDE_M: f64 = 0.02;
+/// Time at which the dynamic runs are compared (s).
+const DYNAMIC_T_S: f64 = 0.4;
+
+/// The Table-1 scene with `twist` turns and `kind` disturbance swept to `d_end` on N
+/// intervals with step `dt` (s), dissipation `rho` and `reuse` factors.
+fn sweep_scene(
+    twist: f64,
+    kind: DisturbanceKind,
+    d_end: f64,
+    intervals: usize,
+    dt: f64,
+    rho: f64,
+    reuse: bool,
+) -> Scene {
+    let mut scene = Scene::default();
+    scene.numerics.dt_mode = crate::solver::DtMode::Fixed;
+    scene.loading.twist_turns = twist;
+    scene.loading.d_end = d_end;
+    scene.disturbance.kind = kind;
+    scene.rod.intervals = intervals;
+    scene.numerics.dt_s = dt;
+    scene.numerics.rho_inf = rho;
+    scene.numerics.reuse_factors = reuse;
+    scene
+}
+
+fn record(problem: &'static str, sweep: &str, scene: &Scene, error_kind: &'static str) -> Record {
+    Record {
+        problem,
+        sweep: sweep.to_owned(),
+        intervals: scene.rod.intervals,
+        ds_m: scene.rod.ds(),
+        dt_s: scene.numerics.dt_s,
+        rho_inf: scene.numerics.rho_inf,
+        reuse_factors: scene.numerics.reuse_factors,
+        steps: 0,
+        wall_s: 0.0,
+        repeats: 1,
+        error: f64::NAN,
+        order: None,
+        error_kind,
+        note: String::new(),
+        value: None,
+    }
+}
+
+fn run_error<'a>(problem: &'static str, scene: &'a Scene) -> impl Fn(SimError) -> StudyError + 'a {
+    move |source| StudyError::Run {
+        problem,
+        settings: format!(
+            "N={} dt={} rho={} reuse={}",
+            scene.rod.intervals,
+            scene.numerics.dt_s,
+            scene.numerics.rho_inf,
+            scene.numerics.reuse_factors
+        ),
+        source,
+    }
+}
+
+/// (d, P) after every step, the steps taken and the wall time (s) of a sweep.
+type TimedSweep = (Vec<(f64, f64)>, u64, f64);
+
+/// Runs a scene's protocol to the end; returns (d, P) after every step, the steps taken
+/// and the wall time (s).
+fn timed_sweep(problem: &'static str, scene: &Scene) -> Result<TimedSweep, StudyError> {
+    let started = Instant::now();
+    let mut sim = Simulation::new(scene).map_err(run_error(problem, scene))?;
+    let mut rows = Vec::with_capacity(scene.expected_steps() as usize + 64);
+    while !sim.protocol_done() {
+        sim.step().map_err(run_error(problem, scene))?;
+        let o = sim.observables();
+        rows.push((o.d, o.end_tension));
+    }
+    let wall = started.elapsed().as_secs_f64();
+    Ok((rows, sim.steps(), wall))
+}
+
+/// The planar elastica run: max |P − P_elastica(d)| on d ∈ [0.05, 0.95].
+pub(super) fn elastica(
+    sweep: &str,
+    intervals: usize,
+    dt: f64,
+    rho: f64,
+    reuse: bool,
+) -> Result<Record, StudyError> {
+    let scene = sweep_scene(
+        0.0,
+        DisturbanceKind::Planar,
+        0.96,
+        intervals,
+        dt,
+        rho,
+        reuse,
+    );
+    let mut rec = record("elastica", sweep, &scene, ELASTICA_KIND);
+    let (rows, steps, wall) = timed_sweep("elastica", &scene)?;
+    let errors: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| (0.05..=0.95).contains(&r.0))
+        .map(|r| (r.0, (r.1 - analytic::elastica_tension_at(r.0)).abs()))
+        .collect();
+    if errors.is_empty() {
+        return Err(StudyError::NoData {
+            problem: "elastica",
+            settings: rec.settings(),
+            reason: "no step reached d ∈ [0.05, 0.95]".into(),
+        });
+    }
+    rec.steps = steps;
+    rec.wall_s = wall;
+    let (d_worst, worst) = errors
+        .iter()
+        .fold((f64::NAN, 0.0_f64), |a, &b| if b.1 > a.1 { b } else { a });
+    rec.error = worst;
+    rec.note = format!("largest at d = {d_worst:.3}");
+    Ok(rec)
+}
+
+/// P at d → 0+ from a least-squares fit P = a + b d + c d² of the rows with d ∈ [d0, d1].
+fn onset_fit(rows: &[(f64, f64)], d0: f64, d1: f64) -> Option<f64> {
+    let mut m = nalgebra::Matrix3::<f64>::zeros();
+    let mut rhs = Vector3::<f64>::zeros();
+    let mut count = 0;
+    for r in rows.iter().filter(|r| (d0..=d1).contains(&r.0)) {
+        let phi = Vector3::new(1.0, r.0, r.0 * r.0);
+        m += phi * phi.transpose();
+        rhs += phi * r.1;
+        count += 1;
+    }
+    if count < 3 {
+        return None;
+    }
+    m.lu().solve(&rhs).map(|c| c[0])
+}
+
+/// The R = 1 onset run: |P(0+) − P_eq14((C/A)·R)|.
+pub(super) fn onset(
+    sweep: &str,
+    intervals: usize,
+    dt: f64,
+    reuse: bool,
+) -> Result<Record, StudyError> {
+    let twist = 1.0;
+    let scene = sweep_scene(
+        twist,
+        DisturbanceKind::Spatial,
+        0.2,
+        intervals,
+        dt,
+        0.5,
+        reuse,
+    );
+    let mut rec = record("onset", sweep, &scene, ONSET_KIND);
+    let (rows, steps, wall) = timed_sweep("onset", &scene)?;
+    let c_over_a =
+        scene.rod.reference_torsional_stiffness() / scene.rod.reference_bending_stiffness();
+    let expected = analytic::critical_tension_twisted(c_over_a * twist);
+    let p0 = onset_fit(&rows, 0.05, 0.2).ok_or_else(|| StudyError::NoData {
+        problem: "onset",
+        settings: rec.settings(),
+        reason: "too few steps on d ∈ [0.05, 0.2] for the fit".into(),
+    })?;
+    rec.steps = steps;
+    rec.wall_s = wall;
+    rec.error = (p0 - expected).abs();
+    rec.value = Some(p0);
+    rec.note = format!("P0 {p0:.6} vs eq14 {expected:.6}");
+    Ok(rec)
+}
+
+/// The free-vibration scene ([`Scene::free_vibration`]) of the mode release.
+fn vibration_scene(intervals: usize, dt: f64, rho: f64) -> Scene {
+    Scene::free_vibration(MODE_AMPLITUDE_M, intervals, dt, rho)
+}
+
+/// The rod released from rest in the first clamped–clamped mode.
+fn mode_vibration(scene: &Scene) -> Result<Simulation, SimError> {
+    Simulation::released_in_first_mode(scene, MODE_AMPLITUDE_M)
+}
+
+/// Total energy in the box scheme's own quadrature (J), [`observe::box_energy`].
+pub fn box_energy(sim: &Simulation) -> f64 {
+    let s = sim.solver();
+    observe::box_energy(s.state(), s.constitutive(), s.ds())
+}
+
+/// Midspan position (m) of the mode vibration at t = 0.4 s, the steps and the wall time.
+pub(super) fn midspan(
+    intervals: usize,
+    dt: f64,
+    rho: f64,
+) -> Result<(Vector3<f64>, u64, f64), StudyError> {
+    let scene = vibration_scene(intervals, dt, rho);
+    let steps = (DYNAMIC_T_S / dt).round() as u64;
+    let started = Instant::now();
+    let mut sim = mode_vibration(&scene).map_err(run_error("dynamic", &scene))?;
+    for _ in 0..steps {
+        sim.step().map_err(run_error("dynamic", &scene))?;
+    }
+    let wall = started.elapsed().as_secs_f64();
+    Ok((sim.centerline().positions[intervals / 2], steps, wall))
+}
+
+pub(super) fn dynamic(
+    sweep: &str,
+    intervals: usize,
+    dt: f64,
+    rho: f64,
+    reference: &Vector3<f64>,
+    reference_note: &str,
+) -> Result<Record, StudyError> {
+    let scene = vibration_scene(intervals, dt, rho);
+    let mut rec = record("dynamic", sweep, &scene, DYNAMIC_KIND);
+    let (x, steps, wall) = midspan(intervals, dt, rho)?;
+    rec.steps = steps;
+    rec.wall_s = wall;
+    rec.error = (x - reference).norm();
+    rec.note = reference_note.to_owned();
+    Ok(rec)
+}
+
+/// Energy drift of the ρ∞ = 1 mode vibration over `steps` steps of `dt`.
+pub(super) fn energy(
+    sweep: &str,
+    intervals: usize,
+    dt: f64,
+    steps: u64,
+) -> Result<Record, StudyError> {
+    let scene = vibration_scene(intervals, dt, 1.0);
+    let mut rec = record("energy", sweep, &scene, ENERGY_KIND);
+    let started = Instant::now();
+    let mut sim = mode_vibration(&scene).map_err(run_error("energy", &scene))?;
+    let e0 = box_energy(&sim);
+    let (mut worst, mut early, mut late) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for i in 0..steps {
+        sim.step().map_err(run_error("energy", &scene))?;
+        let drift = (box_energy(&sim) - e0).abs() / e0;
+        worst = worst.max(drift);
+        if i >= steps / 2 {
+            late = late.max(drift);
+        } else {
+            early = early.max(drift);
+        }
+    }
+    rec.wall_s = started.elapsed().as_secs_f64();
+    rec.steps = steps;
+    rec.error = worst;
+    rec.note = format!(
+        "t_end {:.0} s; max in the first half {early:.3e}; in the second half {late:.3e}; E_end/E0 - 1 {:.3e}",
+        steps as f64 * dt,
+        box_energy(&sim) / e0 - 1.0
+    );
+    Ok(rec)
+}
+
+/// Closure error of the R = 1 sweep to d = 1.2 and back, then held, over `steps` steps.
+pub(super) fn closure(sweep: &str, intervals: usize, steps: u64) -> Result<Record, StudyError> {
+    let mut scene = sweep_scene(
+        1.0,
+        DisturbanceKind::Spatial,
+        1.2,
+        intervals,
+        0.1,
+        0.5,
+        true,
+    );
+    scene.loading.return_sweep = true;
+    let mut rec = record("closure", sweep, &scene, CLOSURE_KIND);
+    let started = Instant::now();
+    let mut sim = Simulation::new(&scene).map_err(run_error("closure", &scene))?;
+    let (mut worst, mut late) = (0.0_f64, 0.0_f64);
+    for i in 0..steps {
+        sim.step().map_err(run_error("closure", &scene))?;
+        let c = sim.closure_error();
+        worst = worst.max(c);
+        if i >= steps / 2 {
+            late = late.max(c);
+        }
+    }
+    rec.wall_s = started.elapsed().as_secs_f64();
+    rec.steps = steps;
+    rec.error = worst;
+    rec.note = format!(
+        "sweep ends after {} steps; max in the second half {late:.3e}; final {:.3e}",
+        scene.expected_steps(),
+        sim.closure_error()
+    );
+    Ok(rec)
+}
+
+/// The solver settings of one Fig. 7 protocol run, cumulative from the solver as it was
+/// before the speed work to today's default.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Fig7Settings {
+    /// The sweep name of the row.
+    pub(super) sweep: &'static str,
+    /// `numerics.reuse_factors`.
+    pub(super) reuse: bool,
+    /// `numerics.quadratic_predictor`.
+    pub(super) quadratic: bool,
+    /// `numerics.linear_solver`.
+    pub(super) linear_solver: LinearSolver,
+    /// `numerics.newton_tol`.
+    pub(super) newton_tol: f64,
+    /// `numerics.dt_mode`.
+    pub(super) dt_mode: DtMode,
+}
+
+/// The Fig. 7 rows, each adding one change to the one before: fresh Jacobians and the
+/// banded LU; kept factors (chord iterations); the quadratic predictor; the block LU (all
+/// at the default Newton tolerance 1e-10); then the block LU at a 100× looser tolerance,
+/// the cost of the last digits; then the default block LU with hybrid steps (the same run
+/// where no step fails) and with adaptive steps (docs/numerics.md §11).
+pub(super) const FIG7_SETTINGS: [Fig7Settings; 7] = [
+    Fig7Settings {
+        sweep: "fresh",
+        reuse: false,
+        quadratic: false,
+        linear_solver: LinearSolver::Banded,
+        newton_tol: 1e-10,
+        dt_mode: DtMode::Fixed,
+    },
+    Fig7Settings {
+        sweep: "reuse",
+        reuse: true,
+        quadratic: false,
+        linear_solver: LinearSolver::Banded,
+        newton_tol: 1e-10,
+        dt_mode: DtMode::Fixed,
+    },
+    Fig7Settings {
+        sweep: "predictor",
+        reuse: true,
+        quadratic: true,
+        linear_solver: LinearSolver::Banded,
+        newton_tol: 1e-10,
+        dt_mode: DtMode::Fixed,
+    },
+    Fig7Settings {
+        sweep: "block",
+        reuse: true,
+        quadratic: true,
+        linear_solver: LinearSolver::Block,
+        newton_tol: 1e-10,
+        dt_mode: DtMode::Fixed,
+    },
+    Fig7Settings {
+        sweep: "tol=1e-8",
+        reuse: true,
+        quadratic: true,
+        linear_solver: LinearSolver::Block,
+        newton_tol: 1e-8,
+        dt_mode: DtMode::Fixed,
+    },
+    Fig7Settings {
+        sweep: "hybrid",
+        reuse: true,
+        quadratic: true,
+        linear_solver: LinearSolver::Block,
+        newton_tol: 1e-10,
+        dt_mode: DtMode::Hybrid,
+    },
+    Fig7Settings {
+        sweep: "adaptive",
+        reuse: true,
+        quadratic: true,
+        linear_solver: LinearSolver::Block,
+        newton_tol: 1e-10,
+        dt_mode: DtMode::Adaptive,
+    },
+];
+
+/// The Fig. 7 protocol (preset `fig7`, d up to 1.9 and back); error = max closure error.
+pub(super) fn fig7(settings: Fig7Settings) -> Result<Record, StudyError> {
+    let mut scene = Scene::preset("fig7")?;
+    scene.numerics.dt_mode = settings.dt_mode;
+    scene.loading.d_end = 1.9;
+    scene.loading.return_sweep = true;
+    scene.numerics.reuse_factors = settings.reuse;
+    scene.numerics.quadratic_predictor = settings.quadratic;
+    scene.numerics.linear_solver = settings.linear_solver;
+    scene.numerics.newton_tol = settings.newton_tol;
+    let mut rec = record("fig7", settings.sweep, &scene, CLOSURE_KIND);
+    let started = Instant::now();
+    let mut sim = Simulation::new(&scene).map_err(run_error("fig7", &scene))?;
+    let mut worst = 0.0_f64;
+    while !sim.protocol_done() {
+        sim.step().map_err(run_error("fig7", &scene))?;
+        worst = worst.max(sim.closure_error());
+    }
+    rec.wall_s = started.elapsed().as_secs_f64();
+    rec.steps = sim.steps();
+    rec.error = worst;
+    let stats = sim.solver().stats();
+    rec.note = format!(
+        "P_end {:.9}; {} steps; newton_tol {:e}; predictor {}; {} LU; {:.2} iterations/step; {} factorizations; {} rejected, {} rescued",
+        sim.observables().end_tension,
+        settings.dt_mode.name(),
+        settings.newton_tol,
+        if settings.quadratic {
+            "quadratic"
+        } else {
+            "linear"
+        },
+        settings.linear_solver.name(),
+        stats.iterations as f64 / rec.steps.max(1) as f64,
+        stats.factorizations,
+        sim.rejected_steps(),
+        sim.rescued_steps()
+    );
+    Ok(rec)
+}
