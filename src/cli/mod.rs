@@ -3,7 +3,7 @@
 //!
 //! [`Cli`] parses the command line (clap derive); each subcommand has its module with its
 //! arguments and its `run`: [`view`], [`sim`], [`render`], [`equilibrium`], [`figure`] and
-//! [`bench`]. [`scene_args`] resolves the scene (file or preset, then the overrides,
+//! [`bench`](mod@bench). [`scene_args`] resolves the scene (file or preset, then the overrides,
 //! re-validated so that an error names the flag) and [`values`] parses the shared option
 //! values. [`main_entry`] takes the viewer and the renderer as closures, so that tests can
 //! dispatch `view` and `render` without a window or a GPU; `main.rs` passes [`view::run`]

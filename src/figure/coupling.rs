@@ -9,9 +9,9 @@
 
 use super::csv::{SeriesCsv, write_text};
 use super::dynamic::{self, Sample};
+use super::job::{FigureOptions, Outcome, parallel};
 use super::plot::{Canvas, Curve, LegendAt, Panel, SERIES_COLORS};
 use super::snapshots::{self, ALONG_AXIS, OBLIQUE};
-use super::{FigureOptions, Outcome};
 use crate::observe::Normalization;
 use crate::simulation::Simulation;
 use crate::snapshot::RodSnapshot;
@@ -70,7 +70,7 @@ fn run_loop(k_c: f64, opts: &FigureOptions) -> anyhow::Result<Loop> {
 /// Writes `fig10.png`, `fig10.csv` (φ(d)) and `fig10_a.csv` (the centerlines of panel (a)).
 pub(super) fn fig10(opts: &FigureOptions) -> anyhow::Result<Outcome> {
     let mut renderer = snapshots::renderer()?;
-    let loops = super::parallel(&FIG10_KC, |&k| run_loop(k, opts))?;
+    let loops = parallel(&FIG10_KC, |&k| run_loop(k, opts))?;
     let cell = if opts.reduced { (220, 200) } else { (500, 420) };
     let caption_h = if opts.reduced { 20 } else { 28 };
     let plot_h = if opts.reduced { 320 } else { 560 };
@@ -234,7 +234,7 @@ fn run_profile(k_c: f64, opts: &FigureOptions) -> anyhow::Result<(f64, f64, Prof
 
 /// Writes `fig11.png` (2 × 2 panels) and `fig11.csv`.
 pub(super) fn fig11(opts: &FigureOptions) -> anyhow::Result<Outcome> {
-    let runs = super::parallel(&FIG11_KC, |&k| run_profile(k, opts))?;
+    let runs = parallel(&FIG11_KC, |&k| run_profile(k, opts))?;
     let quantities = [
         ("torsional moment", "T-normalized q3 = q3 L/(2πA)"),
         ("tension", "P-normalized f3 = f3 L²/(4π²A)"),

@@ -3,7 +3,7 @@
 //! (t, d, P, U, U_b, U_t, φ, K); and the detection of dynamic transitions from those series
 //! alone (the kinetic energy K peaks where the rod jumps between equilibria).
 
-use super::FigureOptions;
+use super::job::FigureOptions;
 use crate::observe::{self, Normalization};
 use crate::rod::RodParams;
 use crate::scenario::Scene;

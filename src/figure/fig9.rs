@@ -2,8 +2,8 @@
 //! (R = 0) against the coupling factor k_c, first three modes, from eq. 21 (the buckling
 //! condition eq. 14 with the reaction torque T = −k_c (C/A) P of eq. 19–20).
 
+use super::job::{FigureOptions, Outcome};
 use super::plot::{SERIES_COLORS, register_font};
-use super::{FigureOptions, Outcome};
 use crate::analytic;
 use std::fmt::Write as _;
 use std::path::Path;

@@ -10,9 +10,10 @@
 
 use super::csv::SeriesCsv;
 use super::dynamic::{self, Sample, Transition};
+use super::equilibria;
+use super::job::{FigureOptions, Outcome, parallel};
 use super::plot::{self, BLACK_COLOR, Curve, Marker, Panel, SERIES_COLORS};
 use super::quasi_static::{TWO_PANELS, p_of_d_panel};
-use super::{FigureOptions, Outcome, equilibria};
 use crate::equilibrium::BranchSet;
 use std::ops::ControlFlow;
 
@@ -101,7 +102,7 @@ fn panel(tag: &str, case: &Case) -> Panel {
 /// Fig. 8 (a) and (b) side by side, and the series table with the asterisks.
 pub(super) fn fig8(opts: &FigureOptions) -> anyhow::Result<Outcome> {
     let specs = [("fig8a", Leg::Up), ("fig8b", Leg::Down)];
-    let cases = super::parallel(&specs, |(preset, leg)| run_case(preset, *leg, opts))?;
+    let cases = parallel(&specs, |(preset, leg)| run_case(preset, *leg, opts))?;
     let png = opts.out.join("fig8.png");
     let (a, b) = (panel("a", &cases[0]), panel("b", &cases[1]));
     plot::save_row(&png, TWO_PANELS.0, TWO_PANELS.1, &[&a, &b])?;

@@ -47,14 +47,16 @@ pub mod dynamic;
 pub mod equilibria;
 mod fig9;
 mod hysteresis;
+pub mod job;
 pub mod plot;
 mod quasi_static;
 pub mod snapshots;
 mod transition;
 
+pub use job::{FigureOptions, Outcome, parallel};
+
 use crate::progress::Progress;
 use anyhow::Context;
-use std::path::PathBuf;
 use std::str::FromStr;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -90,28 +92,6 @@ impl FromStr for Selection {
             )),
         }
     }
-}
-
-/// What the figures are made with.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FigureOptions {
-    /// Output folder (created if missing).
-    pub out: PathBuf,
-    /// Coarse steps and small renders (CI): a few seconds per figure.
-    pub reduced: bool,
-    /// Samples along Fig. 9's k_c axis.
-    pub samples: usize,
-    /// C/A of the rod, for Fig. 9.
-    pub c_over_a: f64,
-}
-
-/// What making one figure produced.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Outcome {
-    /// The files written (PNG first).
-    pub files: Vec<PathBuf>,
-    /// Findings worth printing, e.g. the d of Fig. 8's delayed jumps.
-    pub notes: Vec<String>,
 }
 
 /// Makes figure `n` into `opts.out`.
@@ -204,27 +184,6 @@ pub fn make_all(opts: &FigureOptions, quiet: bool) -> Vec<Report> {
     let mut reports = reports.into_inner().unwrap_or_else(|e| e.into_inner());
     reports.sort_by_key(|r| FIGURES.iter().position(|&n| n == r.figure));
     reports
-}
-
-/// Runs `f` on every item in its own scoped thread and returns the results in order (the
-/// few runs of one figure, e.g. Fig. 8's two rods or Fig. 10's three couplings).
-///
-/// # Errors
-/// The first error in item order; a panicking run is reported as an error.
-pub fn parallel<T: Sync, R: Send>(
-    items: &[T],
-    f: impl Fn(&T) -> anyhow::Result<R> + Sync,
-) -> anyhow::Result<Vec<R>> {
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = items.iter().map(|item| scope.spawn(|| f(item))).collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err(anyhow::anyhow!("a run panicked")))
-            })
-            .collect()
-    })
 }
 
 #[cfg(test)]

@@ -6,8 +6,9 @@
 
 use super::csv::SeriesCsv;
 use super::dynamic::{self, Sample};
+use super::equilibria;
+use super::job::{FigureOptions, Outcome};
 use super::plot::{self, Curve, LegendAt, Panel, SERIES_COLORS};
-use super::{FigureOptions, Outcome, equilibria};
 use crate::equilibrium::{BranchPoint, BranchSet};
 use std::ops::ControlFlow;
 

@@ -8,9 +8,9 @@
 
 use super::csv::write_text;
 use super::dynamic::{self, Sample};
+use super::job::{FigureOptions, Outcome};
 use super::plot::{BLACK_COLOR, Canvas, Curve, LegendAt, Note, Panel, SERIES_COLORS};
 use super::snapshots::{self, SIDE};
-use super::{FigureOptions, Outcome};
 use crate::snapshot::RodSnapshot;
 use std::fmt::Write as _;
 use std::ops::ControlFlow;

@@ -28,17 +28,9 @@ pub mod presets;
 pub mod viewport;
 pub mod window;
 
-use crate::scenario::Scene;
-use std::path::PathBuf;
+pub use window::ViewOptions;
 
-/// Options of [`run_viewer`].
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct ViewOptions {
-    /// Close the window after this many frames (for scripts and CI).
-    pub exit_after_frames: Option<u64>,
-    /// Save the window's last frame to this PNG at exit (with `exit_after_frames`).
-    pub screenshot: Option<PathBuf>,
-}
+use crate::scenario::Scene;
 
 /// Opens the viewer on `scene` and runs until the window closes (or `exit_after_frames`).
 ///

@@ -2,7 +2,6 @@
 //! for the surface and egui's drawing. Frames are drawn only on input, on a new snapshot
 //! (the worker wakes the loop through an `EventLoopProxy`), or when egui asks for one.
 
-use super::ViewOptions;
 use super::app::ViewerApp;
 use super::controls::DEFAULT_SPEED;
 use super::viewport::Viewport3d;
@@ -19,6 +18,15 @@ use winit::application::ApplicationHandler;
 use winit::event::{StartCause, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop, EventLoopProxy};
 use winit::window::{Window, WindowId};
+
+/// Options of [`super::run_viewer`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ViewOptions {
+    /// Close the window after this many frames (for scripts and CI).
+    pub exit_after_frames: Option<u64>,
+    /// Save the window's last frame to this PNG at exit (with `exit_after_frames`).
+    pub screenshot: Option<PathBuf>,
+}
 
 /// Wake-up sent by the simulation worker.
 #[derive(Clone, Copy, Debug)]
