@@ -28,7 +28,7 @@
 //!   speed of the kept LU factors as a ratio of wall times measured in the same run. The
 //!   Fig. 7 protocol is run four times, each adding one step of the speed work: `fresh`
 //!   (fresh Jacobians, banded LU, linear predictor), `reuse` (kept factors), `predictor`
-//!   (the quadratic predictor), `block` (the block LU: today's default), once more
+//!   (the quadratic predictor), `block` (the block LU: the default), once more
 //!   with a 100× looser Newton tolerance (`tol=1e-8`), and with the default block LU in the
 //!   other step modes: `hybrid` (the same run as `block` where no step fails) and
 //!   `adaptive` (error-controlled steps, exact closure; docs/numerics.md §11).

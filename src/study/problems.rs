@@ -313,7 +313,7 @@ pub(super) fn closure(sweep: &str, intervals: usize, steps: u64) -> Result<Recor
 }
 
 /// The solver settings of one Fig. 7 protocol run, cumulative from the solver as it was
-/// before the speed work to today's default.
+/// before the speed work to the default.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Fig7Settings {
     /// The sweep name of the row.

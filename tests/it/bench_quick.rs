@@ -1,4 +1,4 @@
-//! `hockle bench --quick` end to end (the CI run of the work–precision study, issue 5): the
+//! `hockle bench --quick` end to end (the CI run of the work–precision study): the
 //! CSV has a row for every problem and sweep with a finite error, and the PNGs exist.
 
 use std::process::Command;

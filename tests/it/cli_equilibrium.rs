@@ -1,5 +1,5 @@
-//! `hockle equilibrium`: the CSV columns of issue 4, the printed special points, and clear
-//! errors on input the continuation cannot take.
+//! `hockle equilibrium`: the CSV columns (`branch,d,P,T,U,U_b,U_t,phi,stable`), the printed
+//! special points, and clear errors on input the continuation cannot take.
 
 use std::process::Command;
 

@@ -1,4 +1,4 @@
-//! `hockle sim` end to end: the CSV it writes. These need the core solver (issue 2).
+//! `hockle sim` end to end on the solver: the CSV it writes.
 
 use clap::Parser;
 use hockle::cli::sim::run as run_sim;

@@ -1,6 +1,6 @@
 //! The live-control panel driven like a user, headlessly with egui_kittest (AccessKit): the d
 //! slider and the pause button send the right commands, and those commands change the
-//! worker's targets and stop time (demo model here; the solver version waits for issue 2).
+//! worker's targets and stop time (on the demo model).
 
 use crate::demo::DemoModel;
 use egui_kittest::Harness;

@@ -2,8 +2,7 @@
 //! changes the solver's target, pausing stops time, the worker sleeps at rest, a solver
 //! failure is shown with the last good state kept and the controls still working.
 //!
-//! The demo-model tests run now; the same checks on the real `Simulation` are ignored until
-//! the core solver lands (issue 2).
+//! The checks run on the demo model and, where named so, on the solver's `Simulation`.
 
 use crate::render_support;
 
