@@ -6,8 +6,13 @@
 //! [`bench`](mod@bench). [`scene_args`] resolves the scene (file or preset, then the overrides,
 //! re-validated so that an error names the flag) and [`values`] parses the shared option
 //! values. [`main_entry`] takes the viewer and the renderer as closures, so that tests can
-//! dispatch `view` and `render` without a window or a GPU; `main.rs` passes [`view::run`]
-//! and [`render::run`].
+//! dispatch `view` and `render` without a window or a GPU; `main.rs` is just
+//!
+//! ```no_run
+//! fn main() -> std::process::ExitCode {
+//!     hockle::cli::main_entry(hockle::cli::view::run, hockle::cli::render::run)
+//! }
+//! ```
 //!
 //! Errors are reported once, at this edge, with `anyhow` context: `error: …` on stderr and a
 //! non-zero exit status, never a panic.
