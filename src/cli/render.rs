@@ -80,10 +80,13 @@ pub fn run_render_with<M: RodModel>(
     make: impl FnOnce(&Scene) -> anyhow::Result<M>,
 ) -> anyhow::Result<()> {
     let every = Every::new(opts.every).unwrap_or(Every::STEP);
-    let mut out = RunOutput::with_frames(&opts.out_dir)?;
+    // The folder first (a bad --out fails at once), the files once the GPU works.
+    std::fs::create_dir_all(&opts.out_dir)
+        .with_context(|| format!("cannot create {}", opts.out_dir.display()))?;
     let gpu = GpuContext::new_headless()?;
     let mut renderer = Renderer::new(gpu);
     let mut model = make(scene)?;
+    let mut out = RunOutput::with_frames(&opts.out_dir)?;
     let label = format!("render {}", scene.name);
     let progress = Progress::bar(scene.expected_steps(), "steps", &label, opts.quiet);
 
