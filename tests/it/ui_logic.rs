@@ -2,14 +2,14 @@
 //! changes the solver's target, pausing stops time, the worker sleeps at rest, a solver
 //! failure is shown with the last good state kept and the controls still working.
 //!
-//! The demo-model tests run now; the same checks on the real `Simulation` are ignored until
-//! the core solver lands (issue 2).
+//! The checks run on the demo model and, where named so, on the solver's `Simulation`.
 
 use crate::render_support;
 
 use crate::demo::DemoModel;
+use hockle::model::RodModel;
 use hockle::scenario::Scene;
-use hockle::sim_thread::{Command, ModelFactory, RodModel, SimFrame, SimHandle};
+use hockle::sim_thread::{Command, ModelFactory, SimFrame, SimHandle};
 use hockle::simulation::{Loading, StepReport};
 use hockle::snapshot::RodSnapshot;
 use hockle::ui::app::ViewerApp;

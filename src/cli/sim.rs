@@ -1,0 +1,82 @@
+//! `hockle sim`: a scene's loading protocol simulated headless, its observables written to
+//! CSV by the run loop of [`crate::run`] (its sampling rule: the initial state, every K-th
+//! step, the final state).
+
+use super::scene_args::SceneArgs;
+use super::values::positive_count;
+use crate::run::{Every, RunError, RunOutput, drive};
+use crate::scenario::Scene;
+use anyhow::Context;
+use clap::Args;
+use std::ops::ControlFlow;
+use std::path::{Path, PathBuf};
+
+/// `hockle sim`: headless simulation to CSV.
+#[derive(Clone, Debug, Args)]
+pub struct SimArgs {
+    /// The scene and its overrides.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Output CSV file (columns t,d,P,T,U,U_b,U_t,phi,Tw,Wr,closure,newton_iters).
+    #[arg(long, value_name = "OUT.csv")]
+    pub csv: PathBuf,
+    /// Write one row every K time steps (the initial and the final state are always written).
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = positive_count())]
+    pub every: usize,
+}
+
+/// `hockle sim`: resolves the scene, runs the protocol until
+/// [`crate::simulation::Simulation::protocol_done`], and writes the CSV header, the initial
+/// state (t = 0), one row every `every` steps and the final state. On a solver error the
+/// rows computed so far are written and flushed, and the error is returned with the step
+/// and time at which it happened.
+///
+/// # Errors
+/// An invalid scene or override, a CSV that cannot be written, or a failed step.
+pub fn run(args: &SimArgs) -> anyhow::Result<()> {
+    let scene = args.scene.resolve()?;
+    simulate_to_csv(&scene, &args.csv, args.every, args.scene.quiet)
+}
+
+/// The body of [`run`] for an already resolved scene: the observables of the states the
+/// sampling rule picks to `csv` (columns of [`crate::observe::CSV_HEADER`]).
+///
+/// # Errors
+/// As [`run`]; `every` = 0 is refused before the file is created.
+pub fn simulate_to_csv(scene: &Scene, csv: &Path, every: usize, quiet: bool) -> anyhow::Result<()> {
+    if Every::new(every).is_none() {
+        return Err(RunError::ZeroEvery.into());
+    }
+    let mut out = RunOutput::csv(csv)?;
+    let run = drive(
+        scene,
+        every,
+        quiet,
+        &format!("sim {}", scene.name),
+        |sim, _| {
+            out.row(&sim.observables())?;
+            Ok(ControlFlow::Continue(()))
+        },
+    );
+    let rows = out.rows();
+    out.finish()?;
+    match run {
+        Ok(summary) => {
+            if !quiet {
+                eprintln!(
+                    "hockle sim: {} steps, t = {:.3} s, {rows} rows written to {}",
+                    summary.steps,
+                    summary.t_end_s,
+                    csv.display()
+                );
+            }
+            Ok(())
+        }
+        Err(e) => Err(anyhow::Error::from(e)).with_context(|| {
+            format!(
+                "the {rows} rows computed before the failure are in {}",
+                csv.display()
+            )
+        }),
+    }
+}
