@@ -1,6 +1,7 @@
 //! The tests of the hockle application (command line, renderer, viewer, figures, studies)
 //! in one binary.
 
+mod architecture;
 mod bench_quick;
 mod cli_args;
 mod cli_equilibrium;

@@ -993,7 +993,10 @@ impl Simulation {
     /// reconstructed tube. (The step's barrier acts on positions predicted from its
     /// velocities, which the reconstruction from the curvature follows to O(h²).)
     fn check_contact(&self) -> Result<(), FailureCause> {
-        let Some(gap_m) = self.solver.contact_min_gap(&self.trial_centerline.positions) else {
+        let Some(gap_m) = self
+            .solver
+            .contact_min_gap(&self.trial_centerline.positions)
+        else {
             return Ok(());
         };
         let d = self.solver.contact().map_or(0.0, |c| c.model.diameter_m);
