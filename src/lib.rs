@@ -19,7 +19,7 @@
 //! docs/architecture.md draws the crates, the data flow and the threads.
 
 pub use hockle_core::{
-    analytic, equilibrium, geometry, observe, rod, scenario, simulation, snapshot, solver,
+    analytic, contact, equilibrium, geometry, observe, rod, scenario, simulation, snapshot, solver,
 };
 pub use hockle_render as render;
 

@@ -213,9 +213,57 @@ fn reconstruction(c: &mut Criterion) {
     group.finish();
 }
 
+/// A step of the buckled Table-1 rod (N = 100, d ≈ 0.1, no pair in reach) with self-contact
+/// off and on: the cost of contact where a scene has none.
+fn contact_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("contact_step");
+    for on in [false, true] {
+        let mut scene = Scene::default();
+        scene.loading.twist_turns = 1.0;
+        scene.contact.self_contact = on;
+        let mut sim = Simulation::new(&scene).expect("scene");
+        while sim.end_shortening() < 0.1 {
+            sim.step().expect("step");
+        }
+        let name = if on { "on" } else { "off" };
+        group.bench_function(name, |b| b.iter(|| sim.step().expect("step")));
+    }
+    group.finish();
+}
+
+/// Broad and narrow phase on a helix of 5 turns whose turns nearly touch, N segments.
+fn contact_detection(c: &mut Criterion) {
+    use hockle_core::contact::{ContactModel, ContactSet};
+    let mut group = c.benchmark_group("contact_detection");
+    for n in [100, 200, 400, 800] {
+        let pts: Vec<Vector3<f64>> = (0..=n)
+            .map(|i| {
+                let th = std::f64::consts::TAU * 5.0 * i as f64 / n as f64;
+                Vector3::new(
+                    0.05 * th.cos(),
+                    0.05 * th.sin(),
+                    0.024 * th / std::f64::consts::TAU,
+                )
+            })
+            .collect();
+        let ds = (pts[1] - pts[0]).norm();
+        let model = ContactModel::for_rod(0.02, 1.0, ds);
+        let mut set = ContactSet::new();
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| {
+                set.broad_phase(&model, black_box(&pts), 0.01);
+                set.narrow_phase(&model, &pts);
+                set.active().len()
+            })
+        });
+    }
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(2));
-    targets = floor, step, assembly_and_linear_solve, reconstruction
+    targets = floor, step, assembly_and_linear_solve, reconstruction, contact_step, contact_detection
 }
 criterion_main!(benches);

@@ -165,6 +165,35 @@ impl ContactStep {
         }
     }
 
+    /// The largest fraction (≤ 1) of the Newton update `dx` (SI, per node: v, ω, κ, f)
+    /// that closes no candidate pair's surface gap, linearized, by more than 80 % of what
+    /// is left of it at the last residual's positions: a line search started there never
+    /// steps over the barrier into interpenetration (a filtered line search as in IPC).
+    pub fn max_step_fraction(&self, dx: &[f64]) -> f64 {
+        let half = 0.5 * self.h;
+        let moved = |i: usize| {
+            let d = &dx[NODE_DOF * i..NODE_DOF * i + 3];
+            self.frames_t[i] * Vector3::new(d[0], d[1], d[2]) * half
+        };
+        let mut fraction = 1.0_f64;
+        for &(a, b) in self.set.candidates() {
+            let (a, b) = (a as usize, b as usize);
+            let p = &self.positions;
+            let c = crate::contact::distance::closest_points(&p[a], &p[a + 1], &p[b], &p[b + 1]);
+            let gap = c.distance_m - self.model.diameter_m;
+            if gap <= 0.0 {
+                continue;
+            }
+            let dp = moved(a) * (1.0 - c.s) + moved(a + 1) * c.s;
+            let dq = moved(b) * (1.0 - c.t) + moved(b + 1) * c.t;
+            let closing = -c.normal.dot(&(dp - dq));
+            if closing > 0.8 * gap {
+                fraction = fraction.min(0.8 * gap / closing);
+            }
+        }
+        fraction
+    }
+
     /// The low-rank Jacobian of the contact loads at the last residual, pair by pair: the
     /// column B_p (scaled rows), the stiffness S_p (N/m) and the row C_p (scaled unknowns) as
     /// sparse (index, value) lists, for a grid of `nodes` nodes, spacing `ds` (m).

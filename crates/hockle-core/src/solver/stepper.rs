@@ -440,6 +440,9 @@ fn full_newton(
         // Backtracking on the scaled residual's Euclidean norm, from an update capped at
         // MAX_UPDATE in the scaled max-norm (a guard against wild first iterates).
         let mut lambda = (MAX_UPDATE / step_norm).min(1.0);
+        if let Some(contact) = problem.contact {
+            lambda = lambda.min(contact.borrow().max_step_fraction(&w.dx));
+        }
         loop {
             for ((t, x), d) in w.x_trial.iter_mut().zip(&w.x).zip(&w.dx) {
                 *t = x + lambda * d;

@@ -2,6 +2,7 @@
 
 mod adaptive;
 mod analytic;
+mod contact;
 mod dynamics;
 mod equilibrium;
 mod linear_solvers;
