@@ -220,9 +220,12 @@ fn contact_step(c: &mut Criterion) {
     for on in [false, true] {
         let mut scene = Scene::default();
         scene.loading.twist_turns = 1.0;
+        // The clamp stops at d = 0.1: the thousands of measured steps stay there (the rod
+        // held near its buckled equilibrium, no pair in reach).
+        scene.loading.d_end = 0.1;
         scene.contact.self_contact = on;
         let mut sim = Simulation::new(&scene).expect("scene");
-        while sim.end_shortening() < 0.1 {
+        while sim.end_shortening() < 0.1 - 1e-9 {
             sim.step().expect("step");
         }
         let name = if on { "on" } else { "off" };
@@ -231,14 +234,17 @@ fn contact_step(c: &mut Criterion) {
     group.finish();
 }
 
-/// Broad and narrow phase on a helix of 5 turns whose turns nearly touch, N segments.
+/// Broad and narrow phase on a helix whose turns nearly touch (pitch 1.2 D), 20 segments per
+/// turn and N/20 turns: the tube and the grid keep their ratio as N grows, as a finer grid of
+/// a longer rod would.
 fn contact_detection(c: &mut Criterion) {
     use hockle_core::contact::{ContactModel, ContactSet};
     let mut group = c.benchmark_group("contact_detection");
     for n in [100, 200, 400, 800] {
+        let turns = n as f64 / 20.0;
         let pts: Vec<Vector3<f64>> = (0..=n)
             .map(|i| {
-                let th = std::f64::consts::TAU * 5.0 * i as f64 / n as f64;
+                let th = std::f64::consts::TAU * turns * i as f64 / n as f64;
                 Vector3::new(
                     0.05 * th.cos(),
                     0.05 * th.sin(),

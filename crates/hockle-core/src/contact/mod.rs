@@ -50,17 +50,19 @@ impl ContactModel {
     /// The contact of a rod of diameter `diameter_m` and bending stiffness `bending_stiffness`
     /// (A, N m²) on a grid of spacing `ds_m`: ĝ = D/2, the exclusion arc length πD/2 (at
     /// least two segments apart), and κ_c such that a line contact at gap ĝ/2 carries the
-    /// force per length A/D³ that bends the rod to a radius of a few diameters.
+    /// force per length A/ℓ³ that bends the rod over its resolved length ℓ = max(D, Δs)
+    /// (the tube's own diameter, or the grid where that is coarser than the tube).
     pub fn for_rod(diameter_m: f64, bending_stiffness: f64, ds_m: f64) -> Self {
         let activation_m = 0.5 * diameter_m;
         let exclusion = (std::f64::consts::FRAC_PI_2 * diameter_m / ds_m).ceil() as usize + 1;
         // A straight line contact at gap g: force per length κ_c |b′(g)| × (length of the
         // other strand within reach), that length ≈ 2√(2 r ĝ) for strands of curvature radius
-        // r ≈ 5D; set it to A/D³ at g = ĝ/2.
+        // r ≈ 5ℓ; set it to A/ℓ³ at g = ĝ/2.
+        let ell = diameter_m.max(ds_m);
         let g = 0.5 * activation_m;
-        let reach = 2.0 * (2.0 * 5.0 * diameter_m * activation_m).sqrt();
+        let reach = 2.0 * (2.0 * 5.0 * ell * activation_m).sqrt();
         let per_stiffness = barrier::slope(g, activation_m).abs() * reach;
-        let stiffness = bending_stiffness / diameter_m.powi(3) / per_stiffness;
+        let stiffness = bending_stiffness / ell.powi(3) / per_stiffness;
         ContactModel {
             diameter_m,
             activation_m,

@@ -69,28 +69,33 @@ impl ContactStep {
     }
 
     /// Prepares a step of length `h` (s) from the rod's positions (m), `body_from_inertial`
-    /// frames, and body velocities `v` (m/s) and angular velocities `w` (rad/s) at its start:
-    /// predicts the frames and finds the candidate pairs for the motion a step can make.
+    /// frames, and body velocities `v` (m/s) and angular velocities `w` (rad/s) at its start
+    /// (node by node, through `node`): finds the candidate pairs for the motion a step can
+    /// make and, only where there are any, predicts the frames. Allocates nothing.
     pub fn begin_step(
         &mut self,
         positions: &[Vector3<f64>],
         frames: &[Matrix3<f64>],
-        v: &[Vector3<f64>],
-        w: &[Vector3<f64>],
+        node: impl Fn(usize) -> (Vector3<f64>, Vector3<f64>),
         h: f64,
     ) {
         self.h = h;
         let mut fastest = 0.0_f64;
         for i in 0..positions.len() {
             self.start[i] = positions[i];
-            self.start_velocity[i] = frames[i].transpose() * v[i];
-            self.frames_t[i] = (exp_so3(&(-w[i] * h)) * frames[i]).transpose();
-            fastest = fastest.max(self.start_velocity[i].norm());
+            self.start_velocity[i] = frames[i].transpose() * node(i).0;
+            fastest = fastest.max(self.start_velocity[i].norm_squared());
         }
         // Room for both segments of a pair to move toward each other over the step, and
         // never less than a diameter.
-        let margin = (4.0 * fastest * h).max(self.model.diameter_m);
+        let margin = (4.0 * fastest.sqrt() * h).max(self.model.diameter_m);
         self.set.broad_phase(&self.model, positions, margin);
+        if self.set.candidates().is_empty() {
+            return;
+        }
+        for i in 0..positions.len() {
+            self.frames_t[i] = (exp_so3(&(-node(i).1 * h)) * frames[i]).transpose();
+        }
         self.positions.copy_from_slice(positions);
         self.set.narrow_phase(&self.model, positions);
     }
@@ -289,8 +294,12 @@ mod tests {
         let model = ContactModel::for_rod(0.01, 1.0, DS);
         let mut c = ContactStep::new(model, pts.len());
         let frames = vec![Matrix3::identity(); pts.len()];
-        let zero = vec![Vector3::zeros(); pts.len()];
-        c.begin_step(&pts, &frames, &zero, &zero, 1e-2);
+        c.begin_step(
+            &pts,
+            &frames,
+            |_| (Vector3::zeros(), Vector3::zeros()),
+            1e-2,
+        );
         let x = vec![0.0; NODE_DOF * pts.len()];
         (c, x, Scales::new(1.0, 1.0, 1.0))
     }

@@ -736,11 +736,12 @@ impl RodSolver {
             return;
         };
         let nodes = &self.level.state.nodes;
-        let v: Vec<Vector3<f64>> = nodes.iter().map(|n| n.v).collect();
-        let w: Vec<Vector3<f64>> = nodes.iter().map(|n| n.w).collect();
-        contact
-            .get_mut()
-            .begin_step(&centerline.positions, &centerline.frames, &v, &w, h);
+        contact.get_mut().begin_step(
+            &centerline.positions,
+            &centerline.frames,
+            |i| (nodes[i].v, nodes[i].w),
+            h,
+        );
     }
 
     fn problem(&self, h: f64, clamp: &ClampMotion) -> StepProblem<'_> {
