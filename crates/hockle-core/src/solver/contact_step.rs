@@ -93,8 +93,8 @@ impl ContactStep {
         if self.set.candidates().is_empty() {
             return;
         }
-        for i in 0..positions.len() {
-            self.frames_t[i] = (exp_so3(&(-node(i).1 * h)) * frames[i]).transpose();
+        for (i, (predicted, frame)) in self.frames_t.iter_mut().zip(frames).enumerate() {
+            *predicted = (exp_so3(&(-node(i).1 * h)) * frame).transpose();
         }
         self.positions.copy_from_slice(positions);
         self.set.narrow_phase(&self.model, positions);
