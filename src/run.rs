@@ -30,6 +30,11 @@
 //! time, the paper's normalized P, T, U, φ in rad, Tw and Wr in turns). Frames are
 //! [`frame_file_name`]`(i)` = `frame_000000.png`, … in the CSV's folder, frame i showing the
 //! state of row i.
+//!
+//! With [`RunOutput::with_shapes`] (`hockle sim --shapes`) a second CSV, header
+//! [`SHAPES_HEADER`] = `t,s,x,y,z`, gets the centerline of the same samples: one row per
+//! node per sample, t (s) as in the observables CSV, arc length s (m) from 0 at the fixed
+//! clamp to L, and the node's inertial position (m).
 
 use crate::model::RodModel;
 use crate::observe::{CSV_HEADER, Observables};
@@ -45,6 +50,10 @@ use std::path::{Path, PathBuf};
 
 /// The name of the observables CSV in a folder of frames.
 pub const OBSERVABLES_CSV: &str = "observables.csv";
+
+/// The header of the shapes CSV ([`RunOutput::with_shapes`]): time (s), arc length (m),
+/// inertial position (m).
+pub const SHAPES_HEADER: &str = "t,s,x,y,z";
 
 /// PNG frames queued for encoding at most (the encoder runs on its own thread).
 const PNG_QUEUE: usize = 4;
@@ -106,6 +115,14 @@ pub enum OutputError {
         /// Why.
         source: std::io::Error,
     },
+    /// The shapes CSV could not be created or written.
+    #[error("cannot write the shapes CSV {}", path.display())]
+    Shapes {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
     /// A frame was given to an output made without frames ([`RunOutput::csv`]).
     #[error("this output writes no frames")]
     NoFrames,
@@ -122,6 +139,21 @@ struct Frames {
     folder: PathBuf,
     writer: PngWriter,
     sent: usize,
+}
+
+/// The shapes half of a [`RunOutput`].
+struct Shapes {
+    csv: BufWriter<File>,
+    path: PathBuf,
+}
+
+impl Shapes {
+    fn error(&self, source: std::io::Error) -> OutputError {
+        OutputError::Shapes {
+            path: self.path.clone(),
+            source,
+        }
+    }
 }
 
 /// What a finished [`RunOutput`] wrote.
@@ -143,6 +175,7 @@ pub struct RunOutput {
     csv_path: PathBuf,
     rows: u64,
     frames: Option<Frames>,
+    shapes: Option<Shapes>,
 }
 
 impl RunOutput {
@@ -161,6 +194,7 @@ impl RunOutput {
             csv_path: path.to_owned(),
             rows: 0,
             frames: None,
+            shapes: None,
         };
         writeln!(out.csv, "{CSV_HEADER}").map_err(|e| out.write_error(e))?;
         Ok(out)
@@ -183,6 +217,55 @@ impl RunOutput {
             sent: 0,
         });
         Ok(out)
+    }
+
+    /// Adds the shapes CSV at `path` (created or truncated, header [`SHAPES_HEADER`]
+    /// written): [`RunOutput::shape`] appends a sample's centerline to it.
+    ///
+    /// # Errors
+    /// The file cannot be created or written.
+    pub fn with_shapes(mut self, path: &Path) -> Result<Self, OutputError> {
+        let error = |source| OutputError::Shapes {
+            path: path.to_owned(),
+            source,
+        };
+        let file = File::create(path).map_err(error)?;
+        let mut csv = BufWriter::new(file);
+        writeln!(csv, "{SHAPES_HEADER}").map_err(error)?;
+        self.shapes = Some(Shapes {
+            csv,
+            path: path.to_owned(),
+        });
+        Ok(self)
+    }
+
+    /// Appends the centerline of the sample at time `t_s` (s) to the shapes CSV, if this
+    /// output has one: a row `t,s,x,y,z` per node, node i at arc length i·`ds_m` (m),
+    /// `positions` inertial (m). Call it with the [`RunOutput::row`] of the same sample.
+    ///
+    /// # Errors
+    /// The write fails.
+    pub fn shape<I>(&mut self, t_s: f64, ds_m: f64, positions: I) -> Result<(), OutputError>
+    where
+        I: IntoIterator<Item = [f64; 3]>,
+    {
+        let Some(shapes) = self.shapes.as_mut() else {
+            return Ok(());
+        };
+        for (i, [x, y, z]) in positions.into_iter().enumerate() {
+            // Node index to arc length: exact for any grid hockle builds (N < 2^52).
+            #[allow(clippy::cast_precision_loss)]
+            let s = i as f64 * ds_m;
+            if let Err(e) = writeln!(shapes.csv, "{t_s:.6},{s:.8e},{x:.8e},{y:.8e},{z:.8e}") {
+                return Err(shapes.error(e));
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether this output writes shapes ([`RunOutput::with_shapes`]).
+    pub fn has_shapes(&self) -> bool {
+        self.shapes.is_some()
     }
 
     fn write_error(&self, source: std::io::Error) -> OutputError {
@@ -237,7 +320,13 @@ impl RunOutput {
     /// # Errors
     /// The write fails.
     pub fn flush(&mut self) -> Result<(), OutputError> {
-        self.csv.flush().map_err(|e| self.write_error(e))
+        self.csv.flush().map_err(|e| self.write_error(e))?;
+        if let Some(shapes) = self.shapes.as_mut()
+            && let Err(e) = shapes.csv.flush()
+        {
+            return Err(shapes.error(e));
+        }
+        Ok(())
     }
 
     /// Flushes the CSV and waits for every queued frame to be written.

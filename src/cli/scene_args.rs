@@ -55,6 +55,10 @@ pub struct SceneArgs {
     /// Seed of the random disturbance.
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
+    /// Self-contact of the tube: on (the rod cannot pass through itself) or off; overrides
+    /// the scene's `[contact] self`.
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    pub contact: Option<bool>,
     /// No progress bar or summary on stderr.
     #[arg(long, short)]
     pub quiet: bool,
@@ -63,6 +67,15 @@ pub struct SceneArgs {
 /// Parses `--dt-mode`.
 fn parse_dt_mode(s: &str) -> Result<DtMode, String> {
     s.parse()
+}
+
+/// Parses `--contact`: `on` or `off`.
+fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        other => Err(format!("'{other}' must be on or off")),
+    }
 }
 
 /// The flag that overrides the scene key `key`, if that flag was given.
@@ -145,6 +158,9 @@ impl SceneArgs {
                 ));
             }
             scene.disturbance.kind = kind;
+        }
+        if let Some(on) = self.contact {
+            scene.contact.self_contact = on;
         }
         if let Some(seed) = self.seed {
             scene.disturbance.seed = seed;

@@ -23,6 +23,10 @@ pub struct SimArgs {
     /// Write one row every K time steps (the initial and the final state are always written).
     #[arg(long, value_name = "K", default_value_t = 1, value_parser = positive_count())]
     pub every: usize,
+    /// Also write the centerline of every sampled state to this CSV (columns t,s,x,y,z: one
+    /// row per node per output time, inertial frame, m; the times of --csv).
+    #[arg(long, value_name = "OUT.csv")]
+    pub shapes: Option<PathBuf>,
 }
 
 /// `hockle sim`: resolves the scene, runs the protocol until
@@ -35,7 +39,13 @@ pub struct SimArgs {
 /// An invalid scene or override, a CSV that cannot be written, or a failed step.
 pub fn run(args: &SimArgs) -> anyhow::Result<()> {
     let scene = args.scene.resolve()?;
-    simulate_to_csv(&scene, &args.csv, args.every, args.scene.quiet)
+    simulate(
+        &scene,
+        &args.csv,
+        args.shapes.as_deref(),
+        args.every,
+        args.scene.quiet,
+    )
 }
 
 /// The body of [`run`] for an already resolved scene: the observables of the states the
@@ -44,17 +54,40 @@ pub fn run(args: &SimArgs) -> anyhow::Result<()> {
 /// # Errors
 /// As [`run`]; `every` = 0 is refused before the file is created.
 pub fn simulate_to_csv(scene: &Scene, csv: &Path, every: usize, quiet: bool) -> anyhow::Result<()> {
+    simulate(scene, csv, None, every, quiet)
+}
+
+/// [`simulate_to_csv`], and with `shapes` the centerline of the same samples to that file
+/// ([`RunOutput::with_shapes`]: columns `t,s,x,y,z`, inertial, m).
+///
+/// # Errors
+/// As [`simulate_to_csv`], or a shapes file that cannot be written.
+pub fn simulate(
+    scene: &Scene,
+    csv: &Path,
+    shapes: Option<&Path>,
+    every: usize,
+    quiet: bool,
+) -> anyhow::Result<()> {
     if Every::new(every).is_none() {
         return Err(RunError::ZeroEvery.into());
     }
     let mut out = RunOutput::csv(csv)?;
+    if let Some(path) = shapes {
+        out = out.with_shapes(path)?;
+    }
     let run = drive(
         scene,
         every,
         quiet,
         &format!("sim {}", scene.name),
         |sim, _| {
-            out.row(&sim.observables())?;
+            let observables = sim.observables();
+            out.row(&observables)?;
+            if out.has_shapes() {
+                let positions = sim.centerline().positions.iter().map(|p| [p.x, p.y, p.z]);
+                out.shape(observables.t, sim.solver().ds(), positions)?;
+            }
             Ok(ControlFlow::Continue(()))
         },
     );

@@ -54,6 +54,13 @@ pub fn teaching_text(name: &str) -> Option<&'static str> {
              an end torque at once (T = −k_c (C/A) P), so the loop turns out of the plane from \
              the start: watch the loop angle φ grow with d."
         }
+        "plectoneme" => {
+            "A thick tube (D = L/50) twisted by R = 4 turns, self-contact on. It buckles into \
+             a helix, then pops out a loop near d ≈ 0.27; the loop winds into a two-strand \
+             ply, a plectoneme, held apart by 100+ contacts (the readouts): twist turns into \
+             writhe and Tw + Wr stays 4. Untick self-contact and the loop passes through \
+             itself. The run stops at d = 0.9: the clamps would meet at d = 1."
+        }
         _ => return None,
     })
 }

@@ -425,3 +425,60 @@ fn step_mode_flags_are_read_and_bad_values_named() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn contact_flag_switches_self_contact_on_every_command() {
+    let scene = |c: Command| match c {
+        Command::Sim(a) => a.scene.resolve().expect("sim scene"),
+        Command::Render(a) => a.scene.resolve().expect("render scene"),
+        Command::View(a) => a.scene.resolve().expect("view scene"),
+        Command::Equilibrium(a) => a.scene.resolve().expect("equilibrium scene"),
+        other => panic!("{other:?}"),
+    };
+    let on = scene(parse(&["sim", "--contact", "on", "--csv", "o.csv"]));
+    assert!(on.contact.self_contact);
+    assert!(!Scene::default().contact.self_contact, "off by default");
+    let off = scene(parse(&[
+        "sim",
+        "--preset",
+        "plectoneme",
+        "--contact",
+        "off",
+        "--csv",
+        "o.csv",
+    ]));
+    assert!(
+        !off.contact.self_contact,
+        "--contact off overrides the preset"
+    );
+    assert!(
+        scene(parse(&["render", "--out", "d", "--contact", "on"]))
+            .contact
+            .self_contact
+    );
+    assert!(
+        scene(parse(&["view", "--contact", "on"]))
+            .contact
+            .self_contact
+    );
+    assert!(scene(parse(&["--contact", "on"])).contact.self_contact);
+    assert!(
+        scene(parse(&["equilibrium", "--contact", "on", "--csv", "e.csv"]))
+            .contact
+            .self_contact
+    );
+    let e = parse_err(&["sim", "--contact", "maybe", "--csv", "o.csv"]);
+    assert!(e.contains("--contact") && e.contains("maybe"), "{e}");
+    // `hockle render` runs the scene it is handed, contact included.
+    let mut contact = None;
+    dispatch(
+        parse(&["render", "--out", "d", "--contact", "on"]),
+        |_: &ViewArgs, _| panic!("not view"),
+        |_: &RenderArgs, scene| {
+            contact = Some(scene.contact.self_contact);
+            Ok(())
+        },
+    )
+    .expect("render runs");
+    assert_eq!(contact, Some(true));
+}

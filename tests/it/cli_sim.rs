@@ -138,3 +138,81 @@ fn zero_every_is_refused_before_anything_runs() {
     .expect_err("every = 0");
     assert!(e.to_string().contains("--every"), "{e}");
 }
+
+#[test]
+fn shapes_csv_has_every_node_of_every_sampled_state() {
+    let dir = std::env::temp_dir().join(format!("hockle-sim-shapes-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let csv = dir.join("observables.csv");
+    let shapes = dir.join("shapes.csv");
+    let (csv_arg, shapes_arg) = (
+        csv.to_string_lossy().into_owned(),
+        shapes.to_string_lossy().into_owned(),
+    );
+    let args = sim_args(&[
+        "--quiet",
+        "--d-end",
+        "0.02",
+        "--every",
+        "7",
+        "--ds",
+        "0.05",
+        "--csv",
+        &csv_arg,
+        "--shapes",
+        &shapes_arg,
+    ]);
+    run_sim(&args).expect("sim runs");
+    let observables = std::fs::read_to_string(&csv).expect("csv written");
+    let shape_text = std::fs::read_to_string(&shapes).expect("shapes written");
+    let _ = std::fs::remove_dir_all(&dir);
+
+    let times: Vec<&str> = observables
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().expect("t"))
+        .collect();
+    let mut lines = shape_text.lines();
+    assert_eq!(lines.next(), Some(hockle::run::SHAPES_HEADER));
+    assert_eq!(hockle::run::SHAPES_HEADER, "t,s,x,y,z");
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let nodes = 21; // L = 1 m on Δs = 0.05 m
+    assert_eq!(rows.len(), nodes * times.len(), "nodes × sampled times");
+    for (k, t) in times.iter().enumerate() {
+        let block = &rows[k * nodes..(k + 1) * nodes];
+        let num = |r: &[&str], c: usize| r[c].parse::<f64>().expect("numeric cell");
+        for (i, row) in block.iter().enumerate() {
+            assert_eq!(row.len(), 5);
+            assert_eq!(row[0], *t, "the times of observables.csv");
+            assert!(
+                (num(row, 1) - 0.05 * i as f64).abs() < 1e-12,
+                "s of node {i}"
+            );
+            assert!(
+                row.iter()
+                    .all(|c| c.parse::<f64>().is_ok_and(f64::is_finite))
+            );
+        }
+        let first = &block[0];
+        assert!(
+            (1..4).all(|c| num(first, c) == 0.0),
+            "first node at the origin"
+        );
+        let last = &block[nodes - 1];
+        assert!((num(last, 1) - 1.0).abs() < 1e-12, "s ends at L");
+        // The moving clamp lies on the axis at z = (1 − d) L, up to the closure error of the
+        // reconstructed centerline (~1e-4 L here).
+        let d: f64 = observables
+            .lines()
+            .nth(k + 1)
+            .expect("row")
+            .split(',')
+            .nth(1)
+            .and_then(|c| c.parse().ok())
+            .expect("d");
+        assert!(
+            (num(last, 4) - (1.0 - d)).abs() < 1e-3,
+            "end at z = 1 − d: {last:?}, d = {d}"
+        );
+    }
+}

@@ -193,7 +193,16 @@ pub enum SceneError {
 }
 
 /// The presets shipped in `assets/presets/` (embedded in the binary).
-pub const PRESET_NAMES: &[&str] = &["default", "fig4", "fig6", "fig7", "fig8a", "fig8b", "fig10"];
+pub const PRESET_NAMES: &[&str] = &[
+    "default",
+    "fig4",
+    "fig6",
+    "fig7",
+    "fig8a",
+    "fig8b",
+    "fig10",
+    "plectoneme",
+];
 
 /// The TOML text of preset `name`, if there is one.
 pub fn preset_source(name: &str) -> Option<&'static str> {
@@ -205,6 +214,7 @@ pub fn preset_source(name: &str) -> Option<&'static str> {
         "fig8a" => include_str!("../../../assets/presets/fig8a.toml"),
         "fig8b" => include_str!("../../../assets/presets/fig8b.toml"),
         "fig10" => include_str!("../../../assets/presets/fig10.toml"),
+        "plectoneme" => include_str!("../../../assets/presets/plectoneme.toml"),
         _ => return None,
     })
 }
