@@ -48,6 +48,8 @@ pub struct ViewerApp {
     pub equilibria: Equilibria,
     /// The preset picked in the scene panel.
     pub preset: String,
+    /// The scene the worker last started from (with the self-contact switch applied).
+    pub scene: Scene,
     /// 3-D view options.
     pub view: ViewChoice,
     /// Export settings.
@@ -75,6 +77,7 @@ impl ViewerApp {
             rod: scene.rod.clone(),
             equilibria,
             preset: scene.name.clone(),
+            scene: scene.clone(),
             view: ViewChoice::default(),
             export: ExportChoice::default(),
             export_status: String::new(),
@@ -149,17 +152,21 @@ impl ViewerApp {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     if let Some(name) = panels::scene_ui(ui, &mut self.preset) {
                         match presets::preset(&name) {
-                            Ok(scene) => {
-                                self.controls = Controls::from_scene(&scene);
-                                self.rod = scene.rod.clone();
-                                self.equilibria.seed_shipped(&scene.rod);
-                                cmds.push(Command::Reset(Box::new(scene)));
-                                if let Some(v) = self.viewport.as_mut() {
-                                    v.request_fit();
+                            Ok(mut scene) => {
+                                // Reset keeps the switch; a new preset brings its own.
+                                if scene.name == self.scene.name {
+                                    scene.contact.self_contact = self.scene.contact.self_contact;
                                 }
+                                cmds.push(self.restart(scene));
                             }
                             Err(e) => self.export_status = e,
                         }
+                    }
+                    let mut contact = self.scene.contact.self_contact;
+                    if panels::contact_ui(ui, &mut contact) {
+                        let mut scene = self.scene.clone();
+                        scene.contact.self_contact = contact;
+                        cmds.push(self.restart(scene));
                     }
                     ui.separator();
                     cmds.extend(panels::controls_ui(ui, &mut self.controls));
@@ -219,6 +226,19 @@ impl ViewerApp {
             }
         });
         self.send_all(cmds);
+    }
+
+    /// Restarts the viewer on `scene`: controls, rod and equilibria from it, the camera fit
+    /// again; returns the worker's [`Command::Reset`].
+    pub fn restart(&mut self, scene: Scene) -> Command {
+        self.controls = Controls::from_scene(&scene);
+        self.rod = scene.rod.clone();
+        self.equilibria.seed_shipped(&scene.rod);
+        if let Some(v) = self.viewport.as_mut() {
+            v.request_fit();
+        }
+        self.scene = scene.clone();
+        Command::Reset(Box::new(scene))
     }
 
     /// Carries out an export-panel action; returns the commands it needs sent.

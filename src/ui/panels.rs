@@ -39,6 +39,21 @@ pub fn scene_ui(ui: &mut egui::Ui, selected: &mut String) -> Option<String> {
     reset
 }
 
+/// The scene's self-contact switch and what it means; true when the user changed it (the
+/// caller then restarts the scene with it, as for a new preset).
+pub fn contact_ui(ui: &mut egui::Ui, on: &mut bool) -> bool {
+    let changed = ui
+        .checkbox(on, "self-contact")
+        .on_hover_text("keep the rod from passing through itself; changing it restarts the scene")
+        .changed();
+    ui.label(if *on {
+        "Self-contact is on: the rod cannot pass through itself."
+    } else {
+        "Self-contact is off: the rod may pass through itself."
+    });
+    changed
+}
+
 /// A slider that leaves a value set from elsewhere (the worker's state, possibly outside
 /// the range) as it is, and clamps only what the user drags or types.
 fn slider<'a>(
@@ -141,6 +156,19 @@ pub fn readouts_ui(ui: &mut egui::Ui, frame: Option<&SimFrame>) {
             cell(ui, "closure", format!("{:.2e}", o.closure_error));
             cell(ui, "Newton", format!("{}", o.newton_iters));
             ui.end_row();
+            if let Some(gap_m) = f.snapshot.contact_min_gap_m {
+                cell(ui, "contacts", format!("{}", o.contacts));
+                cell(
+                    ui,
+                    "min gap (mm)",
+                    if gap_m.is_finite() {
+                        format!("{:.3}", gap_m * 1e3)
+                    } else {
+                        "–".into()
+                    },
+                );
+                ui.end_row();
+            }
             // No step since the start or the last reset: nothing measured yet.
             let measured = f.stats.steps > 0;
             cell(

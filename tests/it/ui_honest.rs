@@ -364,3 +364,89 @@ fn reset_clears_the_step_timing_readouts() {
         "ms/step and × real time shown as not measured"
     );
 }
+
+/// The demo model with the contact readouts of a scene with self-contact on: 7 contacts,
+/// the smallest gap 1.2 mm.
+struct Touching {
+    inner: DemoModel,
+    contact: bool,
+}
+
+impl RodModel for Touching {
+    fn step(&mut self) -> Result<StepReport, String> {
+        self.inner.step()
+    }
+    fn loading(&self) -> &Loading {
+        self.inner.loading()
+    }
+    fn loading_mut(&mut self) -> &mut Loading {
+        self.inner.loading_mut()
+    }
+    fn set_coupling(&mut self, k: f64) {
+        self.inner.set_coupling(k);
+    }
+    fn snapshot(&self) -> RodSnapshot {
+        let mut s = self.inner.snapshot();
+        if self.contact {
+            s.observables.contacts = 7;
+            s.contact_min_gap_m = Some(1.2e-3);
+            s.contact_points = vec![[0.0, 0.0, 0.5]];
+        }
+        s
+    }
+    fn is_at_rest(&self) -> bool {
+        self.inner.is_at_rest()
+    }
+    fn time_step_s(&self) -> f64 {
+        self.inner.time_step_s()
+    }
+    fn protocol_done(&self) -> bool {
+        self.inner.protocol_done()
+    }
+}
+
+#[test]
+fn self_contact_checkbox_restarts_the_scene_and_shows_the_contact_readouts() {
+    let built = Arc::new(std::sync::Mutex::new(Vec::new()));
+    let seen = Arc::clone(&built);
+    let factory: ModelFactory<Touching> = Box::new(move |s: &Scene| {
+        if let Ok(mut v) = seen.lock() {
+            v.push(s.contact.self_contact);
+        }
+        Ok(Touching {
+            inner: DemoModel::new(s),
+            contact: s.contact.self_contact,
+        })
+    });
+    let sim = SimHandle::spawn_paced(Scene::default(), factory, Box::new(|| {}), DEFAULT_SPEED)
+        .expect("worker starts");
+    let mut h = harness(sim);
+    settle(&mut h);
+    assert!(h.query_by_label_contains("Self-contact is off").is_some());
+    assert!(
+        h.query_by_label("min gap (mm)").is_none(),
+        "no gap readout with contact off"
+    );
+    h.get_by_label("self-contact").click();
+    let t0 = Instant::now();
+    loop {
+        settle(&mut h);
+        if h.query_by_label("1.200").is_some() {
+            break;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "no contact readouts"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(h.query_by_label_contains("Self-contact is on").is_some());
+    assert!(h.query_by_label("min gap (mm)").is_some());
+    assert!(h.query_by_label("contacts").is_some() && h.query_by_label("7").is_some());
+    assert!(h.state().scene.contact.self_contact);
+    // Reset restarts the same scene with the switch as set.
+    h.get_by_label("Reset").click();
+    settle(&mut h);
+    let built = built.lock().map(|v| v.clone()).unwrap_or_default();
+    assert_eq!(built, vec![false, true, true], "initial, checkbox, Reset");
+}

@@ -1319,7 +1319,31 @@ impl Simulation {
                 axes: axes(&frame_c),
             },
             direction: self.direction,
+            contact_min_gap_m: self.solver.contact_min_gap(&self.centerline.positions),
+            contact_points: self.contact_points(),
         }
+    }
+
+    /// The midpoints of the closest points of the active contact pairs on the current
+    /// centerline, inertial (m); empty with contact off.
+    fn contact_points(&self) -> Vec<[f64; 3]> {
+        let Some(contact) = self.solver.contact() else {
+            return Vec::new();
+        };
+        let r = &self.centerline.positions;
+        let on = |seg: usize, frac: f64| match (r.get(seg), r.get(seg + 1)) {
+            (Some(p), Some(q)) => Some(p + (q - p) * frac),
+            _ => None,
+        };
+        contact
+            .set()
+            .active()
+            .iter()
+            .filter_map(|pair| {
+                let m = (on(pair.a, pair.s)? + on(pair.b, pair.t)?) * 0.5;
+                Some([m.x, m.y, m.z])
+            })
+            .collect()
     }
 
     /// True when the clamps have reached their targets and the rod has come to rest.

@@ -49,6 +49,12 @@ pub struct RodSnapshot {
     pub moving_clamp: Pose,
     /// Direction of the end-shortening sweep at this instant.
     pub direction: SweepDirection,
+    /// Self-contact: the smallest surface gap of the tube among the pairs in reach (m;
+    /// infinite when no pair is in reach); `None` with contact off.
+    pub contact_min_gap_m: Option<f64>,
+    /// Self-contact: one point per active contact pair, the midpoint of the two closest
+    /// centerline points, inertial (m); empty with contact off or no contact.
+    pub contact_points: Vec<[f64; 3]>,
 }
 
 impl RodSnapshot {

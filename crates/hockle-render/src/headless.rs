@@ -89,6 +89,7 @@ pub fn rotated(snap: &RodSnapshot, rot: Quat) -> RodSnapshot {
         frames: snap.frames.iter().map(|f| f.map(v)).collect(),
         fixed_clamp: pose(&snap.fixed_clamp),
         moving_clamp: pose(&snap.moving_clamp),
+        contact_points: snap.contact_points.iter().map(|&p| v(p)).collect(),
         ..snap.clone()
     }
 }

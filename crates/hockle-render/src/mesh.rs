@@ -1,5 +1,6 @@
 //! CPU geometry of one frame: the striped tube swept along the centerline with the material
-//! frame, its end caps, the two clamp blocks, the ground grid and the axis triad.
+//! frame, its end caps, the two clamp blocks, the self-contact markers, the ground grid and
+//! the axis triad.
 
 use super::color::{ColorBy, ColorRange, ColorScale};
 use glam::Vec3;
@@ -116,6 +117,9 @@ pub fn build(snap: &RodSnapshot, opts: &MeshOptions) -> SceneMesh {
         clamp_block(&snap.fixed_clamp, -1.0, radius, &mut mesh);
         clamp_block(&snap.moving_clamp, 1.0, radius, &mut mesh);
     }
+    for &p in &snap.contact_points {
+        contact_marker(v3(p), CONTACT_MARKER_SIZE * radius, &mut mesh);
+    }
     let pts = mesh.surface_vertices.iter().map(|v| Vec3::from(v.position));
     mesh.bounds = super::camera::bounds(pts).unwrap_or((Vec3::ZERO, Vec3::ZERO));
     if opts.grid {
@@ -192,6 +196,55 @@ fn tube(snap: &RodSnapshot, n: usize, radius: f32, scale: &ColorScale, mesh: &mu
 /// Grey clamp body and the colour of its +a1 face (so that turning is visible).
 const CLAMP_GREY: [f32; 3] = [0.30, 0.32, 0.36];
 const CLAMP_MARK: [f32; 3] = [0.05, 0.45, 0.80];
+
+/// Half size of a contact marker, as a multiple of the drawn tube radius: it pokes out of the
+/// two drawn tubes that touch there (their centerlines about D apart, the midpoint between).
+const CONTACT_MARKER_SIZE: f32 = 1.1;
+
+/// Colour of the contact markers (linear RGB).
+const CONTACT_COLOR: [f32; 3] = [1.0, 0.25, 0.02];
+
+/// A contact marker: an octahedron of half diagonal `size` (m) at `p`, flat shaded.
+fn contact_marker(p: Vec3, size: f32, mesh: &mut SceneMesh) {
+    if !p.is_finite() {
+        return;
+    }
+    for (sx, sy, sz) in [
+        (1.0f32, 1.0f32, 1.0f32),
+        (-1.0, 1.0, 1.0),
+        (-1.0, -1.0, 1.0),
+        (1.0, -1.0, 1.0),
+        (1.0, 1.0, -1.0),
+        (-1.0, 1.0, -1.0),
+        (-1.0, -1.0, -1.0),
+        (1.0, -1.0, -1.0),
+    ] {
+        let corners = [
+            p + Vec3::X * (sx * size),
+            p + Vec3::Y * (sy * size),
+            p + Vec3::Z * (sz * size),
+        ];
+        let normal = Vec3::new(sx, sy, sz).normalize();
+        let base = mesh.surface_vertices.len() as u32;
+        for c in corners {
+            mesh.surface_vertices.push(SurfaceVertex {
+                position: c.into(),
+                normal: normal.into(),
+                color: CONTACT_COLOR,
+                around: 0.0,
+                striped: 0.0,
+            });
+        }
+        // X, Y, Z corners are counter-clockwise seen from outside when sx·sy·sz > 0.
+        if sx * sy * sz > 0.0 {
+            mesh.surface_indices
+                .extend_from_slice(&[base, base + 1, base + 2]);
+        } else {
+            mesh.surface_indices
+                .extend_from_slice(&[base, base + 2, base + 1]);
+        }
+    }
+}
 
 /// A clamp jaw: a flat box (half extents 2.6 r × 2.6 r × 0.7 r along a1, a2, a3 for the tube
 /// radius r) around the rod's last 1.2 r, ending 0.2 r past the rod's end face so the end cap
@@ -355,5 +408,27 @@ mod tests {
         // Two boxes of 6 faces × 4 vertices besides the tube.
         let tube = 11 * (TUBE_SIDES + 1) + 2 * (TUBE_SIDES + 1);
         assert_eq!(m.surface_vertices.len(), tube + 2 * 24);
+    }
+
+    #[test]
+    fn contact_points_get_outward_facing_markers() {
+        let mut snap = synthetic::straight(1.0, 10, 0.0);
+        let plain = build(&snap, &MeshOptions::default());
+        snap.contact_points = vec![[0.1, 0.0, 0.5], [0.0, 0.2, 0.3]];
+        let m = build(&snap, &MeshOptions::default());
+        let added = m.surface_vertices.len() - plain.surface_vertices.len();
+        assert_eq!(added, 2 * 8 * 3, "two octahedra of 8 flat faces");
+        let first = plain.surface_vertices.len();
+        let extra = &m.surface_indices[plain.surface_indices.len()..];
+        assert_eq!(extra.len(), 2 * 8 * 3);
+        for tri in extra.chunks_exact(3) {
+            let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| {
+                assert!(i as usize >= first);
+                Vec3::from(m.surface_vertices[i as usize].position)
+            });
+            let n = Vec3::from(m.surface_vertices[tri[0] as usize].normal);
+            // Counter-clockwise seen from outside: the winding agrees with the normal.
+            assert!((b - a).cross(c - a).dot(n) > 0.0);
+        }
     }
 }

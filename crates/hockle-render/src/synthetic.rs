@@ -154,5 +154,7 @@ pub fn from_centerline(
         internal_force: vec![[0.0, 0.0, tension_n]; n],
         energy_density,
         direction: SweepDirection::Up,
+        contact_min_gap_m: None,
+        contact_points: Vec::new(),
     }
 }

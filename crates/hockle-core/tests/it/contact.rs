@@ -73,6 +73,35 @@ fn min_distance(points: &[Vector3<f64>], ds: f64, apart: f64) -> f64 {
     best
 }
 
+/// The snapshot's contact picture: with contact on a smallest gap above −1 % of D and one
+/// point per active pair, each between the two touching surfaces (about D/2 from the
+/// centerline); with contact off neither.
+fn check_snapshot_contacts(sim: &Simulation, contacts: u32, d: f64) {
+    let snap = sim.snapshot();
+    if !sim.scene().contact.self_contact {
+        assert!(snap.contact_min_gap_m.is_none() && snap.contact_points.is_empty());
+        return;
+    }
+    let gap = snap.contact_min_gap_m.expect("contact on: a smallest gap");
+    assert!(gap > -0.01 * d, "gap {gap}");
+    assert_eq!(snap.contact_points.len(), contacts as usize);
+    let line = &sim.centerline().positions;
+    for p in &snap.contact_points {
+        let p = Vector3::from(*p);
+        let nearest = line
+            .windows(2)
+            .map(|w| {
+                let c = hockle_core::contact::distance::closest_points(&w[0], &w[1], &p, &p);
+                c.distance_m
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (0.49 * d..1.5 * d).contains(&nearest),
+            "contact point {p:?} at {nearest} m from the centerline, D = {d}"
+        );
+    }
+}
+
 /// What a run shows: the smallest segment distance (m) and the largest |Tw + Wr − R| with
 /// the writhe of the Gauss integral, sampled every `every` steps, and whether it finished.
 fn run(scene: &Scene, every: usize) -> (f64, f64, u32, bool) {
@@ -93,6 +122,7 @@ fn run(scene: &Scene, every: usize) -> (f64, f64, u32, bool) {
             let wr = writhe_gauss(pts, &Vector3::z());
             link_error = link_error.max((o.twist + wr - scene.loading.twist_turns).abs());
             contacts = contacts.max(o.contacts);
+            check_snapshot_contacts(&sim, o.contacts, d);
         }
     }
     (closest, link_error, contacts, true)
