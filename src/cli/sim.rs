@@ -17,7 +17,8 @@ pub struct SimArgs {
     /// The scene and its overrides.
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Output CSV file (columns t,d,P,T,U,U_b,U_t,phi,Tw,Wr,closure,newton_iters).
+    /// Output CSV file (columns t,d,P,T,U,U_b,U_t,phi,Tw,Wr,closure,newton_iters,contacts,
+    /// contact_force).
     #[arg(long, value_name = "OUT.csv")]
     pub csv: PathBuf,
     /// Write one row every K time steps (the initial and the final state are always written).
