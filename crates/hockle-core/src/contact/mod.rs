@@ -17,7 +17,8 @@
 //! Candidate pairs come from a broad phase ([`ContactSet::broad_phase`]): each segment's
 //! bounding box, grown by D + ĝ and a motion margin, is entered into the cells of a uniform
 //! grid of cell size ≥ the largest grown box (a spatial hash, sorted instead of hashed so it
-//! allocates nothing once warm); segments sharing a cell whose boxes overlap are candidates. For the shapes a rod
+//! allocates nothing once warm); segments sharing a cell whose boxes overlap and whose
+//! distance is below the grown reach are candidates. For the shapes a rod
 //! takes this is O(N). The narrow phase ([`ContactSet::narrow_phase`]) keeps the candidates
 //! whose gap is below ĝ.
 //!
@@ -204,6 +205,19 @@ impl ContactSet {
         }
         self.candidates.sort_unstable();
         self.candidates.dedup();
+        // Boxes are a coarse test: keep the pairs whose segments are within reach + margin.
+        let limit = model.reach_m() + margin_m;
+        self.candidates.retain(|&(a, b)| {
+            let (a, b) = (a as usize, b as usize);
+            distance::closest_points(
+                &positions[a],
+                &positions[a + 1],
+                &positions[b],
+                &positions[b + 1],
+            )
+            .distance_m
+                < limit
+        });
     }
 
     /// Keeps the candidate pairs whose gap is below the activation distance at `positions`,

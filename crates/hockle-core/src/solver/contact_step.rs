@@ -51,6 +51,10 @@ pub struct ContactStep {
     forces: Vec<Vector3<f64>>,
     /// Step length (s).
     h: f64,
+    /// Node positions at the last broad phase (m).
+    broad_positions: Vec<Vector3<f64>>,
+    /// Motion margin of the last broad phase (m); negative: none yet.
+    broad_margin_m: f64,
 }
 
 impl ContactStep {
@@ -65,13 +69,21 @@ impl ContactStep {
             positions: vec![Vector3::zeros(); nodes],
             forces: vec![Vector3::zeros(); nodes],
             h: 0.0,
+            broad_positions: vec![Vector3::zeros(); nodes],
+            broad_margin_m: -1.0,
         }
     }
 
     /// Prepares a step of length `h` (s) from the rod's positions (m), `body_from_inertial`
     /// frames, and body velocities `v` (m/s) and angular velocities `w` (rad/s) at its start
-    /// (node by node, through `node`): finds the candidate pairs for the motion a step can
-    /// make and, only where there are any, predicts the frames. Allocates nothing.
+    /// (node by node, through `node`): makes sure the candidate pairs cover the motion the
+    /// step can make and, only where there are any, predicts the frames. Allocates nothing.
+    ///
+    /// The broad phase is kept from an earlier step while it still covers this one: it found
+    /// every pair within reach + margin M at its positions, and since then no node has moved
+    /// more than δ, so a pair it left out is still at least reach + M − 2δ apart; the step
+    /// adds at most 4h max|u| (both pieces). It is redone, with M = max(D, 8 h max|u|)
+    /// (two steps of motion), when 2δ + 4h max|u| exceeds M.
     pub fn begin_step(
         &mut self,
         positions: &[Vector3<f64>],
@@ -81,15 +93,20 @@ impl ContactStep {
     ) {
         self.h = h;
         let mut fastest = 0.0_f64;
+        let mut moved = 0.0_f64;
         for i in 0..positions.len() {
             self.start[i] = positions[i];
             self.start_velocity[i] = frames[i].transpose() * node(i).0;
             fastest = fastest.max(self.start_velocity[i].norm_squared());
+            moved = moved.max((positions[i] - self.broad_positions[i]).norm_squared());
         }
-        // Room for both segments of a pair to move toward each other over the step, and
-        // never less than a diameter.
-        let margin = (4.0 * fastest.sqrt() * h).max(self.model.diameter_m);
-        self.set.broad_phase(&self.model, positions, margin);
+        let step_motion = 4.0 * fastest.sqrt() * h;
+        if self.broad_margin_m < 0.0 || 2.0 * moved.sqrt() + step_motion > self.broad_margin_m {
+            let margin = (2.0 * step_motion).max(self.model.diameter_m);
+            self.set.broad_phase(&self.model, positions, margin);
+            self.broad_positions.copy_from_slice(positions);
+            self.broad_margin_m = margin;
+        }
         if self.set.candidates().is_empty() {
             return;
         }
