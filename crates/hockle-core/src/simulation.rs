@@ -1257,6 +1257,10 @@ impl Simulation {
         let (ub, ut) = observe::strain_energies(state, law, ds);
         let n0 = &state.nodes[0];
         let q0 = law.moment(0, &n0.k, &n0.f);
+        let (contacts, contact_force) = self.solver.contact().map_or((0, 0.0), |c| {
+            let pairs = u32::try_from(c.set().active().len()).unwrap_or(u32::MAX);
+            (pairs, c.set().total_force(&c.model))
+        });
         Observables {
             t: self.solver.time(),
             d: self.d,
@@ -1270,13 +1274,8 @@ impl Simulation {
             writhe: self.writhe,
             closure_error: self.closure_error(),
             newton_iters: self.last_iters,
-            contacts: self.solver.contact().map_or(0, |c| {
-                u32::try_from(c.set().active().len()).unwrap_or(u32::MAX)
-            }),
-            contact_force: self
-                .solver
-                .contact()
-                .map_or(0.0, |c| c.set().total_force(&c.model)),
+            contacts,
+            contact_force,
         }
     }
 

@@ -128,9 +128,6 @@ pub struct ContactSet {
     min_gap_m: f64,
 }
 
-/// Cells per axis a segment's box may span before the broad phase stops subdividing it.
-const MAX_CELLS_PER_AXIS: i64 = 4;
-
 impl ContactSet {
     /// An empty set.
     pub fn new() -> Self {
@@ -168,12 +165,8 @@ impl ContactSet {
             let hi = w[0].sup(&w[1]).add_scalar(grow);
             self.boxes.push((lo, hi));
             let c0 = lo.map(|x| (x / cell).floor() as i64);
+            // The cell is at least the grown box: it spans at most two cells per axis.
             let c1 = hi.map(|x| (x / cell).floor() as i64);
-            let c1 = Vector3::new(
-                c1.x.min(c0.x + MAX_CELLS_PER_AXIS),
-                c1.y.min(c0.y + MAX_CELLS_PER_AXIS),
-                c1.z.min(c0.z + MAX_CELLS_PER_AXIS),
-            );
             for x in c0.x..=c1.x {
                 for y in c0.y..=c1.y {
                     for z in c0.z..=c1.z {

@@ -28,6 +28,15 @@ const LINEAR_MOMENTUM_ROW: usize = 9;
 /// Rows before the first interval's (the fixed end's six boundary rows).
 const FIRST_INTERVAL_ROW: usize = 6;
 
+/// The first linear-momentum row of each interval node `i` bounds, on a grid whose last node
+/// is `last`: interval i − 1 (if i > 0) and interval i (if i < last).
+fn momentum_rows(i: usize, last: usize) -> impl Iterator<Item = usize> {
+    [i.wrapping_sub(1), i]
+        .into_iter()
+        .filter(move |&e| e < last)
+        .map(|e| FIRST_INTERVAL_ROW + NODE_DOF * e + LINEAR_MOMENTUM_ROW)
+}
+
 /// One pair's rank-one Jacobian term B S Cᵀ: the column B (scaled rows, sparse), the
 /// stiffness S (N/m) and the row C (scaled unknowns, sparse).
 type RankOne = (Vec<(usize, f64)>, f64, Vec<(usize, f64)>);
@@ -176,12 +185,9 @@ impl ContactStep {
                 continue;
             }
             let body = self.frames_t[i].transpose() * f * weight;
-            for e in [i.wrapping_sub(1), i] {
-                if e < last {
-                    let row = FIRST_INTERVAL_ROW + NODE_DOF * e + LINEAR_MOMENTUM_ROW;
-                    for k in 0..3 {
-                        out[row + k] -= body[k];
-                    }
+            for row in momentum_rows(i, last) {
+                for k in 0..3 {
+                    out[row + k] -= body[k];
                 }
             }
         }
@@ -232,12 +238,9 @@ impl ContactStep {
                 let mut c = Vec::with_capacity(12);
                 for (i, grad) in p.gap_gradient() {
                     let body = self.frames_t[i].transpose() * grad;
-                    for e in [i.wrapping_sub(1), i] {
-                        if e < last {
-                            let row = FIRST_INTERVAL_ROW + NODE_DOF * e + LINEAR_MOMENTUM_ROW;
-                            for k in 0..3 {
-                                b.push((row + k, body[k] * weight));
-                            }
+                    for row in momentum_rows(i, last) {
+                        for k in 0..3 {
+                            b.push((row + k, body[k] * weight));
                         }
                     }
                     for k in 0..3 {
