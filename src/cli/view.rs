@@ -18,6 +18,10 @@ pub struct ViewArgs {
     /// Save the window's last frame to this PNG file on exit.
     #[arg(long, value_name = "FILE")]
     pub screenshot: Option<PathBuf>,
+    /// Print timings to stderr: launch to first frame, each branch trace's latency after the
+    /// change, and once a second the simulated time, steps and real-time factor.
+    #[arg(long)]
+    pub timings: bool,
 }
 
 /// Opens the viewer on `scene` (already resolved from `args.scene`).
@@ -31,6 +35,7 @@ pub fn run(args: &ViewArgs, scene: Scene) -> anyhow::Result<()> {
         ViewOptions {
             exit_after_frames: args.exit_after_frames,
             screenshot: args.screenshot.clone(),
+            timings: args.timings,
         },
     )
 }

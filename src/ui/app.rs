@@ -202,7 +202,7 @@ impl ViewerApp {
             .show(ui, |ui| {
                 panels::readouts_ui(ui, self.frame.as_deref());
                 ui.separator();
-                plots::plots_ui(ui, &self.history, &branches);
+                plots::plots_ui(ui, &self.history, &branches, self.equilibria.latency());
             });
         let error = self.frame.as_ref().and_then(|f| f.error.clone());
         if let Some(err) = error {

@@ -238,6 +238,20 @@ pub enum BranchStatus {
     Failed(String),
 }
 
+/// How long the branches of the live targets took to appear, measured from the moment the
+/// targets took their values (the slider change, or the viewer's start), debounce included.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BranchLatency {
+    /// Twist R of the targets (turns).
+    pub twist_turns: f64,
+    /// Coupling k_c of the targets.
+    pub coupling: f64,
+    /// Seconds to the first answer shown (the preview, or the only stage).
+    pub first_s: Option<f64>,
+    /// Seconds to the last stage's answer (the refinement); `None` while it is running.
+    pub refined_s: Option<f64>,
+}
+
 /// Cache key: R (turns) and k_c, quantized.
 type Key = (i64, i64);
 
@@ -275,6 +289,8 @@ pub struct Equilibria {
     /// The last key sent to the worker and not answered yet.
     in_flight: Option<Key>,
     traces: Arc<AtomicUsize>,
+    /// Latency of the live targets' trace, when one was run for them.
+    latency: Option<BranchLatency>,
 }
 
 impl Default for Equilibria {
@@ -320,6 +336,7 @@ impl Equilibria {
             wanted: None,
             in_flight: None,
             traces,
+            latency: None,
         }
     }
 
@@ -335,6 +352,7 @@ impl Equilibria {
             self.generation += 1;
             self.cache.clear();
             self.in_flight = None;
+            self.latency = None;
         }
     }
 
@@ -369,6 +387,12 @@ impl Equilibria {
         self.traces.load(Ordering::Relaxed)
     }
 
+    /// How long the last traced targets took to get their branches (see [`BranchLatency`]);
+    /// `None` when the live targets came from the cache.
+    pub fn latency(&self) -> Option<BranchLatency> {
+        self.latency
+    }
+
     /// True while the live targets' branches are not there yet (debouncing or tracing).
     pub fn pending(&self) -> bool {
         matches!(self.status(), BranchStatus::Pending)
@@ -398,8 +422,29 @@ impl Equilibria {
         now: Instant,
     ) -> BranchStatus {
         self.set_rod(rod);
+        let key = key_of(twist_turns, coupling);
+        let since = match self.wanted {
+            Some((k, t)) if k == key => t,
+            _ => now,
+        };
+        if self.wanted.is_some_and(|(k, _)| k != key) {
+            self.latency = None;
+        }
         while let Ok(done) = self.results.try_recv() {
             if done.generation == self.generation {
+                if done.key == key {
+                    let s = now.saturating_duration_since(since).as_secs_f64();
+                    let l = self.latency.get_or_insert(BranchLatency {
+                        twist_turns,
+                        coupling,
+                        first_s: None,
+                        refined_s: None,
+                    });
+                    l.first_s.get_or_insert(s);
+                    if done.last {
+                        l.refined_s = Some(s);
+                    }
+                }
                 if done.last && self.in_flight == Some(done.key) {
                     self.in_flight = None;
                 }
@@ -412,11 +457,6 @@ impl Equilibria {
                 }
             }
         }
-        let key = key_of(twist_turns, coupling);
-        let since = match self.wanted {
-            Some((k, t)) if k == key => t,
-            _ => now,
-        };
         self.wanted = Some((key, since));
         let settled = now.saturating_duration_since(since) >= DEBOUNCE;
         if settled && !self.cache.contains_key(&key) && self.in_flight != Some(key) {

@@ -7,7 +7,7 @@
 //! the branches change).
 
 use super::elastica;
-use super::equilibria::{BranchPlot, BranchStatus, P_CLIP};
+use super::equilibria::{BranchLatency, BranchPlot, BranchStatus, P_CLIP};
 use crate::observe::Observables;
 use crate::sim_thread::HistoryEntry;
 use crate::snapshot::SweepDirection;
@@ -314,8 +314,14 @@ fn p_d_legend_ui(ui: &mut egui::Ui, history: &PlotHistory, branches: &BranchStat
 /// The two plots, stacked, sharing the available height. The P–d plot shows the live trace
 /// under the equilibrium branches of `branches` when ready (else the analytic elastica,
 /// R = 0), the current state and the jumps, the legend above it, and a line under it while
-/// the branches are traced or when tracing failed.
-pub fn plots_ui(ui: &mut egui::Ui, history: &PlotHistory, branches: &BranchStatus) {
+/// the branches are traced, when tracing failed, or saying how long the trace of the live
+/// targets took (`latency`).
+pub fn plots_ui(
+    ui: &mut egui::Ui,
+    history: &PlotHistory,
+    branches: &BranchStatus,
+    latency: Option<BranchLatency>,
+) {
     let h = (ui.available_height() * 0.5 - 40.0).max(80.0);
     ui.label("end tension P vs end shortening d");
     p_d_legend_ui(ui, history, branches);
@@ -386,7 +392,20 @@ pub fn plots_ui(ui: &mut egui::Ui, history: &PlotHistory, branches: &BranchStatu
         BranchStatus::Failed(e) => {
             ui.small(format!("no equilibrium branches: {e}"));
         }
-        BranchStatus::Idle | BranchStatus::Ready(_) => {}
+        BranchStatus::Ready(_) => {
+            if let Some(l) = latency
+                && let Some(first) = l.first_s
+            {
+                let refined = l
+                    .refined_s
+                    .filter(|&r| r > first)
+                    .map_or(String::new(), |r| format!(", refined after {r:.1} s"));
+                ui.small(format!(
+                    "branches traced {first:.1} s after the change{refined}"
+                ));
+            }
+        }
+        BranchStatus::Idle => {}
     }
     ui.label("strain energy vs t");
     Plot::new("energies")

@@ -26,6 +26,53 @@ pub struct ViewOptions {
     pub exit_after_frames: Option<u64>,
     /// Save the window's last frame to this PNG at exit (with `exit_after_frames`).
     pub screenshot: Option<PathBuf>,
+    /// Print timings to stderr: the first frame, each branch trace's latency, and once a
+    /// second the wall time, simulated time, steps and twist (for measuring the viewer).
+    pub timings: bool,
+}
+
+/// What [`ViewOptions::timings`] prints, and what it printed last.
+#[derive(Default)]
+struct TimingLog {
+    last_latency: Option<super::equilibria::BranchLatency>,
+    next_tick_s: f64,
+}
+
+impl TimingLog {
+    /// Prints what changed since the last call, `wall_s` after launch.
+    fn log(&mut self, wall_s: f64, app: &ViewerApp) {
+        let latency = app.equilibria.latency();
+        if latency != self.last_latency
+            && let Some(l) = latency
+        {
+            let s = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.3}"));
+            eprintln!(
+                "timings: branches R={} k_c={} first_s={} refined_s={}",
+                l.twist_turns,
+                l.coupling,
+                s(l.first_s),
+                s(l.refined_s)
+            );
+        }
+        self.last_latency = latency;
+        if wall_s >= self.next_tick_s {
+            self.next_tick_s = wall_s.floor() + 1.0;
+            if let Some(f) = app.frame.as_ref() {
+                let o = &f.snapshot.observables;
+                eprintln!(
+                    "timings: wall_s={wall_s:.3} t_s={:.4} steps={} d={:.4} twist_target={:.4} \
+                     lk={:.4} ms_per_step={:.2} real_time_factor={:.2}",
+                    o.t,
+                    f.stats.steps,
+                    o.d,
+                    f.loading.twist_target_turns,
+                    o.link(),
+                    f.stats.ms_per_step,
+                    f.stats.real_time_factor
+                );
+            }
+        }
+    }
 }
 
 /// Wake-up sent by the simulation worker.
@@ -62,6 +109,7 @@ pub struct WindowApp {
     pub error: Option<anyhow::Error>,
     /// Seconds from launch to the first frame presented.
     pub first_frame_s: Option<f64>,
+    timing_log: TimingLog,
 }
 
 impl WindowApp {
@@ -80,6 +128,7 @@ impl WindowApp {
             shot_rx,
             error: None,
             first_frame_s: None,
+            timing_log: TimingLog::default(),
         }
     }
 
@@ -191,9 +240,13 @@ impl WindowApp {
         if self.first_frame_s.is_none() {
             let s = self.started.elapsed().as_secs_f64();
             self.first_frame_s = Some(s);
-            if self.opts.exit_after_frames.is_some() {
+            if self.opts.exit_after_frames.is_some() || self.opts.timings {
                 eprintln!("first frame after {:.0} ms", s * 1e3);
             }
+        }
+        if self.opts.timings {
+            let wall_s = self.started.elapsed().as_secs_f64();
+            self.timing_log.log(wall_s, &r.app);
         }
         if shot_path.is_some() {
             // The capture's buffer maps once the device is polled.

@@ -196,6 +196,42 @@ fn worker_debounces_traces_once_per_target_and_answers_repeats_from_the_cache() 
     assert_eq!(calls.load(Ordering::SeqCst), 3);
 }
 
+/// The latency shown under the plot is measured from the change of the targets (debounce
+/// included) on the clock the caller passes, and is cleared by a cache hit.
+#[test]
+fn branch_latency_counts_from_the_change_and_is_none_for_cache_hits() {
+    let (tracer, _calls) = counting_tracer();
+    let mut eq = Equilibria::with_tracer(tracer);
+    let rod = RodParams::default();
+    let t = Instant::now();
+    eq.update(&rod, 1.5, 0.0, t);
+    assert_eq!(eq.latency(), None, "nothing traced yet");
+    // The caller's clock runs 2 s ahead of the change when the answer is taken.
+    let s = settle(&mut eq, &rod, 1.5, 0.0, t + Duration::from_secs(2));
+    assert_eq!(first_p(&s), [1.5, 0.0]);
+    let l = eq.latency().expect("a latency for a traced target");
+    assert_eq!((l.twist_turns, l.coupling), (1.5, 0.0));
+    let first = l.first_s.expect("first answer");
+    assert!((2.0..2.0 + 60.0).contains(&first), "first_s = {first}");
+    assert_eq!(
+        l.refined_s,
+        Some(first),
+        "one stage: the first answer is the last"
+    );
+    // Another target: its own latency replaces the old one; back to a cached one: none.
+    let t = t + Duration::from_secs(10);
+    eq.update(&rod, 2.5, 0.0, t);
+    assert_eq!(
+        eq.latency(),
+        None,
+        "the old target's latency is not shown for the new one"
+    );
+    settle(&mut eq, &rod, 2.5, 0.0, t + DEBOUNCE);
+    assert!(eq.latency().is_some_and(|l| l.twist_turns == 2.5));
+    eq.update(&rod, 1.5, 0.0, t + Duration::from_secs(20));
+    assert_eq!(eq.latency(), None, "a cache hit traces nothing");
+}
+
 #[test]
 fn a_newer_request_supersedes_one_not_yet_started() {
     let (gate_tx, gate_rx) = mpsc::channel::<()>();
@@ -300,7 +336,7 @@ fn the_p_d_plot_renders_branches_pending_and_errors_headlessly() {
     ] {
         let history = PlotHistory::new();
         let shown = status.clone();
-        let mut h = Harness::new_ui(move |ui| plots_ui(ui, &history, &shown));
+        let mut h = Harness::new_ui(move |ui| plots_ui(ui, &history, &shown, None));
         h.run();
         match &status {
             BranchStatus::Pending => {

@@ -225,6 +225,7 @@ fn panels_lay_out_headlessly_and_send_nothing_untouched() {
                 ui,
                 &app.history,
                 &hockle::ui::equilibria::BranchStatus::Idle,
+                None,
             );
         });
         out.textures_delta.clear(); // no painter here

@@ -79,6 +79,7 @@ fn child(demo: bool) {
     let opts = hockle::ui::ViewOptions {
         exit_after_frames: (frames > 0).then_some(frames),
         screenshot: Some(shot),
+        timings: false,
     };
     if demo {
         let factory: hockle::sim_thread::ModelFactory<DemoModel> =
