@@ -3,8 +3,7 @@
 //! (eq. 22), twist, writhe and link, and the closure error of the reconstruction.
 
 /// CSV header of the observables, in the order the README's `hockle sim` lists.
-pub const CSV_HEADER: &str =
-    "t,d,P,T,U,U_b,U_t,phi,Tw,Wr,closure,newton_iters,contacts,contact_force";
+pub const CSV_HEADER: &str = "t,d,P,T,U,U_b,U_t,phi,Tw,Wr,closure,newton_iters,contacts,contact_force,floor_force,floor_friction";
 
 /// One row of observables at one time level.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -37,6 +36,11 @@ pub struct Observables {
     pub contacts: u32,
     /// Sum of the contact pair forces (N; 0 with contact off).
     pub contact_force: f64,
+    /// Total normal force of the floor on the rod (N; 0 without a floor).
+    pub floor_force: f64,
+    /// Total magnitude of the floor's friction forces on the rod (N; 0 without a floor or
+    /// friction).
+    pub floor_friction: f64,
 }
 
 impl Observables {
@@ -48,7 +52,7 @@ impl Observables {
     /// The row as CSV, matching [`CSV_HEADER`].
     pub fn csv_row(&self) -> String {
         format!(
-            "{:.6},{:.8},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.3e},{},{},{:.6e}",
+            "{:.6},{:.8},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.3e},{},{},{:.6e},{:.8e},{:.8e}",
             self.t,
             self.d,
             self.end_tension,
@@ -62,7 +66,9 @@ impl Observables {
             self.closure_error,
             self.newton_iters,
             self.contacts,
-            self.contact_force
+            self.contact_force,
+            self.floor_force,
+            self.floor_friction
         )
     }
 }

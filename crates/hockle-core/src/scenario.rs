@@ -7,6 +7,7 @@
 //! values are refused with a [`SceneError`] that names the key path and the file.
 
 use crate::contact::ContactModel;
+use crate::contact::floor::FloorModel;
 use crate::rod::{Disturbance, Fluid, RodParams};
 use crate::solver::{EndCondition, Ends, Numerics};
 use nalgebra::Vector3;
@@ -92,6 +93,103 @@ impl ContactSpec {
     }
 }
 
+/// A floor under the rod: a plane it rests and slides on (docs/numerics.md §13.2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FloorSpec {
+    /// A point of the plane (m, inertial).
+    pub point: Vector3<f64>,
+    /// Normal of the plane, toward the rod (inertial; normalized when used).
+    pub normal: Vector3<f64>,
+    /// Coulomb friction coefficient μ (–); 0: frictionless.
+    pub friction: f64,
+    /// Slip velocity ε of the regularized friction (m/s): below it friction is a stiff
+    /// viscous stick.
+    pub slip_velocity: f64,
+    /// Barrier stiffness κ_f (N/m²); `None`: from the rod and its weight
+    /// ([`FloorModel::new`]).
+    pub stiffness: Option<f64>,
+}
+
+impl Default for FloorSpec {
+    fn default() -> Self {
+        FloorSpec {
+            point: Vector3::zeros(),
+            normal: Vector3::new(1.0, 0.0, 0.0),
+            friction: 0.0,
+            slip_velocity: 1e-4,
+            stiffness: None,
+        }
+    }
+}
+
+impl FloorSpec {
+    /// The floor's model for `rod` (its contact tube of diameter `diameter_m`) under
+    /// `gravity` (m/s²) in `fluid` (buoyancy): the barrier carries four times the rod's
+    /// largest net weight per length at half its reach.
+    pub fn model(
+        &self,
+        rod: &RodParams,
+        diameter_m: f64,
+        gravity: &Vector3<f64>,
+        fluid: Option<&Fluid>,
+    ) -> FloorModel {
+        let displaced = fluid.map_or(0.0, |f| f.displaced_mass_per_length(rod.diameter_m));
+        let heaviest = (0..=rod.intervals)
+            .map(|i| (rod.mass_per_length.at(i as f64 * rod.ds()) - displaced).abs())
+            .fold(0.0_f64, f64::max);
+        let mut model = FloorModel::new(
+            self.point,
+            self.normal,
+            diameter_m,
+            rod.reference_bending_stiffness(),
+            rod.ds(),
+            heaviest * gravity.norm(),
+        );
+        model.friction = self.friction;
+        model.slip_velocity = self.slip_velocity;
+        if let Some(k) = self.stiffness {
+            model.stiffness = k;
+        }
+        model
+    }
+
+    fn validate(&self) -> Result<(), InvalidField> {
+        if !self.point.iter().all(|c| c.is_finite()) {
+            return Err(bad(
+                "floor.point",
+                "every component must be a finite position in m".into(),
+            ));
+        }
+        if !(self.normal.iter().all(|c| c.is_finite()) && self.normal.norm() > 0.0) {
+            return Err(bad(
+                "floor.normal",
+                "must be a finite, non-zero vector".into(),
+            ));
+        }
+        if !(self.friction.is_finite() && self.friction >= 0.0) {
+            return Err(bad(
+                "floor.friction",
+                format!("{} must be a friction coefficient ≥ 0", self.friction),
+            ));
+        }
+        if !(self.slip_velocity.is_finite() && self.slip_velocity > 0.0) {
+            return Err(bad(
+                "floor.slip_velocity",
+                format!("{} must be a positive velocity in m/s", self.slip_velocity),
+            ));
+        }
+        if let Some(k) = self.stiffness
+            && !(k.is_finite() && k > 0.0)
+        {
+            return Err(bad(
+                "floor.stiffness",
+                format!("{k} must be a positive barrier stiffness in N/m²"),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// A whole scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
@@ -113,6 +211,8 @@ pub struct Scene {
     pub numerics: Numerics,
     /// Self-contact (off by default).
     pub contact: ContactSpec,
+    /// A floor under the rod; `None`: none.
+    pub floor: Option<FloorSpec>,
 }
 
 impl Default for Scene {
@@ -127,6 +227,7 @@ impl Default for Scene {
             loading: LoadingSpec::default(),
             numerics: Numerics::default(),
             contact: ContactSpec::default(),
+            floor: None,
         }
     }
 }
@@ -521,6 +622,9 @@ impl Scene {
         }
         self.loading.validate()?;
         self.contact.validate(&self.rod)?;
+        if let Some(floor) = &self.floor {
+            floor.validate()?;
+        }
         validate_ends(&self.ends, &self.loading)?;
         validate_numerics(&self.numerics)
     }

@@ -301,6 +301,12 @@ impl Simulation {
         solver.set_gravity(&scene.gravity, rod.diameter_m);
         solver.set_frames(&centerline);
         solver.set_contact(scene.contact.model(rod));
+        let tube = scene.contact.diameter_m.unwrap_or(rod.diameter_m);
+        solver.set_floor(
+            scene
+                .floor
+                .map(|f| f.model(rod, tube, &scene.gravity, scene.fluid.as_ref())),
+        );
         let spec = &scene.loading;
         let loading = Loading {
             d_target: spec.d_end,
@@ -993,6 +999,12 @@ impl Simulation {
     /// reconstructed tube. (The step's barrier acts on positions predicted from its
     /// velocities, which the reconstruction from the curvature follows to O(h²).)
     fn check_contact(&self) -> Result<(), FailureCause> {
+        if let Some(floor) = self.solver.floor() {
+            let gap_m = floor.min_gap_at(&self.trial_centerline.positions);
+            if gap_m < -INTERPENETRATION_TOLERANCE * floor.model.diameter_m {
+                return Err(FailureCause::Interpenetration { gap_m });
+            }
+        }
         let Some(gap_m) = self
             .solver
             .contact_min_gap(&self.trial_centerline.positions)
@@ -1261,6 +1273,7 @@ impl Simulation {
             let pairs = u32::try_from(c.set().active().len()).unwrap_or(u32::MAX);
             (pairs, c.set().total_force(&c.model))
         });
+        let (floor_force, floor_friction) = self.solver.floor().map_or((0.0, 0.0), |f| f.totals());
         Observables {
             t: self.solver.time(),
             d: self.d,
@@ -1276,6 +1289,8 @@ impl Simulation {
             newton_iters: self.last_iters,
             contacts,
             contact_force,
+            floor_force,
+            floor_friction,
         }
     }
 

@@ -28,6 +28,7 @@
 
 pub mod barrier;
 pub mod distance;
+pub mod floor;
 
 use nalgebra::Vector3;
 

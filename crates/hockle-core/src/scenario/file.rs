@@ -18,6 +18,7 @@ const TOP_KEYS: &[&str] = &[
     "loading",
     "numerics",
     "contact",
+    "floor",
 ];
 
 #[derive(Debug, Default, Deserialize)]
@@ -66,6 +67,16 @@ struct ContactSection {
     #[serde(rename = "self")]
     self_contact: Option<bool>,
     diameter: Option<f64>,
+    stiffness: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FloorSection {
+    point: Option<[f64; 3]>,
+    normal: Option<[f64; 3]>,
+    friction: Option<f64>,
+    slip_velocity: Option<f64>,
     stiffness: Option<f64>,
 }
 
@@ -217,6 +228,20 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
     }
     if contact.stiffness.is_some() {
         scene.contact.stiffness = contact.stiffness;
+    }
+    if table.contains_key("floor") {
+        let floor: FloorSection = section(origin, &table, "floor")?;
+        let mut spec = super::FloorSpec::default();
+        if let Some([x, y, z]) = floor.point {
+            spec.point = Vector3::new(x, y, z);
+        }
+        if let Some([x, y, z]) = floor.normal {
+            spec.normal = Vector3::new(x, y, z);
+        }
+        spec.friction = floor.friction.unwrap_or(spec.friction);
+        spec.slip_velocity = floor.slip_velocity.unwrap_or(spec.slip_velocity);
+        spec.stiffness = floor.stiffness;
+        scene.floor = Some(spec);
     }
 
     apply_rod(origin, rod, &mut scene.rod)?;
@@ -652,6 +677,21 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
         contact.insert("stiffness".into(), k.into());
     }
 
+    let floor = scene.floor.map(|f| {
+        let mut floor = Table::new();
+        floor.insert("point".into(), floats(&[f.point.x, f.point.y, f.point.z]));
+        floor.insert(
+            "normal".into(),
+            floats(&[f.normal.x, f.normal.y, f.normal.z]),
+        );
+        floor.insert("friction".into(), f.friction.into());
+        floor.insert("slip_velocity".into(), f.slip_velocity.into());
+        if let Some(k) = f.stiffness {
+            floor.insert("stiffness".into(), k.into());
+        }
+        floor
+    });
+
     let mut top = Table::new();
     top.insert("name".into(), scene.name.clone().into());
     top.insert("rod".into(), rod.into());
@@ -662,6 +702,9 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     top.insert("loading".into(), loading.into());
     top.insert("numerics".into(), numerics.into());
     top.insert("contact".into(), contact.into());
+    if let Some(floor) = floor {
+        top.insert("floor".into(), floor.into());
+    }
     toml::to_string(&top).map_err(|e| SceneError::Invalid {
         origin: format!("scene '{}'", scene.name),
         key: "scene".into(),

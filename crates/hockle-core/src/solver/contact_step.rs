@@ -19,8 +19,8 @@
 //! then a quasi-Newton whose residual is exact.
 
 use super::discretization::{NODE_DOF, Scales};
+use super::prediction::NodePrediction;
 use crate::contact::{ContactModel, ContactSet, barrier};
-use crate::geometry::exp_so3;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// Offset of the linear-momentum rows within an interval's 12 rows.
@@ -48,18 +48,10 @@ pub struct ContactStep {
     /// The tube's contact model.
     pub model: ContactModel,
     set: ContactSet,
-    /// Node positions at the step start r⁰ (m).
-    start: Vec<Vector3<f64>>,
-    /// Inertial node velocities at the step start u⁰ (m/s).
-    start_velocity: Vec<Vector3<f64>>,
-    /// Predicted `inertial_from_body` frames at the new level, L¹ᵀ.
-    frames_t: Vec<Matrix3<f64>>,
-    /// Node positions at the new level for the last unknowns (m).
-    positions: Vec<Vector3<f64>>,
+    /// The nodes' positions at the new level as functions of the unknowns.
+    pred: NodePrediction,
     /// Contact forces on the nodes at the last residual (inertial, N).
     forces: Vec<Vector3<f64>>,
-    /// Step length (s).
-    h: f64,
     /// Node positions at the last broad phase (m).
     broad_positions: Vec<Vector3<f64>>,
     /// Motion margin of the last broad phase (m); negative: none yet.
@@ -72,12 +64,8 @@ impl ContactStep {
         ContactStep {
             model,
             set: ContactSet::new(),
-            start: vec![Vector3::zeros(); nodes],
-            start_velocity: vec![Vector3::zeros(); nodes],
-            frames_t: vec![Matrix3::identity(); nodes],
-            positions: vec![Vector3::zeros(); nodes],
+            pred: NodePrediction::new(nodes),
             forces: vec![Vector3::zeros(); nodes],
-            h: 0.0,
             broad_positions: vec![Vector3::zeros(); nodes],
             broad_margin_m: -1.0,
         }
@@ -100,16 +88,12 @@ impl ContactStep {
         node: impl Fn(usize) -> (Vector3<f64>, Vector3<f64>),
         h: f64,
     ) {
-        self.h = h;
-        let mut fastest = 0.0_f64;
-        let mut moved = 0.0_f64;
-        for i in 0..positions.len() {
-            self.start[i] = positions[i];
-            self.start_velocity[i] = frames[i].transpose() * node(i).0;
-            fastest = fastest.max(self.start_velocity[i].norm_squared());
-            moved = moved.max((positions[i] - self.broad_positions[i]).norm_squared());
-        }
-        let step_motion = 4.0 * fastest.sqrt() * h;
+        let fastest = self.pred.begin(positions, frames, &node, h);
+        let moved = positions
+            .iter()
+            .zip(&self.broad_positions)
+            .fold(0.0_f64, |m, (p, b)| m.max((p - b).norm_squared()));
+        let step_motion = 4.0 * fastest * h;
         if self.broad_margin_m < 0.0 || 2.0 * moved.sqrt() + step_motion > self.broad_margin_m {
             let margin = (2.0 * step_motion).max(self.model.diameter_m);
             self.set.broad_phase(&self.model, positions, margin);
@@ -119,10 +103,7 @@ impl ContactStep {
         if self.set.candidates().is_empty() {
             return;
         }
-        for (i, (predicted, frame)) in self.frames_t.iter_mut().zip(frames).enumerate() {
-            *predicted = (exp_so3(&(-node(i).1 * h)) * frame).transpose();
-        }
-        self.positions.copy_from_slice(positions);
+        self.pred.predict_frames(frames, &node);
         self.set.narrow_phase(&self.model, positions);
     }
 
@@ -156,26 +137,27 @@ impl ContactStep {
         &self.set
     }
 
-    /// Node positions at the new level for the unknowns `x` (SI, 12 per node).
-    fn update_positions(&mut self, x: &[f64]) {
-        let half = 0.5 * self.h;
-        for (i, node) in x.chunks_exact(NODE_DOF).enumerate() {
-            let v1 = Vector3::new(node[0], node[1], node[2]);
-            self.positions[i] =
-                self.start[i] + (self.start_velocity[i] + self.frames_t[i] * v1) * half;
-        }
-    }
-
-    /// Adds the contact loads at the unknowns `x` (SI) to the scaled residual `out` of a grid
-    /// of spacing `ds` (m) with `scales`: −(F_a + F_b)/(2Δs) in body components on the linear
-    /// momentum rows of every interval [a, b], F the nodal contact forces. Does nothing
-    /// without candidates.
-    pub fn add_to_residual(&mut self, x: &[f64], out: &mut [f64], ds: f64, scales: &Scales) {
+    /// Adds the contact loads at the unknowns `x` (SI) of a step `h` (s) with the scheme's
+    /// weight `gamma` (the positions' update, [`NodePrediction::update`]) to the scaled
+    /// residual `out` of a grid of spacing `ds` (m) with `scales`:
+    /// −(F_a + F_b)/(2Δs) in body components on the linear momentum rows of every interval
+    /// [a, b], F the nodal contact forces at the new level. Does nothing without
+    /// candidates.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_to_residual(
+        &mut self,
+        x: &[f64],
+        out: &mut [f64],
+        ds: f64,
+        scales: &Scales,
+        h: f64,
+        gamma: f64,
+    ) {
         if !self.has_candidates() {
             return;
         }
-        self.update_positions(x);
-        self.set.narrow_phase(&self.model, &self.positions);
+        self.pred.update(x, h, gamma);
+        self.set.narrow_phase(&self.model, &self.pred.positions);
         self.forces.fill(Vector3::zeros());
         self.set.add_forces(&self.model, &mut self.forces);
         let weight = 1.0 / (2.0 * ds * scales.row[3]);
@@ -184,7 +166,7 @@ impl ContactStep {
             if *f == Vector3::zeros() {
                 continue;
             }
-            let body = self.frames_t[i].transpose() * f * weight;
+            let body = self.pred.frames_t[i].transpose() * f * weight;
             for row in momentum_rows(i, last) {
                 for k in 0..3 {
                     out[row + k] -= body[k];
@@ -198,15 +180,11 @@ impl ContactStep {
     /// is left of it at the last residual's positions: a line search started there never
     /// steps over the barrier into interpenetration (a filtered line search as in IPC).
     pub fn max_step_fraction(&self, dx: &[f64]) -> f64 {
-        let half = 0.5 * self.h;
-        let moved = |i: usize| {
-            let d = &dx[NODE_DOF * i..NODE_DOF * i + 3];
-            self.frames_t[i] * Vector3::new(d[0], d[1], d[2]) * half
-        };
+        let moved = |i: usize| self.pred.moved(dx, i);
         let mut fraction = 1.0_f64;
         for &(a, b) in self.set.candidates() {
             let (a, b) = (a as usize, b as usize);
-            let p = &self.positions;
+            let p = &self.pred.positions;
             let c = crate::contact::distance::closest_points(&p[a], &p[a + 1], &p[b], &p[b + 1]);
             let gap = c.distance_m - self.model.diameter_m;
             if gap <= 0.0 {
@@ -228,7 +206,7 @@ impl ContactStep {
     fn low_rank(&self, ds: f64, scales: &Scales) -> Vec<RankOne> {
         let last = self.forces.len() - 1;
         let weight = 1.0 / (2.0 * ds * scales.row[3]);
-        let half = 0.5 * self.h * scales.unknown[0];
+        let half = self.pred.position_rate() * scales.unknown[0];
         let m = &self.model;
         self.set
             .active()
@@ -237,7 +215,7 @@ impl ContactStep {
                 let mut b = Vec::with_capacity(24);
                 let mut c = Vec::with_capacity(12);
                 for (i, grad) in p.gap_gradient() {
-                    let body = self.frames_t[i].transpose() * grad;
+                    let body = self.pred.frames_t[i].transpose() * grad;
                     for row in momentum_rows(i, last) {
                         for k in 0..3 {
                             b.push((row + k, body[k] * weight));
@@ -330,7 +308,7 @@ mod tests {
         assert!(c.has_candidates());
         let n = x.len() + 6;
         let mut r0 = vec![0.0; n];
-        c.add_to_residual(&x, &mut r0, DS, &scales);
+        c.add_to_residual(&x, &mut r0, DS, &scales, 1e-2, 0.5);
         assert!(!c.set().active().is_empty());
         // The residual carries −load: the upper strand (nodes 11..) is pushed up (+z).
         let upper: f64 = (11..21).map(|e| r0[6 + NODE_DOF * e + 11]).sum();
@@ -348,7 +326,7 @@ mod tests {
             *a += d * scales.unknown[0];
         }
         let mut r1 = vec![0.0; n];
-        c.add_to_residual(&x1, &mut r1, DS, &scales);
+        c.add_to_residual(&x1, &mut r1, DS, &scales, 1e-2, 0.5);
         let mut predicted = vec![0.0; n];
         for (b, s, cc) in &terms {
             let g: f64 = cc.iter().map(|&(i, a)| a * dx[i]).sum();
@@ -373,7 +351,7 @@ mod tests {
         let (mut c, x, scales) = crossing(0.001);
         let n = x.len();
         let mut r = vec![0.0; n + 6];
-        c.add_to_residual(&x, &mut r, DS, &scales);
+        c.add_to_residual(&x, &mut r, DS, &scales, 1e-2, 0.5);
         assert!(c.set().active().len() >= 2);
         // A well-conditioned J⁰ standing in for the box scheme's (its row count is the
         // unknowns' count: the residual has 6 more rows only in this stand-in's indexing,

@@ -164,6 +164,8 @@ pub struct StepProblem<'a> {
     pub ends: Ends,
     /// Self-contact of the step (docs/numerics.md §13); `None`: contact off.
     pub contact: Option<&'a std::cell::RefCell<super::contact_step::ContactStep>>,
+    /// Floor contact of the step (docs/numerics.md §13.2); `None`: no floor.
+    pub floor: Option<&'a std::cell::RefCell<super::floor_step::FloorStep>>,
 }
 
 /// The two 12×12 Jacobian blocks of one interval (nodes j and j+1).
@@ -604,9 +606,22 @@ impl StepProblem<'_> {
         if let Some(contact) = self.contact {
             // The Jacobian's contact part is a low-rank update applied at the solve
             // (`ContactStep::correct_solution`), not an entry of the banded matrix.
-            contact
-                .borrow_mut()
-                .add_to_residual(x, out, self.ds, &self.scales);
+            contact.borrow_mut().add_to_residual(
+                x,
+                out,
+                self.ds,
+                &self.scales,
+                self.h,
+                self.alpha.gamma,
+            );
+        }
+        if let Some(floor) = self.floor {
+            // Local to each node: its Jacobian goes into the interval blocks.
+            let mut floor = floor.borrow_mut();
+            floor.add_to_residual(x, out, self.ds, &self.scales, self.h, self.alpha.gamma);
+            if let Some(j) = jac {
+                floor.add_to_jacobian(j, self.ds, &self.scales);
+            }
         }
     }
 }

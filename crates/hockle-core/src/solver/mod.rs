@@ -11,8 +11,10 @@ pub mod contact_step;
 mod dense_reference;
 pub mod discretization;
 pub mod ends;
+pub mod floor_step;
 pub mod generalized_alpha;
 pub mod numerics;
+pub mod prediction;
 pub mod step_control;
 pub mod stepper;
 

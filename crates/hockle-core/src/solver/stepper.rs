@@ -7,9 +7,11 @@ use super::banded::{BandedError, BandedMatrix};
 use super::contact_step::ContactStep;
 use super::discretization::{BANDWIDTH, JacobianSink, NODE_DOF, Scales, StepLoads, StepProblem};
 use super::ends::{EndCondition, Ends};
+use super::floor_step::FloorStep;
 use super::generalized_alpha::GeneralizedAlpha;
 use super::numerics::{LinearSolver, Numerics};
 use crate::contact::ContactModel;
+use crate::contact::floor::FloorModel;
 use crate::geometry::{Centerline, exp_so3};
 use crate::rod::{Constitutive, DragModel, Fluid, NodeState, RodParams, RodState};
 use nalgebra::Vector3;
@@ -125,6 +127,8 @@ pub struct RodSolver {
     flow_body: Vec<Vector3<f64>>,
     /// Self-contact of the steps (docs/numerics.md §13); `None`: off.
     contact: Option<RefCell<ContactStep>>,
+    /// Floor contact of the steps (docs/numerics.md §13.2); `None`: no floor.
+    floor: Option<RefCell<FloorStep>>,
     work: NewtonWork,
 }
 
@@ -443,6 +447,9 @@ fn full_newton(
         if let Some(contact) = problem.contact {
             lambda = lambda.min(contact.borrow().max_step_fraction(&w.dx));
         }
+        if let Some(floor) = problem.floor {
+            lambda = lambda.min(floor.borrow().max_step_fraction(&w.dx));
+        }
         loop {
             for ((t, x), d) in w.x_trial.iter_mut().zip(&w.x).zip(&w.dx) {
                 *t = x + lambda * d;
@@ -591,6 +598,7 @@ impl RodSolver {
             y0: vec![[0.0; 9]; nodes],
             flow_body: vec![Vector3::zeros(); nodes - 1],
             contact: None,
+            floor: None,
             work: NewtonWork {
                 x: vec![0.0; n],
                 x_trial: vec![0.0; n],
@@ -715,6 +723,17 @@ impl RodSolver {
         self.contact = model.map(|m| RefCell::new(ContactStep::new(m, nodes)));
     }
 
+    /// Puts a floor under the rod with `model`, or takes it away with `None`.
+    pub fn set_floor(&mut self, model: Option<FloorModel>) {
+        let nodes = self.level.state.nodes.len();
+        self.floor = model.map(|m| RefCell::new(FloorStep::new(m, nodes)));
+    }
+
+    /// The floor contact of the last step, if there is a floor.
+    pub fn floor(&self) -> Option<std::cell::Ref<'_, FloorStep>> {
+        self.floor.as_ref().map(RefCell::borrow)
+    }
+
     /// The self-contact of the last step, if on.
     pub fn contact(&self) -> Option<std::cell::Ref<'_, ContactStep>> {
         self.contact.as_ref().map(RefCell::borrow)
@@ -730,12 +749,21 @@ impl RodSolver {
 
     /// Prepares the contact of the next step of length `h` (s) from the rod's current shape
     /// `centerline` (positions from the fixed end, m) and the current velocities: finds the
-    /// candidate pairs for the motion the step can make. Does nothing with contact off.
+    /// candidate pairs for the motion the step can make, and whether the floor is in
+    /// reach. Does nothing with contact off and no floor.
     pub fn begin_contact_step(&mut self, centerline: &Centerline, h: f64) {
+        let nodes = &self.level.state.nodes;
+        if let Some(floor) = self.floor.as_mut() {
+            floor.get_mut().begin_step(
+                &centerline.positions,
+                &centerline.frames,
+                |i| (nodes[i].v, nodes[i].w),
+                h,
+            );
+        }
         let Some(contact) = self.contact.as_mut() else {
             return;
         };
-        let nodes = &self.level.state.nodes;
         contact.get_mut().begin_step(
             &centerline.positions,
             &centerline.frames,
@@ -755,6 +783,7 @@ impl RodSolver {
                 .filter(|f| f.model == DragModel::Morison),
             flow_body: &self.flow_body,
             contact: self.contact.as_ref(),
+            floor: self.floor.as_ref(),
             y0: &self.y0,
             ydot0: &self.level.rates,
             alpha: self.alpha,

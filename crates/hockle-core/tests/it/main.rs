@@ -5,6 +5,7 @@ mod analytic;
 mod contact;
 mod dynamics;
 mod equilibrium;
+mod floor;
 mod linear_solvers;
 mod loads_ends;
 mod quasi_static;

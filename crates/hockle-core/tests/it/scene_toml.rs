@@ -317,6 +317,13 @@ fn scenes_round_trip_through_toml() {
     custom.loading.return_sweep = true;
     custom.numerics.dt_s = 0.037;
     custom.numerics.linear_solver = hockle_core::solver::LinearSolver::Banded;
+    custom.floor = Some(hockle_core::scenario::FloorSpec {
+        point: nalgebra::Vector3::new(-2e-3, 0.0, 0.1),
+        normal: nalgebra::Vector3::new(1.0, 0.5, 0.0),
+        friction: 0.4,
+        slip_velocity: 2e-4,
+        stiffness: Some(12.5),
+    });
     scenes.push(custom);
     for scene in scenes {
         let text = scene.to_toml_string().expect("serializable");
@@ -327,4 +334,25 @@ fn scenes_round_trip_through_toml() {
     huge.disturbance.seed = u64::MAX; // beyond i64, TOML's integer range
     let e = huge.to_toml_string().expect_err("seed too large");
     assert!(e.to_string().contains("disturbance.seed"), "{e}");
+}
+
+#[test]
+fn floor_keys_parse_and_bad_values_name_the_key() {
+    let text = "[floor]\npoint = [-0.002, 0.0, 0.0]\nnormal = [0.0, 0.0, 2.0]\nfriction = 0.3\n";
+    let scene = Scene::from_toml_str(text, "test").expect("floor scene");
+    let floor = scene.floor.expect("a floor");
+    assert_eq!(floor.friction, 0.3);
+    assert_eq!(floor.normal, nalgebra::Vector3::new(0.0, 0.0, 2.0));
+    assert_eq!(floor.slip_velocity, 1e-4, "default slip velocity");
+    assert!(Scene::default().floor.is_none(), "no floor unless asked");
+    for (bad, key) in [
+        ("[floor]\nnormal = [0.0, 0.0, 0.0]\n", "floor.normal"),
+        ("[floor]\nfriction = -0.1\n", "floor.friction"),
+        ("[floor]\nslip_velocity = 0.0\n", "floor.slip_velocity"),
+        ("[floor]\nstiffness = -1.0\n", "floor.stiffness"),
+        ("[floor]\nheight = 1.0\n", "floor.height"),
+    ] {
+        let e = Scene::from_toml_str(bad, "test").expect_err(bad);
+        assert!(e.to_string().contains(key), "{bad}: {e}");
+    }
 }

@@ -1,7 +1,9 @@
 //! The analytic Jacobian of the step residual equals a central finite-difference Jacobian at
 //! random states (with drag, coupling, anisotropy and a non-homogeneous rod; with gravity,
-//! added mass, Stokes drag and every end condition, docs/numerics.md §12).
+//! added mass, Stokes drag and every end condition, docs/numerics.md §12; with a floor and
+//! its friction, §13.2).
 
+use hockle_core::contact::floor::FloorModel;
 use hockle_core::geometry::Centerline;
 use hockle_core::rod::{DragModel, Fluid, Profile, RodParams, RodState};
 use hockle_core::solver::{ClampMotion, EndCondition, Ends, Numerics, RodSolver};
@@ -25,7 +27,7 @@ fn analytic_jacobian_matches_finite_differences() {
         angular_velocity: Vector3::new(0.0, 0.0, 0.3),
         axial_free: true,
     };
-    check_jacobian(Some(fluid), Vector3::zeros(), Ends::default(), clamp);
+    check_jacobian(Some(fluid), Vector3::zeros(), Ends::default(), clamp, false);
 }
 
 /// Gravity with buoyancy, added mass and both drag laws, with each end condition at each
@@ -62,11 +64,38 @@ fn jacobian_with_loads_and_end_conditions_matches_finite_differences() {
         (None, Clamp, Clamp),
     ];
     for (fluid, fixed, moving) in cases {
-        check_jacobian(fluid, g, Ends { fixed, moving }, clamp);
+        check_jacobian(fluid, g, Ends { fixed, moving }, clamp, false);
     }
 }
 
-fn check_jacobian(fluid: Option<Fluid>, g: Vector3<f64>, ends: Ends, clamp: ClampMotion) {
+/// A floor under the rod with friction, some nodes sticking and some slipping: the
+/// floor's force and moment on each node and their derivatives in the interval blocks.
+#[test]
+fn jacobian_with_a_floor_and_friction_matches_finite_differences() {
+    let clamp = ClampMotion {
+        velocity: Vector3::new(1e-3, 2e-3, -5e-3),
+        angular_velocity: Vector3::new(0.1, -0.2, 0.3),
+        axial_free: false,
+    };
+    use EndCondition::{Clamp, Free, Pinned};
+    for (fixed, moving) in [(Free, Free), (Clamp, Pinned)] {
+        check_jacobian(
+            None,
+            Vector3::new(-9.81, 0.0, 0.0),
+            Ends { fixed, moving },
+            clamp,
+            true,
+        );
+    }
+}
+
+fn check_jacobian(
+    fluid: Option<Fluid>,
+    g: Vector3<f64>,
+    ends: Ends,
+    clamp: ClampMotion,
+    floor: bool,
+) {
     let mut rod = RodParams {
         intervals: 6,
         coupling: 0.1,
@@ -100,6 +129,24 @@ fn check_jacobian(fluid: Option<Fluid>, g: Vector3<f64>, ends: Ends, clamp: Clam
         solver.set_flow(&line, &flow, 0.05);
     }
     let h = 0.05;
+    if floor {
+        // A plane 0.3 m below the rod (normal +x, tilted) whose barrier reaches 0.5 m, so
+        // that every node is loaded; slip velocity 0.05 m/s among node speeds of ~0.1 m/s.
+        let mut model = FloorModel::new(
+            Vector3::new(-0.3, 0.0, 0.0),
+            Vector3::new(1.0, 0.2, -0.1),
+            0.02,
+            rod.reference_bending_stiffness(),
+            rod.ds(),
+            0.0,
+        );
+        model.activation_m = 0.5;
+        model.stiffness = 0.1;
+        model.friction = 0.4;
+        model.slip_velocity = 0.05;
+        solver.set_floor(Some(model));
+        solver.begin_contact_step(&line, h);
+    }
     // Evaluate at a point away from the old level so that every term is exercised.
     let mut x = solver.current_unknowns();
     for (i, xi) in x.iter_mut().enumerate() {
@@ -130,6 +177,14 @@ fn check_jacobian(fluid: Option<Fluid>, g: Vector3<f64>, ends: Ends, clamp: Clam
             );
             worst = worst.max(err);
         }
+    }
+    if floor {
+        let touching = solver.floor().map_or(0, |f| f.touching());
+        assert_eq!(
+            touching,
+            rod.intervals + 1,
+            "every node on the floor's barrier"
+        );
     }
     println!("worst relative Jacobian mismatch {worst:.2e}");
 }

@@ -1,0 +1,220 @@
+//! Floor contact inside the implicit step (docs/numerics.md §13.2): the floor's force and,
+//! with friction, its moment on each node near the plane ([`crate::contact::floor`]) as
+//! loads on the linear- and angular-momentum rows (eq. 5–6) of the two intervals the node
+//! bounds, at positions predicted from the step's own velocities
+//! ([`super::prediction::NodePrediction`]). Each node's load depends on its own v¹ and ω¹
+//! only, so its Jacobian lies inside the box scheme's interval blocks and is added to them:
+//! the block LU, the kept factors and the chord iterations see it as they see the drag.
+
+use super::discretization::{JacobianSink, NODE_DOF, Scales};
+use super::prediction::NodePrediction;
+use crate::contact::floor::{FloorModel, NodeLoad};
+use nalgebra::{Matrix3, Vector3};
+
+/// Rows before the first interval's (the fixed end's six boundary rows).
+const FIRST_INTERVAL_ROW: usize = 6;
+/// Offsets of the angular- and linear-momentum rows within an interval's 12 rows.
+const ANGULAR_MOMENTUM_ROW: usize = 6;
+const LINEAR_MOMENTUM_ROW: usize = 9;
+
+/// The floor contact of one step: the model, the nodes' predicted motion and the loads at
+/// the last residual.
+#[derive(Clone, Debug)]
+pub struct FloorStep {
+    /// The floor.
+    pub model: FloorModel,
+    pred: NodePrediction,
+    /// Each node's load at the last residual; `None` out of reach.
+    loads: Vec<Option<NodeLoad>>,
+    /// Whether any node may reach the floor during this step.
+    in_reach: bool,
+}
+
+impl FloorStep {
+    /// The floor `model` for a rod of `nodes` nodes.
+    pub fn new(model: FloorModel, nodes: usize) -> Self {
+        FloorStep {
+            model,
+            pred: NodePrediction::new(nodes),
+            loads: vec![None; nodes],
+            in_reach: false,
+        }
+    }
+
+    /// Prepares a step of length `h` (s) from the rod's positions (m), `body_from_inertial`
+    /// frames and the body velocities and angular velocities from `node` (m/s, rad/s): the
+    /// step is a floor step only if a node is within ĝ + max(D, 8h max|u|) of the plane
+    /// (two steps of motion); only then are the frames predicted. Allocates nothing.
+    pub fn begin_step(
+        &mut self,
+        positions: &[Vector3<f64>],
+        frames: &[Matrix3<f64>],
+        node: impl Fn(usize) -> (Vector3<f64>, Vector3<f64>),
+        h: f64,
+    ) {
+        let fastest = self.pred.begin(positions, frames, &node, h);
+        let margin = (8.0 * h * fastest).max(self.model.diameter_m);
+        let nearest = self.min_gap_at(positions);
+        self.in_reach = nearest < self.model.activation_m + margin;
+        self.loads.fill(None);
+        if self.in_reach {
+            self.pred.predict_frames(frames, &node);
+        }
+    }
+
+    /// The smallest surface gap to the floor (m) of the node `positions` (m).
+    pub fn min_gap_at(&self, positions: &[Vector3<f64>]) -> f64 {
+        positions
+            .iter()
+            .map(|r| self.model.gap(r))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The floor's total normal force and total friction force magnitude on the rod at the
+    /// last residual (N): each node's share of the line integral (half at the ends).
+    pub fn totals(&self) -> (f64, f64) {
+        let last = self.loads.len().saturating_sub(1);
+        let mut normal = 0.0;
+        let mut friction = 0.0;
+        for (i, load) in self.loads.iter().enumerate() {
+            if let Some(l) = load {
+                let share = if i == 0 || i == last { 0.5 } else { 1.0 };
+                let n = self.model.normal;
+                normal += share * l.normal_force;
+                friction += share * (l.force - n * l.force.dot(&n)).norm();
+            }
+        }
+        (normal, friction)
+    }
+
+    /// Number of nodes within the floor's activation distance at the last residual.
+    pub fn touching(&self) -> usize {
+        self.loads.iter().filter(|l| l.is_some()).count()
+    }
+
+    /// The first rows of the intervals node `i` bounds: interval i − 1 (if i > 0) and
+    /// interval i (if i < last).
+    fn interval_rows(i: usize, last: usize) -> impl Iterator<Item = usize> {
+        [i.wrapping_sub(1), i]
+            .into_iter()
+            .filter(move |&e| e < last)
+            .map(|e| FIRST_INTERVAL_ROW + NODE_DOF * e)
+    }
+
+    /// Adds the floor loads at the unknowns `x` (SI) of a step `h` (s) with the scheme's
+    /// weight `gamma` (the positions' update, [`NodePrediction::update`]) at the new level to
+    /// the scaled residual `out` of a grid of spacing `ds` (m): −(F_a + F_b)/(2Δs) on the
+    /// linear-momentum rows of every interval [a, b] and −(M_a + M_b)/(2Δs) on its
+    /// angular-momentum rows, body components. Does nothing when no node is in reach.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_to_residual(
+        &mut self,
+        x: &[f64],
+        out: &mut [f64],
+        ds: f64,
+        scales: &Scales,
+        h: f64,
+        gamma: f64,
+    ) {
+        if !self.in_reach {
+            return;
+        }
+        self.pred.update(x, h, gamma);
+        let rate = self.pred.position_rate();
+        let weight = [
+            1.0 / (2.0 * ds * scales.row[2]),
+            1.0 / (2.0 * ds * scales.row[3]),
+        ];
+        let last = self.loads.len() - 1;
+        for (i, node) in x.chunks_exact(NODE_DOF).enumerate() {
+            let l_t = self.pred.frames_t[i];
+            let v = Vector3::new(node[0], node[1], node[2]);
+            let w = Vector3::new(node[3], node[4], node[5]);
+            let load = self.model.node_load(
+                &self.pred.positions[i],
+                &(l_t * v),
+                &(l_t * w),
+                &(l_t * rate),
+                &l_t,
+                &l_t,
+                ds,
+            );
+            self.loads[i] = load;
+            let Some(load) = load else { continue };
+            let moment = l_t.transpose() * load.moment * weight[0];
+            let force = l_t.transpose() * load.force * weight[1];
+            for row in Self::interval_rows(i, last) {
+                for k in 0..3 {
+                    out[row + ANGULAR_MOMENTUM_ROW + k] -= moment[k];
+                    out[row + LINEAR_MOMENTUM_ROW + k] -= force[k];
+                }
+            }
+        }
+    }
+
+    /// Adds the derivatives of the floor loads of the last residual to the scaled Jacobian
+    /// `jac` (entries in the interval blocks of the loaded nodes' v¹ and ω¹ columns).
+    pub fn add_to_jacobian<M: JacobianSink>(&self, jac: &mut M, ds: f64, scales: &Scales) {
+        if !self.in_reach {
+            return;
+        }
+        let last = self.loads.len() - 1;
+        for (i, load) in self.loads.iter().enumerate() {
+            let Some(load) = load else { continue };
+            let l = self.pred.frames_t[i].transpose();
+            for (b, column_scale) in [scales.unknown[0], scales.unknown[1]]
+                .into_iter()
+                .enumerate()
+            {
+                let blocks = [
+                    (
+                        ANGULAR_MOMENTUM_ROW,
+                        l * load.dmoment[b] / (2.0 * ds * scales.row[2]),
+                    ),
+                    (
+                        LINEAR_MOMENTUM_ROW,
+                        l * load.dforce[b] / (2.0 * ds * scales.row[3]),
+                    ),
+                ];
+                for row in Self::interval_rows(i, last) {
+                    for (offset, d) in &blocks {
+                        for r in 0..3 {
+                            for c in 0..3 {
+                                let value = d[(r, c)];
+                                if value != 0.0 {
+                                    jac.add(
+                                        row + offset + r,
+                                        NODE_DOF * i + 3 * b + c,
+                                        -value * column_scale,
+                                    );
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The largest fraction (≤ 1) of the Newton update `dx` (SI) that closes no node's
+    /// gap to the floor, linearized, by more than 80 % of what is left of it: a line search
+    /// started there never steps through the floor (as the self-contact's).
+    pub fn max_step_fraction(&self, dx: &[f64]) -> f64 {
+        if !self.in_reach {
+            return 1.0;
+        }
+        let n = self.model.normal;
+        let mut fraction = 1.0_f64;
+        for (i, r) in self.pred.positions.iter().enumerate() {
+            let gap = self.model.gap(r);
+            if gap <= 0.0 {
+                continue;
+            }
+            let closing = -n.dot(&self.pred.moved(dx, i));
+            if closing > 0.8 * gap {
+                fraction = fraction.min(0.8 * gap / closing);
+            }
+        }
+        fraction
+    }
+}
