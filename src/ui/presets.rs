@@ -61,6 +61,11 @@ pub fn teaching_text(name: &str) -> Option<&'static str> {
              writhe and Tw + Wr stays 4. Untick self-contact and the loop passes through \
              itself. The run stops at d = 0.9: the clamps would meet at d = 1."
         }
+        "dna" => {
+            "300 nm of DNA in water at 300 K, overdamped, with thermal kicks: it never rests. \
+             Turn the bead (twist) past ≈ 0.75 turn and the fluctuating rod buckles into a \
+             loop; the kicks set it off earlier and at random."
+        }
         _ => return None,
     })
 }

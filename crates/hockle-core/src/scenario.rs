@@ -7,8 +7,8 @@
 //! values are refused with a [`SceneError`] that names the key path and the file.
 
 use crate::contact::ContactModel;
-use crate::rod::{Disturbance, Fluid, RodParams};
-use crate::solver::{EndCondition, Ends, Numerics};
+use crate::rod::{Disturbance, DragModel, Fluid, InertiaModel, RodParams, Thermal};
+use crate::solver::{DtMode, EndCondition, Ends, Numerics};
 use nalgebra::Vector3;
 
 /// The loading protocol of the moving clamp.
@@ -113,6 +113,8 @@ pub struct Scene {
     pub numerics: Numerics,
     /// Self-contact (off by default).
     pub contact: ContactSpec,
+    /// Thermal (Langevin) forces (`[thermal]`, docs/numerics.md §14); off at T = 0.
+    pub thermal: Thermal,
 }
 
 impl Default for Scene {
@@ -127,6 +129,7 @@ impl Default for Scene {
             loading: LoadingSpec::default(),
             numerics: Numerics::default(),
             contact: ContactSpec::default(),
+            thermal: Thermal::default(),
         }
     }
 }
@@ -202,6 +205,7 @@ pub const PRESET_NAMES: &[&str] = &[
     "fig8b",
     "fig10",
     "plectoneme",
+    "dna",
 ];
 
 /// The TOML text of preset `name`, if there is one.
@@ -215,6 +219,7 @@ pub fn preset_source(name: &str) -> Option<&'static str> {
         "fig8b" => include_str!("../../../assets/presets/fig8b.toml"),
         "fig10" => include_str!("../../../assets/presets/fig10.toml"),
         "plectoneme" => include_str!("../../../assets/presets/plectoneme.toml"),
+        "dna" => include_str!("../../../assets/presets/dna.toml"),
         _ => return None,
     })
 }
@@ -451,6 +456,56 @@ fn validate_fluid(f: &Fluid) -> Result<(), InvalidField> {
 /// Checks the end conditions: a moving end that is free needs `loading.duration` (the run
 /// has no clamp travel to end it), and a rod free at both ends is refused with twist or
 /// shortening targets that nothing could impose.
+/// The overdamped rod and the thermal forces need the Stokes drag (nothing else balances
+/// the elastic forces, and fluctuation–dissipation needs a linear drag), and a thermal run
+/// takes fixed steps of the midpoint rule, ρ∞ = 1 (docs/numerics.md §14.4).
+fn validate_thermal(scene: &Scene) -> Result<(), InvalidField> {
+    let stokes = scene
+        .fluid
+        .as_ref()
+        .is_some_and(|f| f.model == DragModel::Stokes);
+    if scene.rod.inertia_model == InertiaModel::None && !stokes {
+        return Err(bad(
+            "rod.inertia_model",
+            "\"none\" (an overdamped rod) needs Stokes drag to balance the elastic forces: \
+             set [fluid] enabled = true, model = \"stokes\""
+                .into(),
+        ));
+    }
+    let t = &scene.thermal;
+    if !(t.temperature_k.is_finite() && t.temperature_k >= 0.0) {
+        return Err(bad(
+            "thermal.temperature",
+            format!(
+                "{} must be a non-negative temperature in K",
+                t.temperature_k
+            ),
+        ));
+    }
+    if !t.is_on() {
+        return Ok(());
+    }
+    if !stokes {
+        return Err(bad(
+            "thermal.temperature",
+            "thermal forces need the Stokes drag they balance (fluctuation–dissipation): \
+             set [fluid] enabled = true, model = \"stokes\""
+                .into(),
+        ));
+    }
+    if scene.numerics.dt_mode != DtMode::Fixed {
+        return Err(bad(
+            "numerics.dt_mode",
+            format!(
+                "\"{}\": a thermal scene takes fixed steps (an error estimate cannot judge \
+                 white noise); use \"fixed\", the default with [thermal]",
+                scene.numerics.dt_mode.name()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 fn validate_ends(ends: &Ends, loading: &LoadingSpec) -> Result<(), InvalidField> {
     if ends.moving == EndCondition::Free && loading.duration_s.is_none() {
         return Err(bad(
@@ -522,7 +577,8 @@ impl Scene {
         self.loading.validate()?;
         self.contact.validate(&self.rod)?;
         validate_ends(&self.ends, &self.loading)?;
-        validate_numerics(&self.numerics)
+        validate_numerics(&self.numerics)?;
+        validate_thermal(self)
     }
 
     /// The scene as TOML text (every key written, in the layout of the presets), e.g. for

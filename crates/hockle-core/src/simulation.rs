@@ -111,6 +111,7 @@ struct StepStart {
     d_target: f64,
     queue_len: usize,
     rng: ChaCha8Rng,
+    thermal_rng: ChaCha8Rng,
     base: (Matrix3<f64>, Vector3<f64>),
 }
 
@@ -144,6 +145,9 @@ pub struct Simulation {
     tangent_derivs_new: Vec<Vector3<f64>>,
     flow: Vec<Vector3<f64>>,
     rng: ChaCha8Rng,
+    /// The thermal forces' random stream (`thermal.seed`), drawn once per (sub)step in step
+    /// order: independent of threads and timing (docs/numerics.md §14.4).
+    thermal_rng: ChaCha8Rng,
     steps: u64,
     last_iters: u32,
     rest_velocity: f64,
@@ -197,6 +201,14 @@ pub const PROJECTION_TOL: f64 = 1e-12;
 /// Time in which the moving clamp reaches its set speed from rest (s). A smooth start keeps
 /// the lateral velocity that an inextensible, nearly straight rod needs bounded.
 pub const CLAMP_RAMP_S: f64 = 1.0;
+
+/// The thermal forces' generator for `seed`: ChaCha8 on a stream of its own, so that the
+/// same seed as the disturbance's gives independent numbers.
+fn thermal_stream(seed: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(1);
+    rng
+}
 
 fn move_toward(x: f64, target: f64, max_step: f64) -> f64 {
     if (target - x).abs() <= max_step {
@@ -301,6 +313,7 @@ impl Simulation {
         solver.set_gravity(&scene.gravity, rod.diameter_m);
         solver.set_frames(&centerline);
         solver.set_contact(scene.contact.model(rod));
+        solver.set_thermal(scene.thermal.energy_j());
         let spec = &scene.loading;
         let loading = Loading {
             d_target: spec.d_end,
@@ -319,7 +332,14 @@ impl Simulation {
             bending_stiffness: rod.reference_bending_stiffness(),
         };
         let m = rod.mass_per_length.at(0.5 * rod.length_m);
-        let bending_time = rod.length_m.powi(2) * (m / norm.bending_stiffness).sqrt();
+        let bending_time = match (rod.inertia_model, &scene.fluid) {
+            // Overdamped, the rod's time is the viscous ξ_n L⁴/A (docs/numerics.md §14.3).
+            (crate::rod::InertiaModel::None, Some(fluid)) => {
+                fluid.stokes_drag(rod.length_m, rod.diameter_m).normal * rod.length_m.powi(4)
+                    / norm.bending_stiffness
+            }
+            _ => rod.length_m.powi(2) * (m / norm.bending_stiffness).sqrt(),
+        };
         let mut sim = Simulation {
             scene: scene.clone(),
             solver,
@@ -344,6 +364,7 @@ impl Simulation {
             tangent_derivs_new: vec![Vector3::zeros(); nodes],
             flow: vec![Vector3::zeros(); nodes],
             rng: ChaCha8Rng::seed_from_u64(scene.disturbance.seed),
+            thermal_rng: thermal_stream(scene.thermal.seed),
             steps: 0,
             last_iters: 0,
             rest_velocity: 1e-5 * rod.length_m / bending_time,
@@ -368,6 +389,7 @@ impl Simulation {
                 d_target: spec.d_end,
                 queue_len: 0,
                 rng: ChaCha8Rng::seed_from_u64(scene.disturbance.seed),
+                thermal_rng: thermal_stream(scene.thermal.seed),
                 base: (Matrix3::identity(), Vector3::zeros()),
             },
             base: (Matrix3::identity(), Vector3::zeros()),
@@ -515,7 +537,7 @@ impl Simulation {
             Vector3::new(0.0, 0.0, 2.0 * PI * (r1 - self.rotation_turns) / h);
         // Closure correction toward the clamp pose at the current level.
         // Adaptive steps project the far end onto the clamp instead.
-        let gain = if self.adaptive_substeps {
+        let gain = if self.adaptive_substeps || self.solver.thermal() {
             0.0
         } else {
             self.scene.numerics.closure_gain
@@ -657,6 +679,7 @@ impl Simulation {
         let dt = self.scene.numerics.dt_s;
         let max_halvings = self.scene.numerics.max_halvings;
         let hybrid = self.scene.numerics.dt_mode == DtMode::Hybrid;
+        let thermal = self.solver.thermal();
         let mut remaining = dt;
         // Hybrid steps start from the substep the last step could take (doubled), so that a
         // run of hard steps does not fail its way down the halvings every time.
@@ -673,6 +696,8 @@ impl Simulation {
             h = h.min(remaining);
             let (d1, speed1, r1, motion) = self.plan_clamp(h);
             self.draw_flow(h);
+            // Fresh thermal forces for every (sub)step, of variance ∝ 1/h.
+            self.solver.draw_thermal(&mut self.thermal_rng, h);
             self.solver.save_level();
             self.solver.set_frames(&self.centerline);
             self.solver.begin_contact_step(&self.centerline, h);
@@ -687,6 +712,18 @@ impl Simulation {
                 if let Err(cause) = self.check_contact() {
                     self.solver.restore_level();
                     return Err(cause);
+                }
+                if thermal {
+                    // Thermal steps are projected onto the clamps like adaptive ones: the
+                    // grid-scale kinks that the noise flips every step make the velocity-level
+                    // closure drift by O(1) in a few steps (docs/numerics.md §14.4).
+                    return match self.project_closure(d1, r1) {
+                        Ok(()) => Ok(it),
+                        Err(closure) => {
+                            self.solver.restore_level();
+                            Err(FailureCause::ProjectionFailed { closure })
+                        }
+                    };
                 }
                 let before = self.closure_error();
                 let after = self.closure_of(&self.trial_centerline, d1, r1);
@@ -807,6 +844,7 @@ impl Simulation {
         s.d_target = self.loading.d_target;
         s.queue_len = self.loading.queue.len();
         s.rng = self.rng.clone();
+        s.thermal_rng = self.thermal_rng.clone();
         s.base = self.base;
     }
 
@@ -832,6 +870,7 @@ impl Simulation {
         }
         self.loading.d_target = s.d_target;
         self.rng = s.rng.clone();
+        self.thermal_rng = s.thermal_rng.clone();
         self.base = s.base;
     }
 

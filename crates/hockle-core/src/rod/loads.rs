@@ -229,3 +229,38 @@ impl Default for Disturbance {
         }
     }
 }
+
+/// The Boltzmann constant k_B (J/K, exact in the 2019 SI).
+pub const BOLTZMANN: f64 = 1.380649e-23;
+
+/// Thermal (Langevin) forces and moments at a temperature (`[thermal]`, Appendix 1 A.2;
+/// docs/numerics.md §14): white noise whose strength the Stokes drag sets by
+/// fluctuation–dissipation. A zero temperature is no thermal forcing at all.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Thermal {
+    /// Temperature T (K); 0: off.
+    pub temperature_k: f64,
+    /// Seed of the noise's random stream (reproducible runs).
+    pub seed: u64,
+}
+
+impl Default for Thermal {
+    fn default() -> Self {
+        Thermal {
+            temperature_k: 0.0,
+            seed: 1,
+        }
+    }
+}
+
+impl Thermal {
+    /// Whether thermal forces act (T > 0).
+    pub fn is_on(&self) -> bool {
+        self.temperature_k > 0.0
+    }
+
+    /// k_B T (J).
+    pub fn energy_j(&self) -> f64 {
+        BOLTZMANN * self.temperature_k
+    }
+}

@@ -9,7 +9,7 @@ pub mod profile;
 pub mod state;
 
 pub use constitutive::Constitutive;
-pub use loads::{Disturbance, DisturbanceKind, DragModel, Fluid, StokesDrag};
-pub use params::{RodError, RodParams};
+pub use loads::{BOLTZMANN, Disturbance, DisturbanceKind, DragModel, Fluid, StokesDrag, Thermal};
+pub use params::{InertiaModel, RodError, RodParams};
 pub use profile::Profile;
 pub use state::{NodeState, RodState};

@@ -49,6 +49,42 @@ pub struct RodParams {
     pub intrinsic_curvature: [Profile; 3],
     /// Tension–torsion coupling factor k_c (dimensionless, eq. 20); k_c > 0 left-handed.
     pub coupling: f64,
+    /// Whether the rod has inertia (`rod.inertia_model`): `Full` (mass, rotary inertia and
+    /// added mass in the momentum rows) or `None`, the overdamped rod of DNA whose elastic
+    /// forces the Stokes drag balances (docs/numerics.md §14).
+    pub inertia_model: InertiaModel,
+}
+
+/// The inertia the momentum rows carry (`rod.inertia_model`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum InertiaModel {
+    /// Mass, rotary inertia and added mass (eq. 6–7 as written).
+    #[default]
+    Full,
+    /// No inertia: the overdamped rod (Appendix 1 A.2: DNA's inertial times are ~10⁴ times
+    /// shorter than its viscous ones). Needs Stokes drag.
+    None,
+}
+
+impl InertiaModel {
+    /// The name used in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            InertiaModel::Full => "full",
+            InertiaModel::None => "none",
+        }
+    }
+}
+
+impl std::str::FromStr for InertiaModel {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "full" => Ok(InertiaModel::Full),
+            "none" => Ok(InertiaModel::None),
+            other => Err(format!("'{other}' is not one of full, none")),
+        }
+    }
 }
 
 impl Default for RodParams {
@@ -70,6 +106,7 @@ impl Default for RodParams {
             ],
             intrinsic_curvature: [0.0.into(), 0.0.into(), 0.0.into()],
             coupling: 0.0,
+            inertia_model: InertiaModel::Full,
         }
     }
 }

@@ -18,6 +18,7 @@ const TOP_KEYS: &[&str] = &[
     "loading",
     "numerics",
     "contact",
+    "thermal",
 ];
 
 #[derive(Debug, Default, Deserialize)]
@@ -35,6 +36,7 @@ struct RodSection {
     inertia: Option<[Profile; 3]>,
     intrinsic_curvature: Option<[Profile; 3]>,
     coupling: Option<f64>,
+    inertia_model: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -67,6 +69,13 @@ struct ContactSection {
     self_contact: Option<bool>,
     diameter: Option<f64>,
     stiffness: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ThermalSection {
+    temperature: Option<f64>,
+    seed: Option<i64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -209,6 +218,7 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
     let loading: LoadingSection = section(origin, &table, "loading")?;
     let numerics: NumericsSection = section(origin, &table, "numerics")?;
     let contact: ContactSection = section(origin, &table, "contact")?;
+    let thermal: ThermalSection = section(origin, &table, "thermal")?;
     if let Some(on) = contact.self_contact {
         scene.contact.self_contact = on;
     }
@@ -236,6 +246,28 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
     }
     apply_disturbance(origin, disturbance, &mut scene.disturbance)?;
     apply_loading(loading, &mut scene.loading);
+    if let Some(t) = thermal.temperature {
+        scene.thermal.temperature_k = t;
+    }
+    if let Some(seed) = thermal.seed {
+        scene.thermal.seed = u64::try_from(seed).map_err(|_| {
+            invalid(
+                origin,
+                "thermal.seed",
+                format!("{seed} must be a non-negative integer"),
+            )
+        })?;
+    }
+    if scene.thermal.is_on() {
+        // A thermal scene's step: fixed steps of the midpoint rule (docs/numerics.md §14.4),
+        // unless the file says otherwise (which validation then refuses, naming the key).
+        if numerics.dt_mode.is_none() {
+            scene.numerics.dt_mode = crate::solver::DtMode::Fixed;
+        }
+        if numerics.rho_inf.is_none() {
+            scene.numerics.rho_inf = 1.0;
+        }
+    }
     apply_numerics(origin, numerics, &mut scene.numerics)?;
     Ok(scene)
 }
@@ -316,6 +348,11 @@ fn apply_rod(origin: &str, r: RodSection, rod: &mut RodParams) -> Result<(), Sce
     }
     if let Some(kc) = r.coupling {
         rod.coupling = kc;
+    }
+    if let Some(v) = r.inertia_model {
+        rod.inertia_model = v
+            .parse()
+            .map_err(|reason| invalid(origin, "rod.inertia_model", reason))?;
     }
     Ok(())
 }
@@ -557,6 +594,7 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
         Value::Array(r.intrinsic_curvature.iter().map(profile_value).collect()),
     );
     rod.insert("coupling".into(), r.coupling.into());
+    rod.insert("inertia_model".into(), r.inertia_model.name().into());
 
     let mut fluid = Table::new();
     fluid.insert("enabled".into(), scene.fluid.is_some().into());
@@ -652,6 +690,16 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
         contact.insert("stiffness".into(), k.into());
     }
 
+    let mut thermal = Table::new();
+    thermal.insert("temperature".into(), scene.thermal.temperature_k.into());
+    thermal.insert(
+        "seed".into(),
+        Value::Integer(
+            i64::try_from(scene.thermal.seed)
+                .map_err(|_| too_big("thermal.seed", scene.thermal.seed))?,
+        ),
+    );
+
     let mut top = Table::new();
     top.insert("name".into(), scene.name.clone().into());
     top.insert("rod".into(), rod.into());
@@ -662,6 +710,7 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     top.insert("loading".into(), loading.into());
     top.insert("numerics".into(), numerics.into());
     top.insert("contact".into(), contact.into());
+    top.insert("thermal".into(), thermal.into());
     toml::to_string(&top).map_err(|e| SceneError::Invalid {
         origin: format!("scene '{}'", scene.name),
         key: "scene".into(),

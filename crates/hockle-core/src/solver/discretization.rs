@@ -74,7 +74,13 @@ impl Scales {
     /// Scales from the rod length `l` (m), bending stiffness `a` (N m²) and mass per length
     /// `m` (kg/m): the bending time T = L²√(m/A).
     pub fn new(l: f64, a: f64, m: f64) -> Self {
-        let t = l * l * (m / a).sqrt();
+        Self::with_time(l, a, l * l * (m / a).sqrt())
+    }
+
+    /// Scales from the rod length `l` (m), bending stiffness `a` (N m²) and a characteristic
+    /// time `t` (s): the bending time of [`Scales::new`], or for an overdamped rod
+    /// (`rod.inertia_model = "none"`) the viscous time ξ_n L⁴/A (docs/numerics.md §14).
+    pub fn with_time(l: f64, a: f64, t: f64) -> Self {
         let v = l / t;
         let w = 1.0 / t;
         let k = 1.0 / l;
@@ -83,6 +89,17 @@ impl Scales {
             unknown: [v, w, k, f],
             row: [v / l, k / t, a / (l * l), a / (l * l * l)],
         }
+    }
+
+    /// The same with the velocity and angular-velocity scales raised to at least `v` (m/s)
+    /// and `w` (rad/s): the size of their response to the thermal forces over a step, which
+    /// grows as 1/√Δt and would otherwise exceed Newton's largest update in scaled units
+    /// (docs/numerics.md §14.4).
+    pub fn with_velocities(mut self, v: f64, w: f64) -> Self {
+        self.unknown[0] = self.unknown[0].max(v);
+        self.unknown[1] = self.unknown[1].max(w);
+        self.row[0] = self.unknown[0] * self.unknown[2];
+        self
     }
 
     /// Scales of the twelve unknowns of a node, in order.
@@ -107,6 +124,16 @@ pub struct StepLoads {
     pub added_mass: f64,
     /// Stokes drag and rotational drag coefficients (eq. 26–27); `None`: no Stokes drag.
     pub stokes: Option<StokesDrag>,
+    /// Thermal (Langevin) force per length on each interval, body components, held over the
+    /// step (N/m, Appendix 1 A.2; docs/numerics.md §14); empty: no thermal forces.
+    pub thermal_force: Vec<Vector3<f64>>,
+    /// Thermal moment per length on each interval, body components (N); empty with
+    /// `thermal_force`.
+    pub thermal_moment: Vec<Vector3<f64>>,
+    /// No inertia (`rod.inertia_model = "none"`): mass, rotary inertia and added mass are
+    /// left out of the momentum rows, and v, ω are solved at the α level where those rows
+    /// use them (docs/numerics.md §14.3).
+    pub overdamped: bool,
 }
 
 /// The body-frame vector exp(−θ̃) b and its derivative with respect to θ,
@@ -207,6 +234,17 @@ impl StepProblem<'_> {
         NODE_DOF * self.nodes()
     }
 
+    /// ∂(v^α, ω^α)/∂(v¹, ω¹) (–): α_f, or 1 for an overdamped rod, whose velocity unknowns
+    /// are the α-level values.
+    #[inline]
+    fn velocity_weight(&self) -> f64 {
+        if self.loads.overdamped {
+            1.0
+        } else {
+            self.alpha.alpha_f
+        }
+    }
+
     /// The levels of node `j` at unknowns `x`, written into `out` (no copy of the struct).
     fn levels(&self, j: usize, x: &[f64], rates: &RateCoefficients, out: &mut NodeLevels) {
         let xs = &x[NODE_DOF * j..NODE_DOF * (j + 1)];
@@ -219,6 +257,10 @@ impl StepProblem<'_> {
             ya[c] = y0[c] + ga.alpha_f * (xs[c] - y0[c]);
             let rate1 = rates.rate(xs[c], y0[c], yd0[c]);
             yd[c] = yd0[c] + ga.alpha_m * (rate1 - yd0[c]);
+        }
+        if self.loads.overdamped {
+            // v and ω carry no rate: the unknowns are their α-level values.
+            ya[0..6].copy_from_slice(&xs[0..6]);
         }
         out.v1 = v3(&xs[0..3]);
         out.w1 = v3(&xs[3..6]);
@@ -237,7 +279,7 @@ impl StepProblem<'_> {
             let theta = (v3(&y0[3..6]) + out.wa) * lead;
             let (g, dg) = rotated_and_derivative(&theta, b);
             out.g = g;
-            out.dg = dg * (lead * ga.alpha_f);
+            out.dg = dg * (lead * self.velocity_weight());
         }
     }
 
@@ -268,9 +310,19 @@ impl StepProblem<'_> {
         let kdb = (na.kd + nb.kd) * 0.5;
         let (qa, qb) = (na.q, nb.q);
         let qbar = (qa + qb) * 0.5;
-        let ibar = (c.inertia[a] + c.inertia[b]) * 0.5;
-        let mbar = 0.5 * (c.mass[a] + c.mass[b]);
+        let overdamped = self.loads.overdamped;
+        let (ibar, mbar) = if overdamped {
+            (Vector3::zeros(), 0.0)
+        } else {
+            (
+                (c.inertia[a] + c.inertia[b]) * 0.5,
+                0.5 * (c.mass[a] + c.mass[b]),
+            )
+        };
         let iw = ibar.component_mul(&wb);
+        // Overdamped, the velocities are α-level values and inextensibility pairs them with
+        // the α-level curvature.
+        let kb1 = if overdamped { kb } else { kb1 };
 
         let r1 = (nb.v1 - na.v1) * inv + kb1.cross(&vb1) - wb1.cross(&e3);
         let r2 = kdb - (nb.wa - na.wa) * inv - kb.cross(&wb);
@@ -296,7 +348,7 @@ impl StepProblem<'_> {
             r3 += rot_drag * wb;
         }
         let normal = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 0.0));
-        let ma = loads.added_mass;
+        let ma = if overdamped { 0.0 } else { loads.added_mass };
         if ma > 0.0 {
             // Eq. 24 on the normal acceleration of the centerline.
             r4 += normal * (vdb + wb.cross(&vb)) * ma;
@@ -305,9 +357,18 @@ impl StepProblem<'_> {
         if gravity {
             r4 -= (na.g + nb.g) * 0.5;
         }
+        if let (Some(force), Some(moment)) =
+            (loads.thermal_force.get(e), loads.thermal_moment.get(e))
+        {
+            // Langevin force and moment, known over the step (no Jacobian).
+            r4 -= force;
+            r3 -= moment;
+        }
 
         if let Some((ja, jb)) = jac {
             let af = self.alpha.alpha_f;
+            // ∂(v^α, ω^α)/∂(v¹, ω¹): α_f, or 1 where the unknowns are the α-level values.
+            let vf = self.velocity_weight();
             let cm = self.alpha.rate_weight(self.h);
             let id = Matrix3::identity();
             let put = |j: &mut [[f64; 12]; 12], rb: usize, cb: usize, m: &Matrix3<f64>| {
@@ -324,7 +385,11 @@ impl StepProblem<'_> {
             let s_kb1 = skew(&kb1) * 0.5;
             put(ja, 0, 0, &(-id * inv + s_kb1));
             put(jb, 0, 0, &(id * inv + s_kb1));
-            let s_vb1 = -skew(&vb1) * 0.5;
+            let s_vb1 = if overdamped {
+                -skew(&vb1) * (0.5 * af)
+            } else {
+                -skew(&vb1) * 0.5
+            };
             put(ja, 0, 2, &s_vb1);
             put(jb, 0, 2, &s_vb1);
             let s_e3 = skew(&e3) * 0.5;
@@ -335,13 +400,13 @@ impl StepProblem<'_> {
             let dk = id * (0.5 * cm) + skew(&wb) * (0.5 * af);
             put(ja, 1, 2, &dk);
             put(jb, 1, 2, &dk);
-            put(ja, 1, 1, &((id * inv - s_kb * 0.5) * af));
-            put(jb, 1, 1, &((-id * inv - s_kb * 0.5) * af));
+            put(ja, 1, 1, &((id * inv - s_kb * 0.5) * vf));
+            put(jb, 1, 1, &((-id * inv - s_kb * 0.5) * vf));
             // Row block 2: angular momentum.
             let di = Matrix3::from_diagonal(&ibar);
             let mut dw = di * (0.5 * cm) + (skew(&wb) * di - skew(&iw)) * (0.5 * af);
             if loads.stokes.is_some() {
-                dw += rot_drag * (0.5 * af);
+                dw += rot_drag * (0.5 * vf);
             }
             put(ja, 2, 1, &dw);
             put(jb, 2, 1, &dw);
@@ -358,7 +423,11 @@ impl StepProblem<'_> {
             put(ja, 2, 3, &(ga * inv - s_kb * ga * 0.5 - s_e3f));
             put(jb, 2, 3, &(-gb * inv - s_kb * gb * 0.5 - s_e3f));
             // Row block 3: linear momentum.
-            let mut dv = id * (0.5 * mbar * cm) + (skew(&wb) * mbar + drag_jac) * (0.5 * af);
+            let mut dv = if overdamped {
+                drag_jac * (0.5 * vf)
+            } else {
+                id * (0.5 * mbar * cm) + (skew(&wb) * mbar + drag_jac) * (0.5 * af)
+            };
             let mut dwl = -skew(&vb) * (0.5 * af * mbar);
             if ma > 0.0 {
                 dv += normal * (id * (0.5 * cm) + skew(&wb) * (0.5 * af)) * ma;
@@ -407,8 +476,14 @@ impl StepProblem<'_> {
             let (a, b) = (iv, iv + 1);
             let ea = &e[NODE_DOF * a..NODE_DOF * (a + 1)];
             let eb = &e[NODE_DOF * b..NODE_DOF * (b + 1)];
-            let ibar = (c.inertia[a] + c.inertia[b]) * 0.5;
-            let mbar = 0.5 * (c.mass[a] + c.mass[b]);
+            let (ibar, mbar) = if self.loads.overdamped {
+                (Vector3::zeros(), 0.0)
+            } else {
+                (
+                    (c.inertia[a] + c.inertia[b]) * 0.5,
+                    0.5 * (c.mass[a] + c.mass[b]),
+                )
+            };
             let row = 6 + NODE_DOF * iv;
             for k in 0..3 {
                 let v = 0.5 * (ea[k] + eb[k]);
@@ -418,7 +493,7 @@ impl StepProblem<'_> {
                 out[row + 3 + k] = cm * kap * inv_row[1];
                 out[row + 6 + k] = cm * ibar[k] * w * inv_row[2];
                 out[row + 9 + k] = cm * mbar * v * inv_row[3];
-                if k < 2 && self.loads.added_mass > 0.0 {
+                if k < 2 && self.loads.added_mass > 0.0 && !self.loads.overdamped {
                     out[row + 9 + k] += cm * self.loads.added_mass * v * inv_row[3];
                 }
             }

@@ -11,7 +11,9 @@ use super::generalized_alpha::GeneralizedAlpha;
 use super::numerics::{LinearSolver, Numerics};
 use crate::contact::ContactModel;
 use crate::geometry::{Centerline, exp_so3};
-use crate::rod::{Constitutive, DragModel, Fluid, NodeState, RodParams, RodState};
+use crate::rod::{
+    Constitutive, DragModel, Fluid, InertiaModel, NodeState, RodParams, RodState, StokesDrag,
+};
 use nalgebra::Vector3;
 use std::cell::RefCell;
 
@@ -101,6 +103,8 @@ pub struct RodSolver {
     numerics: Numerics,
     alpha: GeneralizedAlpha,
     scales: Scales,
+    /// The scales without thermal forces (rod length, stiffness and inertial or viscous time).
+    base_scales: Scales,
     /// The current time level with its history.
     level: Level,
     /// A saved level to return to when a converged step is rejected by the caller.
@@ -125,6 +129,10 @@ pub struct RodSolver {
     flow_body: Vec<Vector3<f64>>,
     /// Self-contact of the steps (docs/numerics.md §13); `None`: off.
     contact: Option<RefCell<ContactStep>>,
+    /// Standard deviations of the thermal force and moment per length on an interval over a
+    /// step of 1 s, body components, √(2 k_B T ξ/Δs) (N s^½/m, N s^½; docs/numerics.md
+    /// §14.2); `None`: no thermal forces.
+    thermal_strength: Option<(Vector3<f64>, Vector3<f64>)>,
     work: NewtonWork,
 }
 
@@ -479,6 +487,27 @@ fn full_newton(
     }
 }
 
+/// Standard deviations over a step of 1 s of the thermal force and moment per length on an
+/// interval of length `ds` (m) at `kt` = k_B T (J): √(2 k_B T ξ/Δs) for each drag
+/// coefficient ξ of `drag` (docs/numerics.md §14.2).
+pub fn thermal_strength(drag: &StokesDrag, kt: f64, ds: f64) -> (Vector3<f64>, Vector3<f64>) {
+    let sd = |xi: f64| (2.0 * kt * xi / ds).sqrt();
+    (
+        Vector3::new(sd(drag.normal), sd(drag.normal), sd(drag.tangential)),
+        Vector3::new(sd(drag.bending), sd(drag.bending), sd(drag.torsional)),
+    )
+}
+
+/// Two independent standard normal deviates from two uniform ones (Box–Muller).
+fn normal_pair<R: rand::Rng + ?Sized>(rng: &mut R) -> (f64, f64) {
+    // 1 − u ∈ (0, 1]: the logarithm stays finite.
+    let u1 = 1.0 - rand::RngExt::random::<f64>(rng);
+    let u2: f64 = rand::RngExt::random(rng);
+    let r = (-2.0 * u1.ln()).sqrt();
+    let phase = 2.0 * std::f64::consts::PI * u2;
+    (r * phase.cos(), r * phase.sin())
+}
+
 /// Newton iterations allowed to the relaxation of a start to equilibrium.
 const RELAXATION_ITERATIONS: u32 = 200;
 
@@ -555,21 +584,29 @@ impl RodSolver {
         let constitutive = Constitutive::new(rod);
         let nodes = rod.intervals + 1;
         let n = NODE_DOF * nodes;
-        let scales = Scales::new(
-            rod.length_m,
-            rod.reference_bending_stiffness(),
-            rod.mass_per_length.at(0.5 * rod.length_m),
-        );
+        let stokes = fluid
+            .as_ref()
+            .filter(|f| f.model == DragModel::Stokes)
+            .map(|f| f.stokes_drag(rod.length_m, rod.diameter_m));
+        let overdamped = rod.inertia_model == InertiaModel::None;
+        let a = rod.reference_bending_stiffness();
+        let scales = match (overdamped, &stokes) {
+            // The viscous time ξ_n L⁴/A (docs/numerics.md §14.3).
+            (true, Some(d)) => {
+                Scales::with_time(rod.length_m, a, d.normal * rod.length_m.powi(4) / a)
+            }
+            _ => Scales::new(rod.length_m, a, rod.mass_per_length.at(0.5 * rod.length_m)),
+        };
         let level = Level::at_rest(state);
         let loads = StepLoads {
             weight_body: Vec::new(),
             added_mass: fluid
                 .as_ref()
                 .map_or(0.0, |f| f.added_mass_per_length(rod.diameter_m)),
-            stokes: fluid
-                .as_ref()
-                .filter(|f| f.model == DragModel::Stokes)
-                .map(|f| f.stokes_drag(rod.length_m, rod.diameter_m)),
+            stokes,
+            thermal_force: Vec::new(),
+            thermal_moment: Vec::new(),
+            overdamped,
         };
         RodSolver {
             loads,
@@ -583,6 +620,7 @@ impl RodSolver {
             numerics: numerics.clone(),
             alpha: GeneralizedAlpha::new(numerics.rho_inf),
             scales,
+            base_scales: scales,
             backup: level.clone(),
             step_start: level.clone(),
             level,
@@ -591,6 +629,7 @@ impl RodSolver {
             y0: vec![[0.0; 9]; nodes],
             flow_body: vec![Vector3::zeros(); nodes - 1],
             contact: None,
+            thermal_strength: None,
             work: NewtonWork {
                 x: vec![0.0; n],
                 x_trial: vec![0.0; n],
@@ -713,6 +752,64 @@ impl RodSolver {
     pub fn set_contact(&mut self, model: Option<ContactModel>) {
         let nodes = self.level.state.nodes.len();
         self.contact = model.map(|m| RefCell::new(ContactStep::new(m, nodes)));
+    }
+
+    /// Turns thermal (Langevin) forces on at `kt` = k_B T (J), or off with 0: each step's
+    /// force and moment per length on each interval are then drawn by
+    /// [`RodSolver::draw_thermal`]. Needs the Stokes drag (their strength is set by it,
+    /// docs/numerics.md §14.2); without it nothing is turned on.
+    pub fn set_thermal(&mut self, kt: f64) {
+        let intervals = self.level.state.nodes.len() - 1;
+        match (&self.loads.stokes, kt > 0.0) {
+            (Some(d), true) => {
+                let (force_sd, moment_sd) = thermal_strength(d, kt, self.ds);
+                self.thermal_strength = Some((force_sd, moment_sd));
+                // The velocities' response to the noise over a step Δt: σ/(ξ √Δt).
+                let per_step = 1.0 / self.numerics.dt_s.sqrt();
+                self.scales = self.base_scales.with_velocities(
+                    force_sd.x / d.normal * per_step,
+                    moment_sd.x / d.bending * per_step,
+                );
+                self.loads.thermal_force = vec![Vector3::zeros(); intervals];
+                self.loads.thermal_moment = vec![Vector3::zeros(); intervals];
+            }
+            _ => {
+                self.scales = self.base_scales;
+                self.thermal_strength = None;
+                self.loads.thermal_force = Vec::new();
+                self.loads.thermal_moment = Vec::new();
+            }
+        }
+    }
+
+    /// Whether thermal forces act.
+    pub fn thermal(&self) -> bool {
+        self.thermal_strength.is_some()
+    }
+
+    /// Draws the thermal force and moment of the next step of length `h` (s) on every
+    /// interval: body components, each an independent normal deviate with variance
+    /// 2 k_B T ξ/(Δs h), ξ the drag coefficient of that component (the mean of white noise
+    /// of power 4 k_B T ξ over the interval and the step; docs/numerics.md §14.2). Six
+    /// normal deviates per interval from `rng`, in interval order. Nothing without thermal
+    /// forces.
+    pub fn draw_thermal<R: rand::Rng + ?Sized>(&mut self, rng: &mut R, h: f64) {
+        let Some((force_sd, moment_sd)) = self.thermal_strength else {
+            return;
+        };
+        let per_step = 1.0 / h.sqrt();
+        for (f, m) in self
+            .loads
+            .thermal_force
+            .iter_mut()
+            .zip(self.loads.thermal_moment.iter_mut())
+        {
+            let (a, b) = normal_pair(rng);
+            let (c, d) = normal_pair(rng);
+            let (e, g) = normal_pair(rng);
+            *f = Vector3::new(a, b, c).component_mul(&force_sd) * per_step;
+            *m = Vector3::new(d, e, g).component_mul(&moment_sd) * per_step;
+        }
     }
 
     /// The self-contact of the last step, if on.
@@ -924,11 +1021,14 @@ impl RodSolver {
             (Some(t1), Some(t0)) if quadratic => h * (h + (t1 - t0)),
             _ => 0.0,
         };
+        // Under white noise the rates carry no information about the next step: a thermal
+        // step starts from the old level (docs/numerics.md §14.4).
+        let rate_h = if self.thermal() { 0.0 } else { h };
         for j in 0..self.level.state.nodes.len() {
             let x = &mut x_all[NODE_DOF * j..NODE_DOF * (j + 1)];
             for (c, xc) in x[0..9].iter_mut().enumerate() {
-                *xc = self.y0[j][c] + h * self.level.rates[j][c];
-                if quadratic {
+                *xc = self.y0[j][c] + rate_h * self.level.rates[j][c];
+                if quadratic && rate_h > 0.0 {
                     *xc += gamma_h2 * self.level.accel[j][c];
                 }
             }
@@ -1037,7 +1137,12 @@ impl RodSolver {
         for j in 0..self.level.state.nodes.len() {
             let x = &x_new[NODE_DOF * j..NODE_DOF * (j + 1)];
             for (c, rate) in self.level.rates[j].iter_mut().enumerate() {
-                let new = ga.rate(x[c], self.y0[j][c], *rate, h);
+                // Overdamped, v and ω carry no rate (their unknowns are α-level values).
+                let new = if c < 6 && self.loads.overdamped {
+                    0.0
+                } else {
+                    ga.rate(x[c], self.y0[j][c], *rate, h)
+                };
                 self.level.accel[j][c] = (new - *rate) / h;
                 *rate = new;
             }

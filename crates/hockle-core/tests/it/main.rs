@@ -11,4 +11,5 @@ mod quasi_static;
 mod scene_toml;
 mod solver_jacobian;
 mod stress;
+mod thermal;
 mod user_scenes;

@@ -3,7 +3,7 @@
 //! added mass, Stokes drag and every end condition, docs/numerics.md §12).
 
 use hockle_core::geometry::Centerline;
-use hockle_core::rod::{DragModel, Fluid, Profile, RodParams, RodState};
+use hockle_core::rod::{DragModel, Fluid, InertiaModel, Profile, RodParams, RodState};
 use hockle_core::solver::{ClampMotion, EndCondition, Ends, Numerics, RodSolver};
 use nalgebra::{Matrix3, Vector3};
 
@@ -25,7 +25,13 @@ fn analytic_jacobian_matches_finite_differences() {
         angular_velocity: Vector3::new(0.0, 0.0, 0.3),
         axial_free: true,
     };
-    check_jacobian(Some(fluid), Vector3::zeros(), Ends::default(), clamp);
+    check_jacobian(
+        Some(fluid),
+        Vector3::zeros(),
+        Ends::default(),
+        clamp,
+        InertiaModel::Full,
+    );
 }
 
 /// Gravity with buoyancy, added mass and both drag laws, with each end condition at each
@@ -62,14 +68,56 @@ fn jacobian_with_loads_and_end_conditions_matches_finite_differences() {
         (None, Clamp, Clamp),
     ];
     for (fluid, fixed, moving) in cases {
-        check_jacobian(fluid, g, Ends { fixed, moving }, clamp);
+        check_jacobian(fluid, g, Ends { fixed, moving }, clamp, InertiaModel::Full);
     }
 }
 
-fn check_jacobian(fluid: Option<Fluid>, g: Vector3<f64>, ends: Ends, clamp: ClampMotion) {
+/// The overdamped rod (`rod.inertia_model = "none"`, docs/numerics.md §14.3) with Stokes
+/// drag, gravity and thermal forces (known loads, no derivative), at every end condition.
+#[test]
+fn overdamped_jacobian_matches_finite_differences() {
+    let g = Vector3::new(3.0, -9.81, 2.0);
+    let clamp = ClampMotion {
+        velocity: Vector3::new(1e-3, 2e-3, -5e-3),
+        angular_velocity: Vector3::new(0.1, -0.2, 0.3),
+        axial_free: false,
+    };
+    let stokes = Fluid {
+        density: 500.0,
+        model: DragModel::Stokes,
+        viscosity: 1e-3,
+        added_mass: 0.5,
+        current: Vector3::new(0.01, 0.03, -0.02),
+        ..Fluid::default()
+    };
+    use EndCondition::{Clamp, Free, Pinned, Sliding};
+    for (fixed, moving) in [
+        (Clamp, Clamp),
+        (Clamp, Sliding),
+        (Free, Free),
+        (Pinned, Free),
+    ] {
+        check_jacobian(
+            Some(stokes.clone()),
+            g,
+            Ends { fixed, moving },
+            clamp,
+            InertiaModel::None,
+        );
+    }
+}
+
+fn check_jacobian(
+    fluid: Option<Fluid>,
+    g: Vector3<f64>,
+    ends: Ends,
+    clamp: ClampMotion,
+    inertia_model: InertiaModel,
+) {
     let mut rod = RodParams {
         intervals: 6,
         coupling: 0.1,
+        inertia_model,
         ..RodParams::default()
     };
     rod.bending_stiffness_2 = Profile::Table(vec![[0.0, 5e-5], [1.0, 9e-5]]);
@@ -98,6 +146,11 @@ fn check_jacobian(fluid: Option<Fluid>, g: Vector3<f64>, ends: Ends, clamp: Clam
         .collect();
     if solver.fluid().is_some() {
         solver.set_flow(&line, &flow, 0.05);
+    }
+    if inertia_model == InertiaModel::None {
+        use rand_core::SeedableRng;
+        solver.set_thermal(1e-6);
+        solver.draw_thermal(&mut rand_chacha::ChaCha8Rng::seed_from_u64(3), 0.05);
     }
     let h = 0.05;
     // Evaluate at a point away from the old level so that every term is exercised.

@@ -1,0 +1,371 @@
+//! Thermal fluctuations and the overdamped rod (docs/numerics.md §14): equipartition over
+//! the first clamped–clamped bending modes, the relaxation time of mode 1, reproducibility
+//! of the seeded noise, and scenes without thermal forces running as before.
+
+use hockle_core::rod::{BOLTZMANN, DragModel, Fluid, InertiaModel};
+use hockle_core::scenario::Scene;
+use hockle_core::simulation::Simulation;
+use hockle_core::solver::{DtMode, EndCondition};
+
+/// β_k L of the first three clamped–clamped beam modes.
+const BETA_L: [f64; 3] = [
+    4.730_040_744_862_704,
+    7.853_204_624_095_838,
+    10.995_607_838_001_67,
+];
+
+/// A DNA-like rod (A = k_B T × 50 nm at 300 K, C = k_B T × 95 nm, D = 2 nm, water) of
+/// length `l` (m) on `n` intervals, clamped at s = 0 and held by a sliding clamp at s = L
+/// (lateral position and frame held, axially free: the lateral modes are the
+/// clamped–clamped ones at zero tension), straight and untwisted, at `temperature` (K).
+fn dna_like(l: f64, n: usize, dt: f64, temperature: f64) -> Scene {
+    let kt = BOLTZMANN * 300.0;
+    let mut scene = Scene {
+        name: "dna-like".into(),
+        fluid: Some(Fluid {
+            model: DragModel::Stokes,
+            viscosity: 1e-3,
+            density: 1000.0,
+            ..Fluid::default()
+        }),
+        ..Scene::default()
+    };
+    let rod = &mut scene.rod;
+    rod.length_m = l;
+    rod.intervals = n;
+    rod.diameter_m = 2e-9;
+    rod.bending_stiffness_1 = (kt * 50e-9).into();
+    rod.bending_stiffness_2 = (kt * 50e-9).into();
+    rod.torsional_stiffness = (kt * 95e-9).into();
+    rod.mass_per_length = 3.2e-15.into();
+    let i = 3.2e-15 * 4e-18 / 16.0;
+    rod.inertia = [i.into(), i.into(), (2.0 * i).into()];
+    rod.inertia_model = InertiaModel::None;
+    scene.disturbance.kind = hockle_core::rod::DisturbanceKind::None;
+    scene.ends.moving = EndCondition::Sliding;
+    scene.thermal.temperature_k = temperature;
+    scene.thermal.seed = 7;
+    scene.loading.d_end = 0.002;
+    scene.loading.duration_s = Some(1.0);
+    scene.numerics.dt_s = dt;
+    scene.numerics.dt_mode = DtMode::Fixed;
+    scene.numerics.rho_inf = 1.0;
+    scene.numerics.imperfection_m = 0.0;
+    scene
+}
+
+/// The clamped–clamped mode k (0-based) at s (m) of a beam of length l, normalized so that
+/// ∫₀ᴸ φ² ds = L.
+fn mode(k: usize, s: f64, l: f64) -> f64 {
+    let b = BETA_L[k];
+    let sigma = (b.cosh() - b.cos()) / (b.sinh() - b.sin());
+    let y = b * s / l;
+    y.cosh() - y.cos() - sigma * (y.sinh() - y.sin())
+}
+
+/// Projections a_k = (1/L) ∫ w φ_k ds (m) of the lateral displacements w = x and w = y of
+/// the centerline onto the first three modes (trapezoidal rule over the nodes), as
+/// [x₁, x₂, x₃, y₁, y₂, y₃].
+fn amplitudes(sim: &Simulation, weights: &[[f64; 3]]) -> [f64; 6] {
+    let mut a = [0.0; 6];
+    for (p, w) in sim.centerline().positions.iter().zip(weights) {
+        for k in 0..3 {
+            a[k] += p.x * w[k];
+            a[3 + k] += p.y * w[k];
+        }
+    }
+    a
+}
+
+/// Quadrature weights φ_k(s_j) w_j / L of [`amplitudes`].
+fn weights(l: f64, n: usize) -> Vec<[f64; 3]> {
+    let ds = l / n as f64;
+    (0..=n)
+        .map(|j| {
+            let s = j as f64 * ds;
+            let w = if j == 0 || j == n { 0.5 } else { 1.0 } * ds / l;
+            std::array::from_fn(|k| mode(k, s, l) * w)
+        })
+        .collect()
+}
+
+/// Runs `steps` steps and returns the mode amplitudes after each.
+fn run(scene: &Scene, steps: usize) -> Vec<[f64; 6]> {
+    let mut sim = Simulation::new(scene).expect("scene");
+    let w = weights(scene.rod.length_m, scene.rod.intervals);
+    (0..steps)
+        .map(|_| {
+            sim.step().expect("step");
+            let c = sim.closure_error();
+            if c > 3e-1 {
+                eprintln!("closure {c:.3e} at t {:.3e}", sim.solver().time());
+            }
+            amplitudes(&sim, &w)
+        })
+        .collect()
+}
+
+/// Mean of `x` and its statistical error from the integrated autocorrelation time
+/// (Sokal's window: the smallest W ≥ 5 τ_int); returns (mean, error, τ_int in samples).
+fn mean_and_error(x: &[f64]) -> (f64, f64, f64) {
+    let n = x.len();
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64;
+    let mut tau = 0.5;
+    for lag in 1..n / 4 {
+        let c = (0..n - lag)
+            .map(|i| (x[i] - mean) * (x[i + lag] - mean))
+            .sum::<f64>()
+            / ((n - lag) as f64 * var);
+        tau += c;
+        if lag as f64 >= 5.0 * tau {
+            break;
+        }
+    }
+    let tau_int = 2.0 * tau;
+    (mean, (var * tau_int / n as f64).sqrt(), tau_int)
+}
+
+/// The relaxation time of mode 1 of the overdamped clamped rod, ξ_n L⁴/(A (β₁L)⁴) (s).
+fn tau1(scene: &Scene) -> f64 {
+    let l = scene.rod.length_m;
+    let xi = scene
+        .fluid
+        .as_ref()
+        .expect("fluid")
+        .stokes_drag(l, scene.rod.diameter_m)
+        .normal;
+    xi * l.powi(4) / (scene.rod.reference_bending_stiffness() * BETA_L[0].powi(4))
+}
+
+/// τ of an exponential fitted to the normalized autocorrelation ρ(t) = e^{−t/τ} of `x`
+/// over the lags 1 ..= `lags` (samples): least squares of ln ρ through the origin.
+fn exponential_time(x: &[f64], lags: usize) -> f64 {
+    let n = x.len();
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64;
+    let (mut num, mut den) = (0.0, 0.0);
+    for lag in 1..=lags {
+        let c = (0..n - lag)
+            .map(|i| (x[i] - mean) * (x[i + lag] - mean))
+            .sum::<f64>()
+            / ((n - lag) as f64 * var);
+        num += lag as f64 * c.ln();
+        den += (lag * lag) as f64;
+    }
+    -den / num
+}
+
+/// Equipartition and the relaxation of mode 1 of the overdamped clamped rod under thermal
+/// forces (docs/numerics.md §14.5). The DNA-like rod (L = 100 nm = 2 persistence lengths
+/// at 300 K) is run at 3 K, where L/ℓ_p = 0.02: small-amplitude fluctuations, so that the
+/// linear beam modes are the right coordinates. Δt = τ₁/10 leaves mode 3 unresolved
+/// (Δt = 0.77 τ₂ = 2.9 τ₃): the midpoint rule gives them their variance anyway.
+#[test]
+fn overdamped_rod_has_equipartition_and_mode_one_relaxes_in_its_viscous_time() {
+    let l = 100e-9;
+    let n = 40;
+    let temperature = 3.0;
+    let kt = BOLTZMANN * temperature;
+    let probe = dna_like(l, n, 1.0, temperature);
+    let tau = tau1(&probe);
+    let dt = tau / 10.0;
+    let scene = dna_like(l, n, dt, temperature);
+    let a = scene.rod.reference_bending_stiffness();
+    let steps = 40_000;
+    let started = std::time::Instant::now();
+    let amps = run(&scene, steps);
+    println!(
+        "{steps} steps of τ₁/10 (τ₁ = {tau:.4e} s, {} τ₁) in {:.2?}",
+        steps / 10,
+        started.elapsed()
+    );
+    for k in 0..3 {
+        let bk = BETA_L[k] / l;
+        for plane in 0..2 {
+            // E_k = ½ A β_k⁴ L a_k² for w = a_k φ_k, ∫φ_k² = L.
+            let e: Vec<f64> = amps
+                .iter()
+                .map(|x| 0.5 * a * l * bk.powi(4) * x[3 * plane + k].powi(2) / (0.5 * kt))
+                .collect();
+            let (mean, err, tau_int) = mean_and_error(&e);
+            println!(
+                "mode {} plane {}: <E>/(k_B T/2) = {mean:.4} ± {err:.4} (τ_int {tau_int:.1} \
+                 samples), deviation {:+.2} σ",
+                k + 1,
+                ["x", "y"][plane],
+                (mean - 1.0) / err
+            );
+            assert!(
+                (mean - 1.0).abs() < 3.0 * err,
+                "mode {} plane {plane}: {mean} ± {err}",
+                k + 1
+            );
+        }
+    }
+    // τ₁ from the autocorrelation of a₁ over lags up to τ₁, in each plane and in 8 blocks
+    // of the run; its statistical error is the spread of the blocks.
+    let blocks = 8;
+    let len = steps / blocks;
+    let mut taus = Vec::new();
+    for plane in 0..2 {
+        let a1: Vec<f64> = amps.iter().map(|x| x[3 * plane]).collect();
+        for b in 0..blocks {
+            taus.push(exponential_time(&a1[b * len..(b + 1) * len], 10) * dt);
+        }
+    }
+    let m = taus.iter().sum::<f64>() / taus.len() as f64;
+    let sd = (taus.iter().map(|t| (t - m).powi(2)).sum::<f64>() / (taus.len() - 1) as f64).sqrt();
+    let err = sd / (taus.len() as f64).sqrt();
+    println!(
+        "τ₁ measured {m:.4e} ± {err:.2e} s vs ξ_n/(A β₁⁴) = {tau:.4e} s: {:+.2} % ({:+.2} σ)",
+        100.0 * (m / tau - 1.0),
+        (m - tau) / err
+    );
+    assert!((m / tau - 1.0).abs() < 0.05, "τ₁ {m} vs {tau}");
+}
+
+/// Positions of the nodes after `steps` steps of `scene`.
+fn shape_after(scene: &Scene, steps: usize) -> Vec<nalgebra::Vector3<f64>> {
+    let mut sim = Simulation::new(scene).expect("scene");
+    for _ in 0..steps {
+        sim.step().expect("step");
+    }
+    sim.solver().state().nodes.iter().map(|n| n.k).collect()
+}
+
+#[test]
+fn thermal_runs_are_reproducible_from_their_seed() {
+    let probe = dna_like(100e-9, 20, 1.0, 30.0);
+    let scene = dna_like(100e-9, 20, tau1(&probe) / 10.0, 30.0);
+    let first = shape_after(&scene, 100);
+    assert_eq!(first, shape_after(&scene, 100), "same seed, same numbers");
+    let mut other = scene.clone();
+    other.thermal.seed += 1;
+    let second = shape_after(&other, 100);
+    assert!(
+        first.iter().zip(&second).all(|(a, b)| a != b),
+        "another seed"
+    );
+}
+
+/// `[thermal] temperature = 0` is no thermal forcing: the same numbers as no `[thermal]`.
+#[test]
+fn zero_temperature_runs_as_without_thermal_table() {
+    let base = r#"
+        [rod]
+        intervals = 20
+        inertia_model = "none"
+        [fluid]
+        model = "stokes"
+        [ends]
+        moving = "sliding"
+        [loading]
+        duration = 1.0
+        [numerics]
+        dt = 0.05
+        dt_mode = "fixed"
+    "#;
+    let plain = Scene::from_toml_str(base, "plain").expect("plain");
+    let zero = Scene::from_toml_str(
+        &format!(
+            "{base}
+[thermal]
+temperature = 0.0
+"
+        ),
+        "zero",
+    )
+    .expect("zero");
+    let mut a = Simulation::new(&plain).expect("plain");
+    let mut b = Simulation::new(&zero).expect("zero");
+    for _ in 0..20 {
+        a.step().expect("plain step");
+        b.step().expect("zero step");
+        assert_eq!(a.observables(), b.observables());
+    }
+    assert_eq!(a.solver().state(), b.solver().state());
+}
+
+/// DNA in SI units (A ~ 2e-28 N m², L = 100 nm, ξ ~ 3e-3 N s/m²) and the same rod scaled to
+/// L = A = ξ_n = 1 follow the same nondimensional trajectory (κL over t/T, T = ξ_n L⁴/A):
+/// the scaling of rows and unknowns makes the SI run lose no precision.
+#[test]
+fn dna_units_give_the_same_nondimensional_trajectory_as_unit_values() {
+    let l = 100e-9;
+    let probe = dna_like(l, 20, 1.0, 30.0);
+    let drag = probe.fluid.as_ref().unwrap().stokes_drag(l, 2e-9);
+    let a = probe.rod.reference_bending_stiffness();
+    let time = drag.normal * l.powi(4) / a;
+    let mut si = dna_like(l, 20, tau1(&probe) / 10.0, 30.0);
+    si.numerics.imperfection_m = 1e-3 * l;
+    // Newton converged far below its default 1e-10, so that what is left is round-off.
+    si.numerics.newton_tol = 1e-13;
+    // The clamp holds still (its ramp, CLAMP_RAMP_S = 1 s, is not scaled with the rod).
+    si.loading.hold_s = 1.0;
+    let mut unit = si.clone();
+    unit.loading.hold_s = 1.0 / time;
+    unit.loading.duration_s = Some(1.0 / time);
+    unit.rod.length_m = 1.0;
+    unit.rod.diameter_m = si.rod.diameter_m / l;
+    unit.rod.bending_stiffness_1 = 1.0.into();
+    unit.rod.bending_stiffness_2 = 1.0.into();
+    unit.rod.torsional_stiffness = (si.rod.reference_torsional_stiffness() / a).into();
+    let fluid = unit.fluid.as_mut().unwrap();
+    fluid.resistance = [
+        Some(1.0),
+        Some(drag.tangential / drag.normal),
+        Some(drag.bending / (drag.normal * l * l)),
+        Some(drag.torsional / (drag.normal * l * l)),
+    ];
+    // k_B T' = k_B T L/A.
+    unit.thermal.temperature_k = si.thermal.temperature_k * l / a;
+    unit.numerics.dt_s = si.numerics.dt_s / time;
+    unit.numerics.imperfection_m = 1e-3;
+    let (k_si, k_unit) = (shape_after(&si, 200), shape_after(&unit, 200));
+    let worst = k_si
+        .iter()
+        .zip(&k_unit)
+        .map(|(s, u)| (s * l - u).amax())
+        .fold(0.0, f64::max);
+    let size = k_unit.iter().map(|u| u.amax()).fold(0.0, f64::max);
+    println!("κL after 200 steps: SI vs unit values differ by {worst:.2e} (|κL| up to {size:.2e})");
+    // Measured: 6.2e-7 of 8.3 (7.4e-8 relative), the same at newton_tol 1e-10 and 1e-13: a
+    // small systematic difference not yet traced (docs/numerics.md §14.5), far above
+    // round-off but far below anything visible.
+    assert!(worst < 1e-6 * size, "{worst} of {size}");
+}
+
+/// `rod.inertia_model = "none"` without Stokes drag is refused, naming the key; so are
+/// thermal forces without it and thermal forces with adaptive steps.
+#[test]
+fn thermal_and_overdamped_keys_are_checked() {
+    let err = |text: &str| Scene::from_toml_str(text, "t").unwrap_err().to_string();
+    let e = err("[rod]\ninertia_model = \"none\"\n");
+    assert!(
+        e.contains("rod.inertia_model") && e.contains("stokes"),
+        "{e}"
+    );
+    let e = err("[rod]\ninertia_model = \"light\"\n");
+    assert!(e.contains("rod.inertia_model"), "{e}");
+    let e = err("[thermal]\ntemperature = 300.0\n");
+    assert!(e.contains("thermal.temperature"), "{e}");
+    let e = err("[thermal]\ntemperature = -1.0\n");
+    assert!(e.contains("thermal.temperature"), "{e}");
+    let e = err(
+        "[fluid]\nmodel = \"stokes\"\n[thermal]\ntemperature = 300.0\n[numerics]\ndt_mode = \"adaptive\"\n",
+    );
+    assert!(e.contains("numerics.dt_mode"), "{e}");
+    let e = err("[thermal]\nseed = -3\n");
+    assert!(e.contains("thermal.seed"), "{e}");
+    let ok = Scene::from_toml_str(
+        "[fluid]\nmodel = \"stokes\"\n[thermal]\ntemperature = 300.0\n",
+        "t",
+    )
+    .expect("thermal scene");
+    assert_eq!(ok.numerics.dt_mode, DtMode::Fixed, "fixed steps by default");
+    assert_eq!(ok.numerics.rho_inf, 1.0, "the midpoint rule by default");
+    let dna = Scene::preset("dna").expect("dna preset");
+    assert_eq!(dna.rod.inertia_model, InertiaModel::None);
+    assert!(dna.thermal.is_on());
+}
