@@ -66,6 +66,12 @@ pub fn teaching_text(name: &str) -> Option<&'static str> {
              Turn the bead (twist) past ≈ 0.75 turn and the fluctuating rod buckles into a \
              loop; the kicks set it off earlier and at random."
         }
+        "seabed" => {
+            "A cable lying on the sea floor between two clamps, twisted by R = 3 turns and \
+             slackened. It first winds gently along the floor, then near d ≈ 0.37 snaps into a \
+             loop that stands up and touches itself: a hockle (Wr jumps, contacts appear, the \
+             floor force drops). Near d ≈ 0.5 the loop winds a second time; Tw + Wr stays 3."
+        }
         _ => return None,
     })
 }

@@ -307,6 +307,7 @@ pub const PRESET_NAMES: &[&str] = &[
     "fig10",
     "plectoneme",
     "dna",
+    "seabed",
 ];
 
 /// The TOML text of preset `name`, if there is one.
@@ -321,6 +322,7 @@ pub fn preset_source(name: &str) -> Option<&'static str> {
         "fig10" => include_str!("../../../assets/presets/fig10.toml"),
         "plectoneme" => include_str!("../../../assets/presets/plectoneme.toml"),
         "dna" => include_str!("../../../assets/presets/dna.toml"),
+        "seabed" => include_str!("../../../assets/presets/seabed.toml"),
         _ => return None,
     })
 }

@@ -221,3 +221,41 @@ fn along_an_inclined_floor_the_rod_slides_at_the_coulomb_limit_or_sticks() {
         }
     }
 }
+
+/// The `seabed` preset to d = 0.45: the cable rests on the floor while it winds, then
+/// hockles — a loop stands up off the floor and touches itself (Wr passes 1 with contact
+/// pairs) — and the link stays R = 3 throughout, so the rod never passed through itself.
+#[test]
+fn the_seabed_cable_hockles_without_losing_its_link() {
+    let mut scene = Scene::preset("seabed").expect("preset");
+    scene.loading.d_end = 0.45;
+    let r = scene.loading.twist_turns;
+    let mut worst_link = 0.0_f64;
+    let mut resting = 0.0_f64;
+    let mut first_contact = None;
+    let sim = run(&scene, |s| {
+        let o = s.observables();
+        worst_link = worst_link.max((o.link() - r).abs());
+        if o.d < 0.3 {
+            resting = resting.max(o.floor_force);
+        }
+        if o.contacts > 0 && first_contact.is_none() {
+            first_contact = Some((o.d, o.writhe));
+        }
+    });
+    let o = sim.observables();
+    println!(
+        "link error {worst_link:.2e}, floor force before the hockle up to {resting:.3e} N, first contact at (d, Wr) = {first_contact:?}, end Wr {:.3}, floor force {:.3e} N",
+        o.writhe, o.floor_force
+    );
+    // A pass through itself changes the link by ±2; the writhe's Fuller increments over the
+    // snap leave 1.7e-3 (measured at Δt = 0.1 s).
+    assert!(worst_link < 5e-3, "Tw + Wr drifted from R by {worst_link}");
+    assert!(
+        resting > 0.0,
+        "the cable rests on the floor before it hockles"
+    );
+    let (d, _) = first_contact.expect("the loop touches itself");
+    assert!((0.3..0.45).contains(&d), "hockle at d = {d}");
+    assert!(o.writhe > 1.0, "a loop: Wr = {}", o.writhe);
+}
