@@ -27,10 +27,12 @@
 
 use crate::model::RodModel;
 use crate::observe::Observables;
+use crate::render::headless::{gravity_up, rotated};
 use crate::run::Every;
 use crate::scenario::Scene;
 use crate::simulation::{Loading, Simulation};
 use crate::snapshot::{RodSnapshot, SweepDirection};
+use glam::Quat;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -216,7 +218,12 @@ impl SimHandle {
         let speed = effective_speed(speed);
         let model = factory(&scene).map_err(SimThreadError::Model)?;
         let (tx, rx) = mpsc::channel();
-        let last = Arc::new(model.snapshot());
+        let first = model.snapshot();
+        let display = display_turn(&scene, &first);
+        let last = Arc::new(match display {
+            Some(q) => rotated(&first, q),
+            None => first,
+        });
         let shared = Arc::new(Shared::default());
         let mut worker = Worker {
             model,
@@ -239,6 +246,7 @@ impl SimHandle {
             last,
             last_step_end: None,
             wall_per_step_s: 0.0,
+            display,
         };
         worker.restart();
         let join = std::thread::Builder::new()
@@ -335,6 +343,14 @@ struct Worker<M: RodModel> {
     last_step_end: Option<Instant>,
     /// Wall time between step ends while running, exponentially averaged (s).
     wall_per_step_s: f64,
+    /// The turn that shows the scene with its weight down ([`gravity_up`]); `None`
+    /// without gravity: snapshots as simulated.
+    display: Option<Quat>,
+}
+
+/// The display turn of `scene` for its initial `snap`: weight down, clamp axis across.
+fn display_turn(scene: &Scene, snap: &RodSnapshot) -> Option<Quat> {
+    gravity_up(snap, scene.gravity.into())
 }
 
 enum Flow {
@@ -444,6 +460,7 @@ impl<M: RodModel> Worker<M> {
             Command::Reset(scene) => match (self.factory)(&scene) {
                 Ok(model) => {
                     self.model = model;
+                    self.display = display_turn(&scene, &self.model.snapshot());
                     self.coupling = scene.rod.coupling;
                     self.error = None;
                     self.step_requested = false;
@@ -495,7 +512,7 @@ impl<M: RodModel> Worker<M> {
                     self.stats.real_time_factor = dt / self.wall_per_step_s;
                 }
                 self.last_step_end = Some(now);
-                let snap = Arc::new(self.model.snapshot());
+                let snap = Arc::new(self.snapshot());
                 self.record(&snap);
                 self.publish(Some(snap));
             }
@@ -528,9 +545,18 @@ impl<M: RodModel> Worker<M> {
         self.stats.steps = 0;
         self.run_started = None;
         self.pending_reset = true;
-        let snap = Arc::new(self.model.snapshot());
+        let snap = Arc::new(self.snapshot());
         self.record(&snap);
         self.publish(Some(snap));
+    }
+
+    /// The model's snapshot, turned for display.
+    fn snapshot(&self) -> RodSnapshot {
+        let snap = self.model.snapshot();
+        match self.display {
+            Some(q) => rotated(&snap, q),
+            None => snap,
+        }
     }
 
     fn publish(&mut self, snapshot: Option<Arc<RodSnapshot>>) {

@@ -8,8 +8,8 @@ use super::values::{Size, positive_count};
 use crate::model::RodModel;
 use crate::progress::Progress;
 use crate::render::headless::{
-    CameraMode, RUN_TUBE_RADIUS_PER_LENGTH, ViewSettings, axis_to_x, rotated, run_cameras,
-    snapshot_image,
+    CameraMode, RUN_TUBE_RADIUS_PER_LENGTH, ViewSettings, axis_to_x, gravity_up, rotated,
+    run_cameras, snapshot_image,
 };
 use crate::render::mesh::MeshOptions;
 use crate::render::{GpuContext, Renderer};
@@ -92,7 +92,8 @@ pub fn run_render_with<M: RodModel>(
 
     // Simulate first, keeping the frames' snapshots turned to the run view: the fixed camera
     // frames what the whole run sweeps.
-    let rot = axis_to_x(&model.snapshot());
+    let first = model.snapshot();
+    let rot = gravity_up(&first, scene.gravity.into()).unwrap_or_else(|| axis_to_x(&first));
     let mut frames: Vec<RodSnapshot> = Vec::new();
     let simulated = drive_model(&mut model, scene, every, &progress, |m, _| {
         let snap = m.snapshot();

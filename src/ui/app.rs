@@ -3,7 +3,7 @@
 //! 3-D view.
 
 use super::controls::Controls;
-use super::equilibria::{BranchStatus, Equilibria};
+use super::equilibria::{BranchStatus, Equilibria, untraced_loads};
 use super::panels::{self, ExportAction, ExportChoice, ViewChoice};
 use super::plots::{self, PlotHistory};
 use super::presets;
@@ -186,12 +186,15 @@ impl ViewerApp {
                     }
                 });
             });
-        let branches = self.equilibria.update(
-            &self.rod,
-            self.controls.twist_target_turns,
-            self.controls.coupling,
-            Instant::now(),
-        );
+        let branches = match untraced_loads(&self.scene) {
+            Some(reason) => BranchStatus::Failed(reason),
+            None => self.equilibria.update(
+                &self.rod,
+                self.controls.twist_target_turns,
+                self.controls.coupling,
+                Instant::now(),
+            ),
+        };
         if branches == BranchStatus::Pending {
             // Come back when the debounce ends and to pick up the worker's answer.
             ui.ctx().request_repaint_after(Duration::from_millis(50));

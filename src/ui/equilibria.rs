@@ -238,6 +238,30 @@ pub enum BranchStatus {
     Failed(String),
 }
 
+/// Why the equilibrium branches, traced for the clamped rod under end loads alone
+/// (docs/numerics.md §10), do not describe `scene`: the loads it leaves out, or `None`.
+pub fn untraced_loads(scene: &crate::scenario::Scene) -> Option<String> {
+    let mut left_out = Vec::new();
+    if scene.gravity.norm() > 0.0 {
+        left_out.push("gravity");
+    }
+    if scene.floor.is_some() {
+        left_out.push("a floor");
+    }
+    if scene.thermal.temperature_k > 0.0 {
+        left_out.push("thermal forces");
+    }
+    if scene.ends != crate::solver::Ends::default() {
+        left_out.push("ends other than two clamps");
+    }
+    (!left_out.is_empty()).then(|| {
+        format!(
+            "they are traced for two clamps and end loads alone; this scene has {}",
+            left_out.join(", ")
+        )
+    })
+}
+
 /// How long the branches of the live targets took to appear, measured from the moment the
 /// targets took their values (the slider change, or the viewer's start), debounce included.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -210,16 +210,18 @@ fn branches_ui(plot: &mut egui_plot::PlotUi<'_>, branches: &BranchPlot) {
 
 /// The y range (normalized P) the P–d plot starts at: the branches' extent (clipped to
 /// ±[`P_CLIP`]) with the elastica's first mode, padded; the elastica alone while there are
-/// no branches.
+/// no branches; ±[`P_CLIP`] for a scene the branches (and the elastica) do not describe.
 fn p_bounds(branches: &BranchStatus) -> (f64, f64) {
     let (mut lo, mut hi) = (-1.5f64, 0.5f64);
-    if let BranchStatus::Ready(b) = branches {
-        for [_, p] in b.runs.iter().flat_map(|r| &r.points) {
-            lo = lo.min(*p);
-            hi = hi.max(*p);
+    match branches {
+        BranchStatus::Ready(b) => {
+            for [_, p] in b.runs.iter().flat_map(|r| &r.points) {
+                lo = lo.min(*p);
+                hi = hi.max(*p);
+            }
         }
-    } else {
-        lo = -P_CLIP;
+        BranchStatus::Failed(_) => (lo, hi) = (-P_CLIP, P_CLIP),
+        BranchStatus::Idle | BranchStatus::Pending => lo = -P_CLIP,
     }
     let pad = 0.05 * (hi - lo);
     (lo - pad, hi + pad)
@@ -299,7 +301,7 @@ fn p_d_legend_ui(ui: &mut egui::Ui, history: &PlotHistory, branches: &BranchStat
             if !b.bifurcations.is_empty() {
                 legend_entry(ui, Glyph::Triangle, BIFURCATION_COLOR, "bifurcation ");
             }
-        } else {
+        } else if !matches!(branches, BranchStatus::Failed(_)) {
             legend_entry(ui, Glyph::Line, Color32::from_gray(140), "elastica R = 0 ");
         }
         if history.current().is_some() {
@@ -345,7 +347,7 @@ pub fn plots_ui(
         plot = plot.reset();
     }
     plot.show(ui, |plot| {
-        if !matches!(branches, BranchStatus::Ready(_)) {
+        if !matches!(branches, BranchStatus::Ready(_) | BranchStatus::Failed(_)) {
             plot.line(
                 Line::new("", PlotPoints::from(history.elastica.clone()))
                     .color(Color32::from_gray(140))

@@ -282,3 +282,44 @@ fn the_camera_option_parses() {
     let e = camera(&["--camera", "orbit"]).expect_err("refused");
     assert!(e.contains("fixed or follow"), "{e}");
 }
+
+/// A scene under gravity is shown with its weight down: the seabed's clamp axis along +x,
+/// gravity along −z, and its floor (normal −g) horizontal; without gravity, no turn.
+#[test]
+fn scenes_under_gravity_are_turned_weight_down() {
+    use hockle::render::headless::{gravity_up, rotated};
+    use hockle::scenario::Scene;
+    use hockle::simulation::Simulation;
+    let scene = Scene::preset("seabed").expect("preset");
+    let snap = Simulation::new(&scene).expect("scene").snapshot();
+    let q = gravity_up(&snap, scene.gravity.into()).expect("a turn under gravity");
+    let g = q * glam::Vec3::new(
+        scene.gravity.x as f32,
+        scene.gravity.y as f32,
+        scene.gravity.z as f32,
+    );
+    assert!(
+        (g.normalize() - glam::Vec3::NEG_Z).length() < 1e-6,
+        "gravity turned to {g}"
+    );
+    let turned = rotated(&snap, q);
+    let axis = glam::DVec3::from(turned.moving_clamp.position)
+        - glam::DVec3::from(turned.fixed_clamp.position);
+    assert!(
+        (axis.normalize() - glam::DVec3::X).length() < 1e-6,
+        "axis turned to {axis}"
+    );
+    // The straight rod at rest on the floor: every node at the same height.
+    let heights: Vec<f64> = turned.centerline.iter().map(|p| p[2]).collect();
+    let lowest = heights.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(lowest > -1e-9, "no node below the clamps' height: {lowest}");
+    assert!(
+        gravity_up(
+            &Simulation::new(&Scene::default())
+                .expect("default")
+                .snapshot(),
+            [0.0; 3]
+        )
+        .is_none()
+    );
+}

@@ -467,3 +467,25 @@ fn a_preview_is_shown_first_and_replaced_by_the_refinement() {
     assert!(ready_with(1)(&s), "{s:?}");
     assert_eq!(eq.traces_run(), 4);
 }
+
+/// The branches are traced for two clamps and end loads alone: the scenes with gravity, a
+/// floor, thermal forces or other ends say so instead of drawing branches that do not
+/// describe them; the paper's presets are traced.
+#[test]
+fn scenes_with_loads_the_tracer_leaves_out_are_not_given_branches() {
+    use hockle::scenario::Scene;
+    use hockle::ui::equilibria::untraced_loads;
+    for name in ["default", "fig7", "plectoneme"] {
+        let scene = Scene::preset(name).expect("preset");
+        assert_eq!(untraced_loads(&scene), None, "{name}");
+    }
+    let seabed = Scene::preset("seabed").expect("preset");
+    let reason = untraced_loads(&seabed).expect("seabed has loads the tracer leaves out");
+    assert!(
+        reason.contains("gravity") && reason.contains("a floor"),
+        "{reason}"
+    );
+    let dna = Scene::preset("dna").expect("preset");
+    let reason = untraced_loads(&dna).expect("dna has thermal forces");
+    assert!(reason.contains("thermal"), "{reason}");
+}

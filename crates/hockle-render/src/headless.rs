@@ -69,6 +69,29 @@ pub fn axis_to_x(snap: &RodSnapshot) -> Quat {
     Quat::from_rotation_x(std::f32::consts::PI) * arc
 }
 
+/// The rotation that shows a scene under `gravity` (m/s², inertial) with its weight
+/// pointing down (−z): the clamp axis of `snap` along +x and the part of −g across it
+/// along +z, or −g along +z where gravity acts along the axis (a hanging rod). `None`
+/// without gravity.
+pub fn gravity_up(snap: &RodSnapshot, gravity: [f64; 3]) -> Option<Quat> {
+    let g = Vec3::from(gravity.map(|x| x as f32));
+    if g.length_squared() == 0.0 {
+        return None;
+    }
+    let up = -g.normalize();
+    let p0 = Vec3::from(snap.fixed_clamp.position.map(|x| x as f32));
+    let p1 = Vec3::from(snap.moving_clamp.position.map(|x| x as f32));
+    let axis = (p1 - p0).normalize_or(Vec3::Z);
+    let across = up - axis * up.dot(axis);
+    if across.length() < 1e-3 {
+        return Some(Quat::from_rotation_arc(up, Vec3::Z));
+    }
+    let z = across.normalize();
+    let y = z.cross(axis);
+    // The rows (axis, y, z) take axis → x, y → y, z → z.
+    Some(Quat::from_mat3(&glam::Mat3::from_cols(axis, y, z).transpose()).normalize())
+}
+
 /// `snap` with every position and frame turned by `rot` (body components such as κ and f
 /// are unchanged).
 pub fn rotated(snap: &RodSnapshot, rot: Quat) -> RodSnapshot {
