@@ -6,6 +6,15 @@ use crate::observe::Observables;
 use crate::simulation::{Loading, Simulation, StepReport};
 use crate::snapshot::RodSnapshot;
 
+/// The surroundings the viewer changes live: gravity and temperature.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Environment {
+    /// Acceleration of gravity (m/s², inertial components); zero: no weight.
+    pub gravity: [f64; 3],
+    /// Temperature of the thermal forces (K); 0: none.
+    pub temperature_k: f64,
+}
+
 /// What the run loop and the viewer's worker need of a rod simulation.
 pub trait RodModel: Send + 'static {
     /// Advances one time step.
@@ -25,6 +34,21 @@ pub trait RodModel: Send + 'static {
     fn is_at_rest(&self) -> bool;
     /// The time step Δt (s).
     fn time_step_s(&self) -> f64;
+    /// Gravity (m/s², inertial) and temperature (K) in force.
+    fn environment(&self) -> Environment {
+        Environment::default()
+    }
+    /// Sets gravity and temperature, from the next step on.
+    ///
+    /// # Errors
+    /// Why the model cannot take them (naming the scene key); nothing changes.
+    fn set_environment(&mut self, env: Environment) -> Result<(), String> {
+        if env == self.environment() {
+            Ok(())
+        } else {
+            Err("this model has no gravity or temperature to change".into())
+        }
+    }
     /// True when the loading protocol (targets and queue) is complete.
     fn protocol_done(&self) -> bool;
     /// The observables of the current state (the snapshot's, unless cheaper).
@@ -58,6 +82,28 @@ impl RodModel for Simulation {
     }
     fn time_step_s(&self) -> f64 {
         self.scene().numerics.dt_s
+    }
+    fn environment(&self) -> Environment {
+        let scene = self.scene();
+        Environment {
+            gravity: scene.gravity.into(),
+            temperature_k: scene.thermal.temperature_k,
+        }
+    }
+    fn set_environment(&mut self, env: Environment) -> Result<(), String> {
+        let old = self.environment();
+        if !env.gravity.iter().all(|g| g.is_finite()) {
+            return Err("gravity.g: every component must be a finite acceleration in m/s²".into());
+        }
+        if env.temperature_k != old.temperature_k {
+            self.set_temperature(env.temperature_k)
+                .map_err(|e| e.to_string())?;
+        }
+        if env.gravity != old.gravity {
+            self.set_gravity(env.gravity.into())
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
     }
     fn protocol_done(&self) -> bool {
         Simulation::protocol_done(self)

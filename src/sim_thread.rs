@@ -25,7 +25,7 @@
 //! sampling rule of [`crate::run`] picks ([`Every::includes`]), counting the steps since the
 //! last reset.
 
-use crate::model::RodModel;
+use crate::model::{Environment, RodModel};
 use crate::observe::Observables;
 use crate::render::headless::{gravity_up, rotated};
 use crate::run::Every;
@@ -53,6 +53,9 @@ pub enum Command {
     SetCoupling(f64),
     /// Set the clamp speed |ḋ| (m/s).
     SetRate(f64),
+    /// Set gravity and temperature (refused with the reason shown, the old ones kept, where
+    /// the scene cannot take them).
+    SetEnvironment(Environment),
     /// Sweep to `d_end`, then (if `return_sweep`) back to d = 0.
     Sweep {
         /// Far end of the sweep (normalized by L).
@@ -110,6 +113,8 @@ pub struct SimFrame {
     pub loading: Loading,
     /// The tension–torsion coupling k_c (–) in force.
     pub coupling: f64,
+    /// Gravity and temperature in force.
+    pub environment: Environment,
     /// The last solver (or reset) error, kept until the next successful step or reset.
     pub error: Option<String>,
     /// Commands the worker has handled since it started (every command counts, ignored
@@ -440,6 +445,11 @@ impl<M: RodModel> Worker<M> {
                 self.coupling = k;
             }
             Command::SetRate(v) if v.is_finite() && v > 0.0 => loading.rate_m_per_s = v,
+            Command::SetEnvironment(env) => {
+                if let Err(e) = self.model.set_environment(env) {
+                    self.error = Some(e);
+                }
+            }
             Command::Sweep {
                 d_end,
                 return_sweep,
@@ -568,6 +578,7 @@ impl<M: RodModel> Worker<M> {
             stats: self.stats.clone(),
             loading: self.model.loading().clone(),
             coupling: self.coupling,
+            environment: self.model.environment(),
             error: self.error.clone(),
             commands_handled: self.handled,
         };

@@ -2,8 +2,11 @@
 //! copy back from the worker's published state (so what the panel shows is what the
 //! simulation does).
 
+use crate::model::Environment;
+use crate::rod::DragModel;
 use crate::scenario::Scene;
 use crate::sim_thread::{Command, SimFrame};
+use crate::solver::DtMode;
 
 /// The playback speed the viewer starts (and resets) at: simulated seconds per wall second.
 /// The paper's sweeps (Fig. 7: 384 s simulated) then take about 26 s to watch.
@@ -33,6 +36,16 @@ pub struct Controls {
     pub max_speed: bool,
     /// Time stopped.
     pub paused: bool,
+    /// Magnitude of gravity |g| (m/s²).
+    pub gravity_m_per_s2: f64,
+    /// Direction of gravity (unit, inertial): the scene's, or across the clamp axis in the
+    /// plane of the initial imperfection (−x) for a scene without gravity.
+    pub gravity_direction: [f64; 3],
+    /// Temperature of the thermal forces (K).
+    pub temperature_k: f64,
+    /// Whether the scene can take thermal forces (Stokes drag and fixed steps, docs/numerics.md
+    /// §14): only then is the temperature a live control.
+    pub temperature_live: bool,
 }
 
 impl Controls {
@@ -49,6 +62,26 @@ impl Controls {
             speed: DEFAULT_SPEED,
             max_speed: false,
             paused: false,
+            gravity_m_per_s2: scene.gravity.norm(),
+            gravity_direction: if scene.gravity.norm() > 0.0 {
+                scene.gravity.normalize().into()
+            } else {
+                [-1.0, 0.0, 0.0]
+            },
+            temperature_k: scene.thermal.temperature_k,
+            temperature_live: scene
+                .fluid
+                .as_ref()
+                .is_some_and(|f| f.model == DragModel::Stokes)
+                && scene.numerics.dt_mode == DtMode::Fixed,
+        }
+    }
+
+    /// The gravity and temperature the controls ask for.
+    pub fn environment(&self) -> Environment {
+        Environment {
+            gravity: self.gravity_direction.map(|c| c * self.gravity_m_per_s2),
+            temperature_k: self.temperature_k,
         }
     }
 
@@ -77,6 +110,9 @@ impl Controls {
         if self.coupling != old.coupling {
             out.push(Command::SetCoupling(self.coupling));
         }
+        if self.environment() != old.environment() {
+            out.push(Command::SetEnvironment(self.environment()));
+        }
         if self.speed_command() != old.speed_command() {
             out.push(Command::SetSpeed(self.speed_command()));
         }
@@ -100,6 +136,13 @@ impl Controls {
         self.rate_m_per_s = frame.loading.rate_m_per_s;
         self.coupling = frame.coupling;
         self.paused = frame.stats.paused;
+        let g = frame.environment.gravity;
+        let norm = g.iter().map(|c| c * c).sum::<f64>().sqrt();
+        self.gravity_m_per_s2 = norm;
+        if norm > 0.0 {
+            self.gravity_direction = g.map(|c| c / norm);
+        }
+        self.temperature_k = frame.environment.temperature_k;
         if frame.stats.speed.is_finite() {
             self.speed = frame.stats.speed;
             self.max_speed = false;

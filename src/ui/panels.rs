@@ -66,6 +66,17 @@ fn slider<'a>(
         .clamping(egui::SliderClamping::Edits)
 }
 
+/// `x` with `decimals` decimals where that shows it (|x| ≥ 0.1 or zero), else in
+/// scientific notation with three significant digits: the µs and nm of a DNA scene read as
+/// well as the seconds and metres of a cable.
+pub fn readable(x: f64, decimals: usize) -> String {
+    if x == 0.0 || x.abs() >= 0.1 {
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.2e}")
+    }
+}
+
 /// Live controls; returns the commands their changes call for.
 pub fn controls_ui(ui: &mut egui::Ui, c: &mut Controls) -> Vec<Command> {
     let old = c.clone();
@@ -79,6 +90,10 @@ pub fn controls_ui(ui: &mut egui::Ui, c: &mut Controls) -> Vec<Command> {
             .logarithmic(true)
             .max_decimals(5),
     );
+    ui.add(slider(&mut c.gravity_m_per_s2, 0.0..=20.0, "gravity |g| (m/s²)").fixed_decimals(2));
+    if c.temperature_live {
+        ui.add(slider(&mut c.temperature_k, 0.0..=600.0, "temperature (K)").fixed_decimals(0));
+    }
     ui.horizontal(|ui| {
         ui.add(
             egui::DragValue::new(&mut c.sweep_d_end)
@@ -138,7 +153,7 @@ pub fn readouts_ui(ui: &mut egui::Ui, frame: Option<&SimFrame>) {
                 ui.label(name);
                 ui.monospace(value);
             };
-            cell(ui, "t (s)", format!("{:.2}", o.t));
+            cell(ui, "t (s)", readable(o.t, 2));
             cell(ui, "d", format!("{:.4}", o.d));
             ui.end_row();
             cell(ui, "P", format!("{:+.4}", o.end_tension));
@@ -184,7 +199,7 @@ pub fn readouts_ui(ui: &mut egui::Ui, frame: Option<&SimFrame>) {
                 ui,
                 "× real time",
                 if measured && f.stats.real_time_factor > 0.0 {
-                    format!("{:.1}", f.stats.real_time_factor)
+                    readable(f.stats.real_time_factor, 1)
                 } else {
                     "–".into()
                 },

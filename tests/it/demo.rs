@@ -2,7 +2,7 @@
 //! the rod equations) that follows the live targets, so the window, the controls and the
 //! plots can run and be tested before (or without) the core solver.
 
-use hockle::model::RodModel;
+use hockle::model::{Environment, RodModel};
 use hockle::observe::Observables;
 use hockle::render::synthetic;
 use hockle::scenario::Scene;
@@ -19,6 +19,8 @@ pub struct DemoModel {
     dt_s: f64,
     length_m: f64,
     direction: SweepDirection,
+    /// Gravity and temperature as set (the demo's shape ignores them).
+    environment: Environment,
 }
 
 impl DemoModel {
@@ -43,6 +45,10 @@ impl DemoModel {
             d: 0.0,
             twist_turns: l.twist_turns,
             coupling: scene.rod.coupling,
+            environment: Environment {
+                gravity: scene.gravity.into(),
+                temperature_k: scene.thermal.temperature_k,
+            },
             dt_s: scene.numerics.dt_s,
             length_m: scene.rod.length_m,
             direction: SweepDirection::Hold,
@@ -126,6 +132,13 @@ impl RodModel for DemoModel {
     }
     fn time_step_s(&self) -> f64 {
         self.dt_s
+    }
+    fn environment(&self) -> Environment {
+        self.environment
+    }
+    fn set_environment(&mut self, env: Environment) -> Result<(), String> {
+        self.environment = env;
+        Ok(())
     }
     fn protocol_done(&self) -> bool {
         self.loading.queue.is_empty() && self.d == self.loading.d_target.clamp(0.0, 1.95)

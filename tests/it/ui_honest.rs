@@ -123,13 +123,21 @@ fn every_slider_dragged_past_either_end_keeps_that_end_on_screen_and_in_the_work
     settle(&mut h);
     // (label, range, the worker's value)
     type Of = fn(&SimFrame) -> f64;
-    let sliders: [(&str, (f64, f64), Of); 5] = [
+    let sliders: [(&str, (f64, f64), Of); 6] = [
         ("d target", (0.0, 1.95), |f| f.loading.d_target),
         ("twist R (turns)", (-5.0, 5.0), |f| {
             f.loading.twist_target_turns
         }),
         ("coupling k_c", (-0.5, 0.5), |f| f.coupling),
         ("rate (m/s)", (1e-4, 0.2), |f| f.loading.rate_m_per_s),
+        ("gravity |g| (m/s²)", (0.0, 20.0), |f| {
+            f.environment
+                .gravity
+                .iter()
+                .map(|g| g * g)
+                .sum::<f64>()
+                .sqrt()
+        }),
         (
             "speed (× real time)",
             (*SPEED_RANGE.start(), *SPEED_RANGE.end()),

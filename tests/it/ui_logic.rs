@@ -409,3 +409,14 @@ fn recorded_frames_use_the_views_camera() {
         (v.camera.target, v.camera.distance_m)
     );
 }
+
+/// Readouts keep their digits at every scale: seconds of a cable, microseconds of DNA.
+#[test]
+fn readouts_stay_readable_at_the_scale_of_dna() {
+    use hockle::ui::panels::readable;
+    assert_eq!(readable(73.7, 2), "73.70");
+    assert_eq!(readable(0.0, 2), "0.00");
+    assert_eq!(readable(3.2e-3, 2), "3.20e-3");
+    assert_eq!(readable(-4.567e-6, 1), "-4.57e-6");
+    assert_eq!(readable(15.04, 1), "15.0");
+}

@@ -1253,6 +1253,40 @@ impl Simulation {
         self.solver.set_coupling_c5(self.scene.rod.coupling_c5());
     }
 
+    /// Changes gravity to `g` (m/s², inertial; zero: no weight), with the buoyancy of the
+    /// scene's fluid (eq. 25); takes effect at the next step. The floor's barrier keeps the
+    /// stiffness it was set up with.
+    ///
+    /// # Errors
+    /// [`SimError::Scene`] naming `gravity.g` for a non-finite vector; nothing changes.
+    pub fn set_gravity(&mut self, g: Vector3<f64>) -> Result<(), SimError> {
+        let mut scene = self.scene.clone();
+        scene.gravity = g;
+        scene
+            .validate()
+            .map_err(|e| SimError::Scene(format!("{}: {}", e.key, e.reason)))?;
+        self.scene.gravity = g;
+        self.solver.set_gravity(&g, self.scene.rod.diameter_m);
+        Ok(())
+    }
+
+    /// Changes the temperature of the thermal forces to `temperature_k` (K; 0: off), their
+    /// random stream going on; takes effect at the next step.
+    ///
+    /// # Errors
+    /// [`SimError::Scene`] where the scene cannot have thermal forces (no Stokes drag, or
+    /// steps other than fixed ones), naming the key; nothing changes.
+    pub fn set_temperature(&mut self, temperature_k: f64) -> Result<(), SimError> {
+        let mut scene = self.scene.clone();
+        scene.thermal.temperature_k = temperature_k;
+        scene
+            .validate()
+            .map_err(|e| SimError::Scene(format!("{}: {}", e.key, e.reason)))?;
+        self.scene.thermal.temperature_k = temperature_k;
+        self.solver.set_thermal(self.scene.thermal.energy_j());
+        Ok(())
+    }
+
     /// The solver (state, constitutive law) for diagnostics and tests.
     pub fn solver(&self) -> &RodSolver {
         &self.solver
@@ -1345,7 +1379,13 @@ impl Simulation {
                 to3(&m.row(2).transpose()),
             ]
         };
-        let (p_c, frame_c) = self.clamp_pose(self.d, self.rotation_turns);
+        let (mut p_c, frame_c) = self.clamp_pose(self.d, self.rotation_turns);
+        if self.scene.ends.moving == EndCondition::Sliding
+            && let Some(end) = self.centerline.positions.last()
+        {
+            // The clamp slides along its axis with the rod's end (a bead on a rail).
+            p_c += self.axis * (end - p_c).dot(&self.axis);
+        }
         RodSnapshot {
             observables: self.observables(),
             length_m: self.scene.rod.length_m,

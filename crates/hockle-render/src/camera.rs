@@ -42,8 +42,9 @@ impl OrbitCamera {
 
     /// Clip-from-world matrix for an image of `aspect` = width / height (wgpu depth 0..1).
     pub fn clip_from_world(&self, aspect: f32) -> Mat4 {
-        let near = (self.distance_m * 0.01).max(1e-4);
-        let far = self.distance_m * 20.0 + 10.0;
+        // Relative to the distance only, so that a 300 nm DNA scene is framed like a 1 m rod.
+        let near = (self.distance_m * 0.01).max(f32::MIN_POSITIVE);
+        let far = self.distance_m * 200.0;
         let proj = glam::camera::rh::proj::directx::perspective(
             self.fov_y_rad,
             aspect.max(1e-3),
@@ -81,7 +82,7 @@ impl OrbitCamera {
     /// view of an image with `aspect` = width / height, with a small margin.
     pub fn fit(&mut self, min: Vec3, max: Vec3, aspect: f32) {
         let center = 0.5 * (min + max);
-        let radius = (0.5 * (max - min).length()).max(1e-3);
+        let radius = (0.5 * (max - min).length()).max(1e-12);
         let half_v = self.fov_y_rad * 0.5;
         let half_h = (half_v.tan() * aspect.max(1e-3)).atan();
         let half = half_v.min(half_h);
@@ -115,7 +116,7 @@ impl OrbitCamera {
             return;
         };
         self.target = 0.5 * (min + max);
-        let radius = (0.5 * (max - min).length()).max(1e-3);
+        let radius = (0.5 * (max - min).length()).max(1e-12);
         let limit = (1.0 - 2.0 * margin.clamp(0.0, 0.45)).max(0.1);
         // Half-extents of the projected corners in normalized device coordinates.
         let extent = |cam: &OrbitCamera| {

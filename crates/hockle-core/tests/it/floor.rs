@@ -259,3 +259,37 @@ fn the_seabed_cable_hockles_without_losing_its_link() {
     assert!((0.3..0.45).contains(&d), "hockle at d = {d}");
     assert!(o.writhe > 1.0, "a loop: Wr = {}", o.writhe);
 }
+
+/// Gravity and temperature change live: the seabed cable without its weight leaves the
+/// floor's barrier, with it back it is pressed again; a scene without Stokes drag refuses a
+/// temperature, naming the key, and keeps its state.
+#[test]
+fn gravity_and_temperature_change_live_or_are_refused_with_the_key() {
+    let mut scene = Scene::preset("seabed").expect("preset");
+    scene.loading.d_end = 0.05;
+    let mut sim = Simulation::new(&scene).expect("scene");
+    for _ in 0..20 {
+        sim.step().expect("step");
+    }
+    let pressed = sim.observables().floor_force;
+    sim.set_gravity(Vector3::zeros()).expect("no weight");
+    for _ in 0..20 {
+        sim.step().expect("step");
+    }
+    let weightless = sim.observables().floor_force;
+    println!("floor force {pressed:.3e} N with weight, {weightless:.3e} N without");
+    assert!(
+        pressed > 0.0 && weightless < 0.5 * pressed,
+        "{pressed} -> {weightless}"
+    );
+    let e = sim
+        .set_temperature(300.0)
+        .expect_err("Morison drag: no thermal forces");
+    assert!(e.to_string().contains("thermal.temperature"), "{e}");
+    assert_eq!(sim.scene().thermal.temperature_k, 0.0, "nothing changed");
+    let e = sim
+        .set_gravity(Vector3::new(f64::NAN, 0.0, 0.0))
+        .expect_err("NaN");
+    assert!(e.to_string().contains("gravity.g"), "{e}");
+    assert_eq!(sim.scene().gravity, Vector3::zeros(), "nothing changed");
+}

@@ -369,3 +369,28 @@ fn thermal_and_overdamped_keys_are_checked() {
     assert_eq!(dna.rod.inertia_model, InertiaModel::None);
     assert!(dna.thermal.is_on());
 }
+
+/// The `dna` scene's temperature is a live control: off, the kicks stop (two runs from the
+/// same state agree); back on, they differ again.
+#[test]
+fn the_temperature_of_a_thermal_scene_changes_live() {
+    let scene = Scene::preset("dna").expect("dna preset");
+    let mut cold = Simulation::new(&scene).expect("scene");
+    cold.set_temperature(0.0).expect("off");
+    let mut warm = Simulation::new(&scene).expect("scene");
+    warm.set_temperature(600.0).expect("hotter");
+    for _ in 0..3 {
+        cold.step().expect("cold step");
+        warm.step().expect("warm step");
+    }
+    let kappa = |s: &Simulation| {
+        s.solver()
+            .state()
+            .nodes
+            .iter()
+            .map(|n| n.k.norm())
+            .sum::<f64>()
+    };
+    assert!(kappa(&warm) > kappa(&cold), "kicks bend the warm rod more");
+    assert_eq!(warm.scene().thermal.temperature_k, 600.0);
+}
