@@ -47,7 +47,7 @@ impl Default for LoadingSpec {
 }
 
 /// Self-contact of a scene (docs/numerics.md §13).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactSpec {
     /// Whether the rod is kept from passing through itself.
     pub self_contact: bool,
@@ -55,6 +55,22 @@ pub struct ContactSpec {
     pub diameter_m: Option<f64>,
     /// Barrier stiffness κ_c (N/m³); `None`: from the rod ([`ContactModel::for_rod`]).
     pub stiffness: Option<f64>,
+    /// Coulomb friction coefficient μ between the tube's pieces (–); 0: frictionless.
+    pub friction: f64,
+    /// Slip velocity ε of that friction's regularization (m/s).
+    pub slip_velocity: f64,
+}
+
+impl Default for ContactSpec {
+    fn default() -> Self {
+        ContactSpec {
+            self_contact: false,
+            diameter_m: None,
+            stiffness: None,
+            friction: 0.0,
+            slip_velocity: 1e-4,
+        }
+    }
 }
 
 impl ContactSpec {
@@ -69,6 +85,8 @@ impl ContactSpec {
         if let Some(k) = self.stiffness {
             model.stiffness = k;
         }
+        model.friction = self.friction;
+        model.slip_velocity = self.slip_velocity;
         Some(model)
     }
 
@@ -87,6 +105,18 @@ impl ContactSpec {
             return Err(bad(
                 "contact.stiffness",
                 format!("{k} must be a positive barrier stiffness in N/m³"),
+            ));
+        }
+        if !(self.friction.is_finite() && self.friction >= 0.0) {
+            return Err(bad(
+                "contact.friction",
+                format!("{} must be a friction coefficient ≥ 0", self.friction),
+            ));
+        }
+        if !(self.slip_velocity.is_finite() && self.slip_velocity > 0.0) {
+            return Err(bad(
+                "contact.slip_velocity",
+                format!("{} must be a positive velocity in m/s", self.slip_velocity),
             ));
         }
         Ok(())

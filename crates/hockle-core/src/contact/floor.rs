@@ -150,8 +150,8 @@ impl FloorModel {
 
 /// φ(u) = f₁(|u|) u/|u| and its derivative ∂φ/∂u, the regularized slip direction of
 /// IPC's friction with slip velocity `eps` (m/s): φ = (2/ε − |u|/ε²) u below ε, u/|u|
-/// beyond.
-fn regularized_direction(u: &Vector3<f64>, eps: f64) -> (Vector3<f64>, Matrix3<f64>) {
+/// beyond. ∂φ/∂u is symmetric and positive semidefinite.
+pub fn regularized_direction(u: &Vector3<f64>, eps: f64) -> (Vector3<f64>, Matrix3<f64>) {
     let speed = u.norm();
     if speed >= eps {
         let t = u / speed;

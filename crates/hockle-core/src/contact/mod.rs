@@ -46,6 +46,11 @@ pub struct ContactModel {
     pub exclusion_segments: usize,
     /// Arc length of one segment, Δs (m): the rod is inextensible, so it is constant.
     pub segment_m: f64,
+    /// Coulomb friction coefficient μ between the tube's pieces (–); 0: frictionless.
+    pub friction: f64,
+    /// Slip velocity ε of the regularized friction (m/s), as the floor's
+    /// ([`floor::regularized_direction`]).
+    pub slip_velocity: f64,
 }
 
 impl ContactModel {
@@ -71,6 +76,8 @@ impl ContactModel {
             stiffness,
             exclusion_segments: exclusion.max(2),
             segment_m: ds_m,
+            friction: 0.0,
+            slip_velocity: 1e-4,
         }
     }
 

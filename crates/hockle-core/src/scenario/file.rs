@@ -70,6 +70,8 @@ struct ContactSection {
     self_contact: Option<bool>,
     diameter: Option<f64>,
     stiffness: Option<f64>,
+    friction: Option<f64>,
+    slip_velocity: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -238,6 +240,12 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
     }
     if contact.stiffness.is_some() {
         scene.contact.stiffness = contact.stiffness;
+    }
+    if let Some(mu) = contact.friction {
+        scene.contact.friction = mu;
+    }
+    if let Some(eps) = contact.slip_velocity {
+        scene.contact.slip_velocity = eps;
     }
     if table.contains_key("floor") {
         let floor: FloorSection = section(origin, &table, "floor")?;
@@ -714,6 +722,8 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     if let Some(k) = scene.contact.stiffness {
         contact.insert("stiffness".into(), k.into());
     }
+    contact.insert("friction".into(), scene.contact.friction.into());
+    contact.insert("slip_velocity".into(), scene.contact.slip_velocity.into());
 
     let floor = scene.floor.map(|f| {
         let mut floor = Table::new();

@@ -20,6 +20,7 @@
 
 use super::discretization::{NODE_DOF, Scales};
 use super::prediction::NodePrediction;
+use crate::contact::floor::regularized_direction;
 use crate::contact::{ContactModel, ContactSet, barrier};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
@@ -52,6 +53,9 @@ pub struct ContactStep {
     pred: NodePrediction,
     /// Contact forces on the nodes at the last residual (inertial, N).
     forces: Vec<Vector3<f64>>,
+    /// Per active pair with friction: μλ (N), the direction φ and ∂φ/∂u of its slip at the
+    /// last residual (the friction's part of the low-rank Jacobian).
+    friction: Vec<(f64, Vector3<f64>, Matrix3<f64>)>,
     /// Node positions at the last broad phase (m).
     broad_positions: Vec<Vector3<f64>>,
     /// Motion margin of the last broad phase (m); negative: none yet.
@@ -66,6 +70,7 @@ impl ContactStep {
             set: ContactSet::new(),
             pred: NodePrediction::new(nodes),
             forces: vec![Vector3::zeros(); nodes],
+            friction: Vec::new(),
             broad_positions: vec![Vector3::zeros(); nodes],
             broad_margin_m: -1.0,
         }
@@ -160,6 +165,7 @@ impl ContactStep {
         self.set.narrow_phase(&self.model, &self.pred.positions);
         self.forces.fill(Vector3::zeros());
         self.set.add_forces(&self.model, &mut self.forces);
+        self.add_friction(x);
         let weight = 1.0 / (2.0 * ds * scales.row[3]);
         let last = self.forces.len() - 1;
         for (i, f) in self.forces.iter().enumerate() {
@@ -173,6 +179,50 @@ impl ContactStep {
                 }
             }
         }
+    }
+
+    /// Coulomb friction between the pieces of each active pair (docs/numerics.md §13.3): at
+    /// the closest points P (on a, parameter s) and Q (on b, t), with their relative
+    /// velocity at the new level u = u_P − u_Q projected on the plane normal to the pair,
+    /// the force −μλ φ(u) on P and its opposite on Q, split onto the segments' nodes as
+    /// the normal force is (λ the pair's normal force, φ IPC's regularized direction).
+    /// Does nothing without friction. Keeps μλ and ∂φ/∂u for the Jacobian.
+    fn add_friction(&mut self, x: &[f64]) {
+        self.friction.clear();
+        let m = &self.model;
+        if m.friction <= 0.0 {
+            return;
+        }
+        let velocity = |i: usize| {
+            let v = &x[NODE_DOF * i..NODE_DOF * i + 3];
+            self.pred.frames_t[i] * Vector3::new(v[0], v[1], v[2])
+        };
+        for p in self.set.active() {
+            let lambda = -m.stiffness * p.weight_m2 * barrier::slope(p.gap_m, m.activation_m);
+            let u = (velocity(p.a) * (1.0 - p.s) + velocity(p.a + 1) * p.s)
+                - (velocity(p.b) * (1.0 - p.t) + velocity(p.b + 1) * p.t);
+            let n = p.normal;
+            let slip = u - n * n.dot(&u);
+            let (phi, dphi) = regularized_direction(&slip, m.slip_velocity);
+            let projector = Matrix3::identity() - n * n.transpose();
+            let force = phi * (-m.friction * lambda);
+            for (node, weight) in Self::split(p) {
+                self.forces[node] += force * weight;
+            }
+            self.friction
+                .push((m.friction * lambda, phi, projector * dphi * projector));
+        }
+    }
+
+    /// The nodes of a pair's two segments and the share of the force on P (+) and on Q (−)
+    /// each carries.
+    fn split(p: &crate::contact::ContactPair) -> [(usize, f64); 4] {
+        [
+            (p.a, 1.0 - p.s),
+            (p.a + 1, p.s),
+            (p.b, -(1.0 - p.t)),
+            (p.b + 1, -p.t),
+        ]
     }
 
     /// The largest fraction (≤ 1) of the Newton update `dx` (SI, per node: v, ω, κ, f)
@@ -208,7 +258,8 @@ impl ContactStep {
         let weight = 1.0 / (2.0 * ds * scales.row[3]);
         let half = self.pred.position_rate() * scales.unknown[0];
         let m = &self.model;
-        self.set
+        let mut terms: Vec<RankOne> = self
+            .set
             .active()
             .iter()
             .map(|p| {
@@ -228,7 +279,58 @@ impl ContactStep {
                 let s = m.stiffness * p.weight_m2 * barrier::curvature(p.gap_m, m.activation_m);
                 (b, s, c)
             })
-            .collect()
+            .collect();
+        // Friction: ∂(−F_P)/∂u = μλ ∂φ/∂u, symmetric positive semidefinite; one rank-one
+        // term per eigenpair (μλ e_k, e_k) of it, e_k along the relative velocity; and the
+        // change of λ with the gap, −μ κ_c Δs² b″ along φ (the normal term's row C).
+        let velocity_scale = scales.unknown[0];
+        for (p, &(mu_lambda, phi, dphi)) in self.set.active().iter().zip(&self.friction) {
+            let mut b = Vec::with_capacity(24);
+            let mut c = Vec::with_capacity(12);
+            for ((i, share), (j, grad)) in Self::split(p).into_iter().zip(p.gap_gradient()) {
+                let along = self.pred.frames_t[i].transpose() * phi * share;
+                for row in momentum_rows(i, last) {
+                    for r in 0..3 {
+                        b.push((row + r, along[r] * weight));
+                    }
+                }
+                let body = self.pred.frames_t[j].transpose() * grad;
+                for r in 0..3 {
+                    c.push((NODE_DOF * j + r, body[r] * half));
+                }
+            }
+            let s = m.friction
+                * m.stiffness
+                * p.weight_m2
+                * barrier::curvature(p.gap_m, m.activation_m);
+            if s > 0.0 {
+                terms.push((b, -s, c));
+            }
+            let eigen = nalgebra::SymmetricEigen::new(dphi);
+            let largest = eigen.eigenvalues.amax();
+            for k in 0..3 {
+                let value = eigen.eigenvalues[k];
+                if value.is_nan() || value <= 1e-12 * largest {
+                    continue;
+                }
+                let e = eigen.eigenvectors.column(k).into_owned();
+                let mut b = Vec::with_capacity(24);
+                let mut c = Vec::with_capacity(12);
+                for (i, share) in Self::split(p) {
+                    let body = self.pred.frames_t[i].transpose() * e * share;
+                    for row in momentum_rows(i, last) {
+                        for r in 0..3 {
+                            b.push((row + r, body[r] * weight));
+                        }
+                    }
+                    for r in 0..3 {
+                        c.push((NODE_DOF * i + r, body[r] * velocity_scale));
+                    }
+                }
+                terms.push((b, mu_lambda * value, c));
+            }
+        }
+        terms
     }
 
     /// Turns `dx = J⁰⁻¹ r` (scaled) into `(J⁰ + B S Cᵀ)⁻¹ r` for the active pairs of the last
@@ -346,6 +448,104 @@ mod tests {
         }
     }
 
+    /// The crossing strands with friction μ = 0.4, the upper strand (nodes 11..) sliding
+    /// along x at `speed` (m/s, body = inertial frames here).
+    fn sliding(speed: f64) -> (ContactStep, Vec<f64>, Scales) {
+        let (mut c, mut x, scales) = crossing(0.001);
+        c.model.friction = 0.4;
+        c.model.slip_velocity = 1e-3;
+        for i in 11..22 {
+            x[NODE_DOF * i] = speed;
+        }
+        (c, x, scales)
+    }
+
+    #[test]
+    fn friction_between_sliding_strands_is_the_coulomb_limit_against_the_slip() {
+        let (mut c, x, scales) = sliding(0.05);
+        let mut r = vec![0.0; x.len() + 6];
+        c.add_to_residual(&x, &mut r, DS, &scales, 1e-2, 0.5);
+        let with_friction = c.forces.clone();
+        let lambda: f64 = c.set().total_force(&c.model);
+        assert!(lambda > 0.0);
+        c.model.friction = 0.0;
+        c.add_to_residual(&x, &mut r, DS, &scales, 1e-2, 0.5);
+        // The friction alone: on the upper strand against its slip (−x), on the lower
+        // strand the opposite, and at most μΣλ, reached where every pair slips along x
+        // (the pairs whose normal leans have their slip, and friction, partly across).
+        let friction = |i: usize| with_friction[i] - c.forces[i];
+        let upper: Vector3<f64> = (11..22).map(friction).sum();
+        let lower: Vector3<f64> = (0..11).map(friction).sum();
+        let limit = 0.4 * lambda;
+        assert!(
+            (upper + lower).norm() < 1e-12 * limit,
+            "the pair's forces cancel"
+        );
+        assert!(
+            upper.norm() <= limit * (1.0 + 1e-12),
+            "{} > μΣλ = {limit}",
+            upper.norm()
+        );
+        assert!(
+            -upper.x > 0.9 * limit,
+            "{upper} against the slip, μΣλ = {limit}"
+        );
+    }
+
+    #[test]
+    fn the_friction_jacobian_matches_differences_sticking_and_sliding() {
+        // The residual with friction minus without, at x and at x + δx: the friction's own
+        // change, which its low-rank terms (after the normal ones) predict. They leave out
+        // the shift of the closest points along the segments (s, t), as the normal terms do:
+        // relative O(h|u|/Δs) of the sliding friction's 1/|u| stiffness.
+        let friction_residual = |c: &mut ContactStep, x: &[f64], scales: &Scales| {
+            let n = x.len() + 6;
+            let (mut with, mut without) = (vec![0.0; n], vec![0.0; n]);
+            c.add_to_residual(x, &mut with, DS, scales, 1e-2, 0.5);
+            let mu = c.model.friction;
+            c.model.friction = 0.0;
+            c.add_to_residual(x, &mut without, DS, scales, 1e-2, 0.5);
+            c.model.friction = mu;
+            with.iter()
+                .zip(&without)
+                .map(|(a, b)| a - b)
+                .collect::<Vec<f64>>()
+        };
+        for (speed, tolerance) in [(2e-4, 1e-3), (0.05, 3e-2)] {
+            let (mut c, x, scales) = sliding(speed);
+            let r0 = friction_residual(&mut c, &x, &scales);
+            c.add_to_residual(&x, &mut vec![0.0; x.len() + 6], DS, &scales, 1e-2, 0.5);
+            let normal_terms = c.set().active().len();
+            let terms = c.low_rank(DS, &scales);
+            // A tangential change of the upper strand's velocity (x and y).
+            let delta = 1e-8;
+            let mut dx = vec![0.0; x.len()];
+            for i in 11..22 {
+                dx[NODE_DOF * i] = delta;
+                dx[NODE_DOF * i + 1] = -0.5 * delta;
+            }
+            let mut x1 = x.clone();
+            for (a, d) in x1.iter_mut().zip(&dx) {
+                *a += d * scales.unknown[0];
+            }
+            let r1 = friction_residual(&mut c, &x1, &scales);
+            let mut predicted = vec![0.0; r0.len()];
+            for (b, s, cc) in &terms[normal_terms..] {
+                let g: f64 = cc.iter().map(|&(i, a)| a * dx[i]).sum();
+                for &(i, v) in b {
+                    predicted[i] += v * s * g;
+                }
+            }
+            let scale = predicted.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            assert!(scale > 0.0, "speed {speed}: friction responds to the slip");
+            let worst = (0..r0.len())
+                .map(|i| (r1[i] - r0[i] - predicted[i]).abs())
+                .fold(0.0_f64, f64::max)
+                / scale;
+            println!("speed {speed}: worst mismatch {worst:.2e} of the largest change");
+            assert!(worst < tolerance, "speed {speed}: mismatch {worst:.2e}");
+        }
+    }
     #[test]
     fn the_woodbury_solve_equals_the_dense_solve_of_the_updated_matrix() {
         let (mut c, x, scales) = crossing(0.001);

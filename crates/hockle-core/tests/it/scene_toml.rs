@@ -345,12 +345,18 @@ fn floor_keys_parse_and_bad_values_name_the_key() {
     assert_eq!(floor.normal, nalgebra::Vector3::new(0.0, 0.0, 2.0));
     assert_eq!(floor.slip_velocity, 1e-4, "default slip velocity");
     assert!(Scene::default().floor.is_none(), "no floor unless asked");
+    let strands = Scene::from_toml_str("[contact]\nself = true\nfriction = 0.3\n", "test")
+        .expect("strand friction");
+    let model = strands.contact.model(&strands.rod).expect("contact on");
+    assert_eq!((model.friction, model.slip_velocity), (0.3, 1e-4));
     for (bad, key) in [
         ("[floor]\nnormal = [0.0, 0.0, 0.0]\n", "floor.normal"),
         ("[floor]\nfriction = -0.1\n", "floor.friction"),
         ("[floor]\nslip_velocity = 0.0\n", "floor.slip_velocity"),
         ("[floor]\nstiffness = -1.0\n", "floor.stiffness"),
         ("[floor]\nheight = 1.0\n", "floor.height"),
+        ("[contact]\nfriction = -0.2\n", "contact.friction"),
+        ("[contact]\nslip_velocity = -1.0\n", "contact.slip_velocity"),
     ] {
         let e = Scene::from_toml_str(bad, "test").expect_err(bad);
         assert!(e.to_string().contains(key), "{bad}: {e}");
