@@ -72,6 +72,12 @@ pub fn teaching_text(name: &str) -> Option<&'static str> {
              loop that stands up and touches itself: a hockle (Wr jumps, contacts appear, the \
              floor force drops). Near d ≈ 0.5 the loop winds a second time; Tw + Wr stays 3."
         }
+        "intertwining" => {
+            "A thick tube slackened and twisted steadily at one end, self-contact on. It goes \
+             from straight through a helix (Wr grows slowly), collapses near t ≈ 17 s into a \
+             loop that touches itself, then intertwines: the contacts grow from ~50 to 150 \
+             while twist keeps coming in at the clamp."
+        }
         _ => return None,
     })
 }

@@ -27,6 +27,9 @@ pub struct LoadingSpec {
     pub hold_s: f64,
     /// Rate at which the moving clamp turns toward a changed twist target (turns/s).
     pub twist_rate_turns_per_s: f64,
+    /// Twist the moving clamp turns to from the start, at `twist_rate` (full turns);
+    /// `None`: it keeps the initial twist (a steady twisting-up when set).
+    pub twist_target_turns: Option<f64>,
     /// Length of the run (s), for scenes whose length is not set by a clamp's travel (a
     /// cantilever); `None`: the hold and the sweeps ([`LoadingSpec::duration_s`]).
     pub duration_s: Option<f64>,
@@ -41,6 +44,7 @@ impl Default for LoadingSpec {
             return_sweep: false,
             hold_s: 0.0,
             twist_rate_turns_per_s: 0.1,
+            twist_target_turns: None,
             duration_s: None,
         }
     }
@@ -338,6 +342,7 @@ pub const PRESET_NAMES: &[&str] = &[
     "plectoneme",
     "dna",
     "seabed",
+    "intertwining",
 ];
 
 /// The TOML text of preset `name`, if there is one.
@@ -353,6 +358,7 @@ pub fn preset_source(name: &str) -> Option<&'static str> {
         "plectoneme" => include_str!("../../../assets/presets/plectoneme.toml"),
         "dna" => include_str!("../../../assets/presets/dna.toml"),
         "seabed" => include_str!("../../../assets/presets/seabed.toml"),
+        "intertwining" => include_str!("../../../assets/presets/intertwining.toml"),
         _ => return None,
     })
 }
@@ -393,6 +399,14 @@ fn rod_key(field: &str) -> String {
 impl LoadingSpec {
     /// Checks the protocol: finite twist, rate > 0, d_end ∈ (0, 2), twist_rate > 0, hold ≥ 0.
     pub fn validate(&self) -> Result<(), InvalidField> {
+        if let Some(r) = self.twist_target_turns
+            && !r.is_finite()
+        {
+            return Err(bad(
+                "loading.twist_target",
+                format!("{r} must be a finite number of turns"),
+            ));
+        }
         if !self.twist_turns.is_finite() {
             return Err(bad(
                 "loading.twist",
@@ -448,7 +462,11 @@ impl LoadingSpec {
             return t;
         }
         let sweeps = if self.return_sweep { 2.0 } else { 1.0 };
-        self.hold_s + sweeps * self.d_end * length_m / self.rate_m_per_s
+        let travel = sweeps * self.d_end * length_m / self.rate_m_per_s;
+        let turning = self.twist_target_turns.map_or(0.0, |r| {
+            (r - self.twist_turns).abs() / self.twist_rate_turns_per_s
+        });
+        self.hold_s + travel.max(turning)
     }
 }
 

@@ -324,7 +324,7 @@ impl Simulation {
         let loading = Loading {
             d_target: spec.d_end,
             rate_m_per_s: spec.rate_m_per_s,
-            twist_target_turns: spec.twist_turns,
+            twist_target_turns: spec.twist_target_turns.unwrap_or(spec.twist_turns),
             twist_rate_turns_per_s: spec.twist_rate_turns_per_s,
             queue: if spec.return_sweep {
                 vec![0.0]

@@ -116,6 +116,7 @@ struct LoadingSection {
     return_sweep: Option<bool>,
     hold: Option<f64>,
     twist_rate: Option<f64>,
+    twist_target: Option<f64>,
     duration: Option<f64>,
 }
 
@@ -479,6 +480,9 @@ fn apply_loading(l: LoadingSection, loading: &mut LoadingSpec) {
     if let Some(v) = l.twist_rate {
         loading.twist_rate_turns_per_s = v;
     }
+    if l.twist_target.is_some() {
+        loading.twist_target_turns = l.twist_target;
+    }
     if let Some(v) = l.duration {
         loading.duration_s = Some(v);
     }
@@ -685,6 +689,9 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     loading.insert("return".into(), l.return_sweep.into());
     loading.insert("hold".into(), l.hold_s.into());
     loading.insert("twist_rate".into(), l.twist_rate_turns_per_s.into());
+    if let Some(r) = l.twist_target_turns {
+        loading.insert("twist_target".into(), r.into());
+    }
     if let Some(t) = l.duration_s {
         loading.insert("duration".into(), t.into());
     }

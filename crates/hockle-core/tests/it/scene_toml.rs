@@ -362,3 +362,24 @@ fn floor_keys_parse_and_bad_values_name_the_key() {
         assert!(e.to_string().contains(key), "{bad}: {e}");
     }
 }
+
+/// `loading.twist_target` turns the clamp from the initial twist at `twist_rate`: the run
+/// lasts as long as the turning where that is longer than the travel, and the clamp gets
+/// there (Lk follows it).
+#[test]
+fn twist_target_turns_the_clamp_steadily_from_the_start() {
+    let text = "[loading]\ntwist = 0.0\ntwist_target = 1.5\ntwist_rate = 0.25\nd_end = 0.02\nrate = 0.005\n";
+    let scene = Scene::from_toml_str(text, "test").expect("scene");
+    assert_eq!(scene.loading.twist_target_turns, Some(1.5));
+    let l = scene.rod.length_m;
+    // Turning takes 6 s, the travel 4 s.
+    assert_eq!(scene.loading.duration_s(l), 6.0);
+    let mut sim = hockle_core::simulation::Simulation::new(&scene).expect("sim");
+    while !sim.protocol_done() {
+        sim.step().expect("step");
+    }
+    let lk = sim.observables().link();
+    assert!((lk - 1.5).abs() < 1e-3, "Lk = {lk}");
+    let e = Scene::from_toml_str("[loading]\ntwist_target = nan\n", "test").expect_err("nan");
+    assert!(e.to_string().contains("loading.twist_target"), "{e}");
+}
