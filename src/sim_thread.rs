@@ -224,7 +224,7 @@ impl SimHandle {
         let model = factory(&scene).map_err(SimThreadError::Model)?;
         let (tx, rx) = mpsc::channel();
         let first = model.snapshot();
-        let display = display_turn(&scene, &first);
+        let display = gravity_up(&first, scene.gravity.into());
         let last = Arc::new(match display {
             Some(q) => rotated(&first, q),
             None => first,
@@ -353,11 +353,6 @@ struct Worker<M: RodModel> {
     display: Option<Quat>,
 }
 
-/// The display turn of `scene` for its initial `snap`: weight down, clamp axis across.
-fn display_turn(scene: &Scene, snap: &RodSnapshot) -> Option<Quat> {
-    gravity_up(snap, scene.gravity.into())
-}
-
 enum Flow {
     Continue,
     Stop,
@@ -470,7 +465,7 @@ impl<M: RodModel> Worker<M> {
             Command::Reset(scene) => match (self.factory)(&scene) {
                 Ok(model) => {
                     self.model = model;
-                    self.display = display_turn(&scene, &self.model.snapshot());
+                    self.display = gravity_up(&self.model.snapshot(), scene.gravity.into());
                     self.coupling = scene.rod.coupling;
                     self.error = None;
                     self.step_requested = false;

@@ -110,12 +110,19 @@ impl ContactPair {
     /// The four nodes the pair acts on with the gradient of the gap with respect to each
     /// (∂g/∂r, dimensionless): a, a + 1, b, b + 1.
     pub fn gap_gradient(&self) -> [(usize, Vector3<f64>); 4] {
-        let n = self.normal;
+        self.shares()
+            .map(|(node, share)| (node, self.normal * share))
+    }
+
+    /// The four end nodes of the pair's segments with the share each carries of a force on
+    /// the closest point P of segment a (+: 1 − s, s) and of its opposite on Q of b
+    /// (−: 1 − t, t).
+    pub fn shares(&self) -> [(usize, f64); 4] {
         [
-            (self.a, n * (1.0 - self.s)),
-            (self.a + 1, n * self.s),
-            (self.b, -n * (1.0 - self.t)),
-            (self.b + 1, -n * self.t),
+            (self.a, 1.0 - self.s),
+            (self.a + 1, self.s),
+            (self.b, -(1.0 - self.t)),
+            (self.b + 1, -self.t),
         ]
     }
 }

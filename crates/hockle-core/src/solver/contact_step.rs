@@ -19,23 +19,14 @@
 //! then a quasi-Newton whose residual is exact.
 
 use super::discretization::{NODE_DOF, Scales};
-use super::prediction::NodePrediction;
+use super::prediction::{LINEAR_MOMENTUM_ROW, NodePrediction, interval_rows};
 use crate::contact::floor::regularized_direction;
 use crate::contact::{ContactModel, ContactSet, barrier};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
-/// Offset of the linear-momentum rows within an interval's 12 rows.
-const LINEAR_MOMENTUM_ROW: usize = 9;
-/// Rows before the first interval's (the fixed end's six boundary rows).
-const FIRST_INTERVAL_ROW: usize = 6;
-
-/// The first linear-momentum row of each interval node `i` bounds, on a grid whose last node
-/// is `last`: interval i − 1 (if i > 0) and interval i (if i < last).
+/// The first linear-momentum row of each interval node `i` bounds ([`interval_rows`]).
 fn momentum_rows(i: usize, last: usize) -> impl Iterator<Item = usize> {
-    [i.wrapping_sub(1), i]
-        .into_iter()
-        .filter(move |&e| e < last)
-        .map(|e| FIRST_INTERVAL_ROW + NODE_DOF * e + LINEAR_MOMENTUM_ROW)
+    interval_rows(i, last).map(|row| row + LINEAR_MOMENTUM_ROW)
 }
 
 /// One pair's rank-one Jacobian term B S Cᵀ: the column B (scaled rows, sparse), the
@@ -206,23 +197,12 @@ impl ContactStep {
             let (phi, dphi) = regularized_direction(&slip, m.slip_velocity);
             let projector = Matrix3::identity() - n * n.transpose();
             let force = phi * (-m.friction * lambda);
-            for (node, weight) in Self::split(p) {
-                self.forces[node] += force * weight;
+            for (node, share) in p.shares() {
+                self.forces[node] += force * share;
             }
             self.friction
                 .push((m.friction * lambda, phi, projector * dphi * projector));
         }
-    }
-
-    /// The nodes of a pair's two segments and the share of the force on P (+) and on Q (−)
-    /// each carries.
-    fn split(p: &crate::contact::ContactPair) -> [(usize, f64); 4] {
-        [
-            (p.a, 1.0 - p.s),
-            (p.a + 1, p.s),
-            (p.b, -(1.0 - p.t)),
-            (p.b + 1, -p.t),
-        ]
     }
 
     /// The largest fraction (≤ 1) of the Newton update `dx` (SI, per node: v, ω, κ, f)
@@ -284,50 +264,50 @@ impl ContactStep {
         // term per eigenpair (μλ e_k, e_k) of it, e_k along the relative velocity; and the
         // change of λ with the gap, −μ κ_c Δs² b″ along φ (the normal term's row C).
         let velocity_scale = scales.unknown[0];
-        for (p, &(mu_lambda, phi, dphi)) in self.set.active().iter().zip(&self.friction) {
+        // Force rows (B) along `e` of a force on P and its opposite on Q.
+        let rows_along = |p: &crate::contact::ContactPair, e: &Vector3<f64>| {
             let mut b = Vec::with_capacity(24);
-            let mut c = Vec::with_capacity(12);
-            for ((i, share), (j, grad)) in Self::split(p).into_iter().zip(p.gap_gradient()) {
-                let along = self.pred.frames_t[i].transpose() * phi * share;
+            for (i, share) in p.shares() {
+                let along = self.pred.frames_t[i].transpose() * e * share;
                 for row in momentum_rows(i, last) {
                     for r in 0..3 {
                         b.push((row + r, along[r] * weight));
                     }
                 }
-                let body = self.pred.frames_t[j].transpose() * grad;
-                for r in 0..3 {
-                    c.push((NODE_DOF * j + r, body[r] * half));
-                }
             }
-            let s = m.friction
-                * m.stiffness
-                * p.weight_m2
-                * barrier::curvature(p.gap_m, m.activation_m);
-            if s > 0.0 {
-                terms.push((b, -s, c));
+            b
+        };
+        for (k, (p, &(mu_lambda, phi, dphi))) in
+            self.set.active().iter().zip(&self.friction).enumerate()
+        {
+            // The pair's normal term: its stiffness κ_cΔs²b″ and its row C (the gap's change).
+            let (normal_stiffness, normal_row) = (terms[k].1, terms[k].2.clone());
+            if normal_stiffness > 0.0 {
+                terms.push((
+                    rows_along(p, &phi),
+                    -m.friction * normal_stiffness,
+                    normal_row,
+                ));
             }
             let eigen = nalgebra::SymmetricEigen::new(dphi);
             let largest = eigen.eigenvalues.amax();
-            for k in 0..3 {
-                let value = eigen.eigenvalues[k];
-                if value.is_nan() || value <= 1e-12 * largest {
+            for (value, e) in eigen
+                .eigenvalues
+                .iter()
+                .zip(eigen.eigenvectors.column_iter())
+            {
+                if value.is_nan() || *value <= 1e-12 * largest {
                     continue;
                 }
-                let e = eigen.eigenvectors.column(k).into_owned();
-                let mut b = Vec::with_capacity(24);
+                let e = e.into_owned();
                 let mut c = Vec::with_capacity(12);
-                for (i, share) in Self::split(p) {
+                for (i, share) in p.shares() {
                     let body = self.pred.frames_t[i].transpose() * e * share;
-                    for row in momentum_rows(i, last) {
-                        for r in 0..3 {
-                            b.push((row + r, body[r] * weight));
-                        }
-                    }
                     for r in 0..3 {
                         c.push((NODE_DOF * i + r, body[r] * velocity_scale));
                     }
                 }
-                terms.push((b, mu_lambda * value, c));
+                terms.push((rows_along(p, &e), mu_lambda * *value, c));
             }
         }
         terms

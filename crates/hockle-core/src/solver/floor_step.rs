@@ -7,15 +7,9 @@
 //! the block LU, the kept factors and the chord iterations see it as they see the drag.
 
 use super::discretization::{JacobianSink, NODE_DOF, Scales};
-use super::prediction::NodePrediction;
+use super::prediction::{ANGULAR_MOMENTUM_ROW, LINEAR_MOMENTUM_ROW, NodePrediction, interval_rows};
 use crate::contact::floor::{FloorModel, NodeLoad};
 use nalgebra::{Matrix3, Vector3};
-
-/// Rows before the first interval's (the fixed end's six boundary rows).
-const FIRST_INTERVAL_ROW: usize = 6;
-/// Offsets of the angular- and linear-momentum rows within an interval's 12 rows.
-const ANGULAR_MOMENTUM_ROW: usize = 6;
-const LINEAR_MOMENTUM_ROW: usize = 9;
 
 /// The floor contact of one step: the model, the nodes' predicted motion and the loads at
 /// the last residual.
@@ -92,15 +86,6 @@ impl FloorStep {
         self.loads.iter().filter(|l| l.is_some()).count()
     }
 
-    /// The first rows of the intervals node `i` bounds: interval i − 1 (if i > 0) and
-    /// interval i (if i < last).
-    fn interval_rows(i: usize, last: usize) -> impl Iterator<Item = usize> {
-        [i.wrapping_sub(1), i]
-            .into_iter()
-            .filter(move |&e| e < last)
-            .map(|e| FIRST_INTERVAL_ROW + NODE_DOF * e)
-    }
-
     /// Adds the floor loads at the unknowns `x` (SI) of a step `h` (s) with the scheme's
     /// weight `gamma` (the positions' update, [`NodePrediction::update`]) at the new level to
     /// the scaled residual `out` of a grid of spacing `ds` (m): −(F_a + F_b)/(2Δs) on the
@@ -143,7 +128,7 @@ impl FloorStep {
             let Some(load) = load else { continue };
             let moment = l_t.transpose() * load.moment * weight[0];
             let force = l_t.transpose() * load.force * weight[1];
-            for row in Self::interval_rows(i, last) {
+            for row in interval_rows(i, last) {
                 for k in 0..3 {
                     out[row + ANGULAR_MOMENTUM_ROW + k] -= moment[k];
                     out[row + LINEAR_MOMENTUM_ROW + k] -= force[k];
@@ -176,7 +161,7 @@ impl FloorStep {
                         l * load.dforce[b] / (2.0 * ds * scales.row[3]),
                     ),
                 ];
-                for row in Self::interval_rows(i, last) {
+                for row in interval_rows(i, last) {
                     for (offset, d) in &blocks {
                         for r in 0..3 {
                             for c in 0..3 {

@@ -10,6 +10,23 @@ use super::discretization::NODE_DOF;
 use crate::geometry::exp_so3;
 use nalgebra::{Matrix3, Vector3};
 
+/// Rows before the first interval's (the fixed end's six boundary rows).
+const FIRST_INTERVAL_ROW: usize = 6;
+/// Offset of the angular-momentum rows (eq. 5) within an interval's 12 rows.
+pub const ANGULAR_MOMENTUM_ROW: usize = 6;
+/// Offset of the linear-momentum rows (eq. 6) within an interval's 12 rows.
+pub const LINEAR_MOMENTUM_ROW: usize = 9;
+
+/// The first row of each interval node `i` bounds, on a grid whose last node is `last`:
+/// interval i − 1 (if i > 0) and interval i (if i < last). A contact load on the node is
+/// shared by their momentum rows.
+pub fn interval_rows(i: usize, last: usize) -> impl Iterator<Item = usize> {
+    [i.wrapping_sub(1), i]
+        .into_iter()
+        .filter(move |&e| e < last)
+        .map(|e| FIRST_INTERVAL_ROW + NODE_DOF * e)
+}
+
 /// Where each node starts a step, how fast, its predicted frame, and where the last
 /// unknowns put it.
 #[derive(Clone, Debug)]

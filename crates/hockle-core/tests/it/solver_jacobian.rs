@@ -43,11 +43,7 @@ fn analytic_jacobian_matches_finite_differences() {
 #[test]
 fn jacobian_with_loads_and_end_conditions_matches_finite_differences() {
     let g = Vector3::new(3.0, -9.81, 2.0);
-    let clamp = ClampMotion {
-        velocity: Vector3::new(1e-3, 2e-3, -5e-3),
-        angular_velocity: Vector3::new(0.1, -0.2, 0.3),
-        axial_free: false,
-    };
+    let clamp = moving_clamp();
     let morison = Fluid {
         density: 500.0,
         added_mass: 1.0,
@@ -86,11 +82,7 @@ fn jacobian_with_loads_and_end_conditions_matches_finite_differences() {
 /// floor's force and moment on each node and their derivatives in the interval blocks.
 #[test]
 fn jacobian_with_a_floor_and_friction_matches_finite_differences() {
-    let clamp = ClampMotion {
-        velocity: Vector3::new(1e-3, 2e-3, -5e-3),
-        angular_velocity: Vector3::new(0.1, -0.2, 0.3),
-        axial_free: false,
-    };
+    let clamp = moving_clamp();
     use EndCondition::{Clamp, Free, Pinned};
     for (fixed, moving) in [(Free, Free), (Clamp, Pinned)] {
         check_jacobian(
@@ -109,11 +101,7 @@ fn jacobian_with_a_floor_and_friction_matches_finite_differences() {
 #[test]
 fn overdamped_jacobian_matches_finite_differences() {
     let g = Vector3::new(3.0, -9.81, 2.0);
-    let clamp = ClampMotion {
-        velocity: Vector3::new(1e-3, 2e-3, -5e-3),
-        angular_velocity: Vector3::new(0.1, -0.2, 0.3),
-        axial_free: false,
-    };
+    let clamp = moving_clamp();
     let stokes = Fluid {
         density: 500.0,
         model: DragModel::Stokes,
@@ -137,6 +125,15 @@ fn overdamped_jacobian_matches_finite_differences() {
             InertiaModel::None,
             false,
         );
+    }
+}
+
+/// A clamp motion with every component non-zero.
+fn moving_clamp() -> ClampMotion {
+    ClampMotion {
+        velocity: Vector3::new(1e-3, 2e-3, -5e-3),
+        angular_velocity: Vector3::new(0.1, -0.2, 0.3),
+        axial_free: false,
     }
 }
 
