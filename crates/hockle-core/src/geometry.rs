@@ -26,6 +26,23 @@ pub fn exp_so3(x: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::identity() + k * a + k * k * b
 }
 
+/// The right Jacobian of SO(3), J_r(x) = I − (1 − cos θ)/θ² x̃ + (θ − sin θ)/θ³ x̃²
+/// (θ = |x|): exp((x + δx)~) = exp(x̃) exp((J_r(x) δx)~) to first order in δx.
+pub fn right_jacobian_so3(x: &Vector3<f64>) -> Matrix3<f64> {
+    let theta2 = x.norm_squared();
+    let (a, b) = if theta2 < 1e-8 {
+        (0.5 - theta2 / 24.0, 1.0 / 6.0 - theta2 / 120.0)
+    } else {
+        let theta = theta2.sqrt();
+        (
+            (1.0 - theta.cos()) / theta2,
+            (theta - theta.sin()) / (theta2 * theta),
+        )
+    };
+    let k = skew(x);
+    Matrix3::identity() - k * a + k * k * b
+}
+
 /// The rotation vector x with exp(x̃) = `r` (the inverse of [`exp_so3`]), |x| ≤ π.
 pub fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
     let cos = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
@@ -122,6 +139,24 @@ impl Centerline {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// J_r predicts the change of exp to second order in the perturbation, also for
+    /// rotations of more than a radian (a coarse grid's twist per interval).
+    #[test]
+    fn right_jacobian_predicts_the_change_of_exp() {
+        for x in [
+            Vector3::new(0.3, -0.2, 0.9),
+            Vector3::new(1e-5, 2e-5, -1e-5),
+            Vector3::new(0.1, 0.2, 1.9),
+        ] {
+            let dx = Vector3::new(1e-6, -2e-6, 1.5e-6);
+            let exact = exp_so3(&(x + dx));
+            let predicted = exp_so3(&x) * exp_so3(&(right_jacobian_so3(&x) * dx));
+            let first_order_miss = (exp_so3(&x) * exp_so3(&dx) - exact).norm();
+            assert!((predicted - exact).norm() < 1e-11, "{x:?}");
+            assert!(x.norm() < 1e-3 || first_order_miss > 1e-8, "{x:?}");
+        }
+    }
 
     #[test]
     fn exp_and_log_are_inverse() {

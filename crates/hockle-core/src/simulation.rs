@@ -162,6 +162,8 @@ pub struct Simulation {
     bending_time_s: f64,
     /// Fixed steps taken over by adaptive substeps ([`DtMode::Hybrid`]).
     rescued_steps: u64,
+    /// The run started from the equilibrium between the clamps (adaptive and hybrid runs).
+    relaxed_start: bool,
     /// The start of the current hybrid step, once its first attempt has failed.
     step_start: StepStart,
     /// Adaptive substeps are being taken: no Baumgarte term (they project instead).
@@ -258,9 +260,27 @@ impl Simulation {
             .validate()
             .map_err(|e| SimError::Scene(e.to_string()))?;
         let mut sim = Self::from_state(scene, initial_state(scene))?;
-        if scene.numerics.is_adaptive() {
-            sim.relax_start()?;
-            sim.fill_tangents(false);
+        match scene.numerics.dt_mode {
+            DtMode::Adaptive => {
+                sim.relax_start()?;
+                sim.fill_tangents(false);
+                sim.relaxed_start = true;
+            }
+            DtMode::Hybrid => {
+                // The imperfect shape at rest is far from equilibrium when the straight rod
+                // is beyond its Greenhill twist (|R| ≳ 2 for the Table-1 rod): its tension
+                // must jump to the buckling value at once, and the inextensible rod rattles
+                // with tension spikes. Hybrid runs start from the equilibrium between the
+                // clamps instead (docs/numerics.md §11.1); where that relaxation does not
+                // converge they start as fixed steps do, from the imperfect shape.
+                if sim.relax_start().is_ok() {
+                    sim.fill_tangents(false);
+                    sim.relaxed_start = true;
+                } else {
+                    sim = Self::from_state(scene, initial_state(scene))?;
+                }
+            }
+            DtMode::Fixed => {}
         }
         Ok(sim)
     }
@@ -383,6 +403,7 @@ impl Simulation {
             rejected_steps: 0,
             bending_time_s: bending_time,
             rescued_steps: 0,
+            relaxed_start: false,
             step_start: StepStart {
                 centerline: Centerline::with_nodes(nodes),
                 tangents: vec![Vector3::zeros(); nodes],
@@ -508,14 +529,34 @@ impl Simulation {
             return (self.d, 0.0);
         }
         let braking = (2.0 * accel * gap.abs()).sqrt();
-        let desired = gap.signum() * rate.min(braking);
-        let speed1 = move_toward(self.clamp_speed, desired, accel * h);
+        // The first CLAMP_RAMP_S of travel: a smooth start (hybrid and adaptive steps), the
+        // speed rate·(3x² − 2x³) of x = elapsed/CLAMP_RAMP_S, whose acceleration starts at
+        // zero and peaks at 1.5 rate/CLAMP_RAMP_S (docs/numerics.md §11.1); fixed steps keep
+        // the paper-reproduction protocol's constant acceleration.
+        let moving_for = self.solver.time() + h - self.scene.loading.hold_s;
+        let smooth = self.scene.numerics.dt_mode != DtMode::Fixed && moving_for < CLAMP_RAMP_S;
+        let (cap, max_change) = if smooth {
+            let x = (moving_for / CLAMP_RAMP_S).clamp(0.0, 1.0);
+            (rate * x * x * (3.0 - 2.0 * x), 1.5 * accel * h)
+        } else {
+            (rate, accel * h)
+        };
+        let desired = gap.signum() * rate.min(braking).min(cap);
+        let speed1 = move_toward(self.clamp_speed, desired, max_change);
         let travel = 0.5 * (self.clamp_speed + speed1) * h;
         if travel.abs() >= gap.abs() || (gap.abs() < 1e-12 * l && speed1.abs() < accel * h) {
             (target, 0.0)
         } else {
             (self.d + travel / l, speed1)
         }
+    }
+
+    /// Whether accepted steps are projected onto the clamps (adaptive and hybrid steps,
+    /// thermal runs), so that no Baumgarte correction is imposed in the step.
+    fn projects_every_step(&self) -> bool {
+        self.adaptive_substeps
+            || self.solver.thermal()
+            || self.scene.numerics.dt_mode == DtMode::Hybrid
     }
 
     /// The clamp targets reached after a step `h` from now, and the clamp motion to impose.
@@ -543,7 +584,7 @@ impl Simulation {
             Vector3::new(0.0, 0.0, 2.0 * PI * (r1 - self.rotation_turns) / h);
         // Closure correction toward the clamp pose at the current level.
         // Adaptive steps project the far end onto the clamp instead.
-        let gain = if self.adaptive_substeps || self.solver.thermal() {
+        let gain = if self.projects_every_step() {
             0.0
         } else {
             self.scene.numerics.closure_gain
@@ -683,8 +724,8 @@ impl Simulation {
     fn step_fixed(&mut self) -> Result<StepReport, SimError> {
         let start_time = self.solver.time();
         let dt = self.scene.numerics.dt_s;
-        let max_halvings = self.scene.numerics.max_halvings;
         let hybrid = self.scene.numerics.dt_mode == DtMode::Hybrid;
+        let max_halvings = self.scene.numerics.max_halvings;
         let thermal = self.solver.thermal();
         let mut remaining = dt;
         // Hybrid steps start from the substep the last step could take (doubled), so that a
@@ -719,10 +760,20 @@ impl Simulation {
                     self.solver.restore_level();
                     return Err(cause);
                 }
-                if thermal {
-                    // Thermal steps are projected onto the clamps like adaptive ones: the
-                    // grid-scale kinks that the noise flips every step make the velocity-level
-                    // closure drift by O(1) in a few steps (docs/numerics.md §14.4).
+                let before = self.closure_error();
+                let after = self.closure_of(&self.trial_centerline, d1, r1);
+                if !thermal && after > self.scene.numerics.max_closure && after > before {
+                    self.solver.restore_level();
+                    return Err(FailureCause::ClosureGrowth {
+                        closure: after,
+                        limit: self.scene.numerics.max_closure,
+                    });
+                }
+                if hybrid || thermal {
+                    // Hybrid and thermal steps are projected onto the clamps like adaptive
+                    // ones: the closure is exact at every accepted step (§11.1). (With thermal
+                    // forces the grid-scale kinks that the noise flips every step make the
+                    // velocity-level closure drift by O(1) in a few steps, §14.4.)
                     return match self.project_closure(d1, r1) {
                         Ok(()) => Ok(it),
                         Err(closure) => {
@@ -731,17 +782,7 @@ impl Simulation {
                         }
                     };
                 }
-                let before = self.closure_error();
-                let after = self.closure_of(&self.trial_centerline, d1, r1);
-                if after > self.scene.numerics.max_closure && after > before {
-                    self.solver.restore_level();
-                    Err(FailureCause::ClosureGrowth {
-                        closure: after,
-                        limit: self.scene.numerics.max_closure,
-                    })
-                } else {
-                    Ok(it)
-                }
+                Ok(it)
             });
             match outcome {
                 Ok(it) => {
@@ -768,6 +809,7 @@ impl Simulation {
                         // it); they start from the equilibrium instead, if it is found.
                         let relaxed = self.steps == 0
                             && self.solver.time() == 0.0
+                            && !self.relaxed_start
                             && match self.relax_start() {
                                 Ok(()) => {
                                     self.fill_tangents(false);

@@ -5,11 +5,14 @@
 //! velocity boundary rows), so without this projection the pose drifts by the step's local
 //! error and is pulled back only by the Baumgarte term of §4.
 //!
-//! The six closure conditions are solved by Gauss–Newton: a change δκ_{i+½} of the curvature
-//! of interval i turns everything beyond it by the inertial rotation vector
-//! φ = Δs L_{i+½}ᵀ δκ_{i+½} about the interval's midpoint m_i, which moves the far end by
-//! φ × (R_N − m_i) and turns its frame by φ (first order; the exponential's derivative is
-//! taken at the midpoint, which is exact to O(Δs²|κ|²)). A nodal κ_j enters the two
+//! The six closure conditions are solved by Gauss–Newton with the exact sensitivity of the
+//! reconstruction (eq. 31, 36): interval i turns the frame by exp(x̃), x = −Δs κ_{i+½}, so a
+//! change δκ_{i+½} turns everything beyond node i+1 by the inertial rotation vector
+//! φ = Δs L_iᵀ J_r(x) δκ_{i+½} (J_r the right Jacobian of SO(3)) and the interval's own
+//! chord, built on the half rotation, by φ½ = ½Δs L_iᵀ J_r(x/2) δκ_{i+½}. The far end moves
+//! by φ½ × (R_{i+1} − R_i) + φ × (R_N − R_{i+1}) and its frame turns by φ. (The midpoint
+//! approximation used before, exact to O(Δs²|κ|²), converged only linearly on coarse grids
+//! with strong twist: 2 rad per interval at N = 10, R = 3.) A nodal κ_j enters the two
 //! intervals beside it with weight ½. The minimum-norm correction is δκ_j = J_jᵀ λ with
 //! (Σ_j J_j J_jᵀ) λ = e, e the six-component pose error.
 //!
@@ -18,7 +21,7 @@
 //! conditions), a free end nothing. The rod is reconstructed from the pose of its s = 0 end,
 //! which moves when that end is not clamped.
 
-use crate::geometry::{Centerline, exp_so3, log_so3, rotation_angle, skew};
+use crate::geometry::{Centerline, log_so3, right_jacobian_so3, rotation_angle, skew};
 use crate::rod::NodeState;
 use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3, Vector6};
 
@@ -131,12 +134,13 @@ impl ClosureProjection {
                     .copy_from(&log_so3(&(frame.transpose() * line.frames[last])));
             }
             for (i, jac) in self.interval_jacobians.iter_mut().enumerate() {
-                let mid_k = (nodes[i].k + nodes[i + 1].k) * 0.5;
-                let frame_mid = exp_so3(&(-mid_k * (0.5 * ds))) * line.frames[i];
-                let turn = frame_mid.transpose() * ds;
-                let arm = end - (line.positions[i] + line.positions[i + 1]) * 0.5;
+                let rotation = -(nodes[i].k + nodes[i + 1].k) * (0.5 * ds);
+                let back = line.frames[i].transpose();
+                let turn = back * right_jacobian_so3(&rotation) * ds;
+                let half_turn = back * right_jacobian_so3(&(rotation * 0.5)) * (0.5 * ds);
+                let (start, next) = (line.positions[i], line.positions[i + 1]);
                 jac.fixed_view_mut::<3, 3>(0, 0)
-                    .copy_from(&(-skew(&arm) * turn));
+                    .copy_from(&(-skew(&(end - next)) * turn - skew(&(next - start)) * half_turn));
                 if hold_frame {
                     jac.fixed_view_mut::<3, 3>(3, 0).copy_from(&turn);
                 } else {
@@ -187,7 +191,41 @@ impl ClosureProjection {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::exp_so3;
     use std::f64::consts::PI;
+
+    /// On a coarse grid with three turns of twist (1.9 rad per interval) the exact
+    /// sensitivity still converges to round-off within the iterations allowed.
+    #[test]
+    fn projection_closes_a_coarse_strongly_twisted_rod() {
+        let n = 10;
+        let ds = 1.0 / n as f64;
+        let mut nodes: Vec<NodeState> = (0..=n)
+            .map(|i| NodeState {
+                k: Vector3::new(0.4, 0.1 * i as f64, -6.0 * PI),
+                ..NodeState::default()
+            })
+            .collect();
+        let mut line = Centerline::with_nodes(n + 1);
+        let origin = (Matrix3::identity(), Vector3::zeros());
+        line.reconstruct(nodes.iter().map(|n| n.k), ds, &origin.0, &origin.1);
+        let target_position = line.positions[n] + Vector3::new(1e-3, 2e-3, -1e-3);
+        let target_frame = exp_so3(&Vector3::new(-2e-3, 1e-3, 2e-3)) * line.frames[n];
+        let mut projection = ClosureProjection::new(n + 1);
+        let left = projection
+            .project(
+                &mut nodes,
+                &mut line,
+                ds,
+                1.0,
+                &target_position,
+                &target_frame,
+                None,
+                1e-14,
+            )
+            .expect("converges");
+        assert!(left < 1e-14, "{left}");
+    }
 
     /// A bent, twisted rod whose far end is moved off its reconstruction: the projection
     /// puts it back to round-off with a small change of curvature.

@@ -276,3 +276,97 @@ fn several_output_intervals_at_once_land_only_on_the_last() {
     let (a, b) = (at_once.end_shortening(), one_by_one.end_shortening());
     assert!((a - b).abs() < 1e-5, "{a} vs {b}");
 }
+
+/// A straight rod twisted beyond its Greenhill limit (R = −3: M L/A = 13.5 > 8.99 for the
+/// clamped rod), coarse grid, tension–torsion coupling, barely shortened (stress case #115):
+/// from the imperfect shape at rest its tension must jump to the buckling value, and fixed
+/// steps rattle with tension spikes until Newton fails. Hybrid runs start from the buckled
+/// equilibrium between the clamps and take it in whole steps, on the clamp to round-off.
+#[test]
+fn hybrid_runs_start_a_rod_twisted_beyond_greenhill_from_its_equilibrium() {
+    let scene = |mode: DtMode| {
+        let mut scene = Scene::default();
+        scene.rod.intervals = 10;
+        scene.loading.twist_turns = -3.0;
+        scene.rod.coupling = 0.3;
+        scene.loading.rate_m_per_s = 1.4e-3;
+        scene.loading.d_end = 1.2;
+        scene.numerics.dt_s = 0.0121;
+        scene.numerics.rho_inf = 0.61;
+        scene.numerics.dt_mode = mode;
+        scene
+    };
+    let mut fixed = Simulation::new(&scene(DtMode::Fixed)).expect("scene");
+    let fixed_failed = (0..100).any(|_| fixed.step().is_err());
+    assert!(
+        fixed_failed,
+        "fixed steps were expected to fail on this start"
+    );
+
+    let mut sim = Simulation::new(&scene(DtMode::Hybrid)).expect("scene");
+    for _ in 0..100 {
+        let report = sim.step().unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(report.substeps, 1, "a whole step at t = {}", report.t);
+        assert!(
+            sim.closure_error() < 1e-9,
+            "closure {:e}",
+            sim.closure_error()
+        );
+    }
+    assert_eq!(sim.rescued_steps(), 0);
+    // Beyond the Greenhill limit the buckled rod is held in tension (measured P = +0.92
+    // at t = 1.2 s, after a start near P = 0).
+    let p = sim.observables().end_tension;
+    assert!(p > 0.5, "P = {p}");
+}
+
+/// Hybrid steps are projected onto the clamp after every accepted step: over the Fig. 7
+/// protocol (d to 1.9 and back, with its snaps) the closure error stays at round-off, where
+/// fixed steps carry the Baumgarte lag.
+#[test]
+fn hybrid_steps_keep_the_far_end_on_its_clamp_over_the_fig7_protocol() {
+    let run = |mode: DtMode| {
+        let mut scene = Scene::preset("fig7").expect("preset");
+        scene.numerics.dt_mode = mode;
+        let mut sim = Simulation::new(&scene).expect("scene");
+        let mut worst = 0.0f64;
+        while !sim.protocol_done() {
+            sim.step().unwrap_or_else(|e| panic!("{mode:?}: {e}"));
+            worst = worst.max(sim.closure_error());
+        }
+        (worst, sim.observables().end_tension)
+    };
+    let (hybrid, p_hybrid) = run(DtMode::Hybrid);
+    let (fixed, p_fixed) = run(DtMode::Fixed);
+    println!(
+        "Fig. 7 closure: hybrid {hybrid:.2e}, fixed {fixed:.2e}; P_end {p_hybrid} / {p_fixed}"
+    );
+    assert!(hybrid < 1e-9, "hybrid closure {hybrid:e}");
+    assert!(fixed > 1e-4, "fixed steps' Baumgarte lag {fixed:e}");
+}
+
+/// The smooth clamp start of hybrid runs (zero initial acceleration): the fastest rate of
+/// the stress ranges, 0.5 m/s, with tension–torsion coupling, starts and runs on the
+/// Table-1 grid (with the constant-acceleration start of fixed steps it fails at step 1).
+#[test]
+fn hybrid_runs_start_the_clamp_at_half_a_metre_per_second() {
+    let scene = |mode: DtMode| {
+        let mut scene = Scene::default();
+        scene.loading.rate_m_per_s = 0.5;
+        scene.rod.coupling = -0.3;
+        scene.loading.d_end = 1.0;
+        scene.numerics.dt_mode = mode;
+        scene
+    };
+    let mut fixed = Simulation::new(&scene(DtMode::Fixed)).expect("scene");
+    assert!(
+        fixed.step().is_err(),
+        "fixed steps were expected to fail at the start"
+    );
+    let mut sim = Simulation::new(&scene(DtMode::Hybrid)).expect("scene");
+    while !sim.protocol_done() {
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+        assert!(sim.closure_error() < 1e-9);
+    }
+    assert!((sim.end_shortening() - 1.0).abs() < 1e-12);
+}

@@ -142,12 +142,14 @@ fn a_twisted_tube_pops_out_into_a_ply_without_passing_through_itself() {
     assert!(closest >= 0.99 * d, "closest {closest:.5} m, D = {d}");
     assert!(link_error <= 1e-3, "|Tw + Wr − R| up to {link_error:.2e}");
     // Without contact the same rod passes through itself within a step of its pop-out
-    // (d ≈ 0.27): the link of the Gauss writhe jumps by 2 (Fuller's writhe, followed
-    // continuously, does not see the crossing).
+    // (d ≈ 0.27): the link of the Gauss writhe jumps by 2 at each crossing (Fuller's
+    // writhe, followed continuously, does not see it). From the equilibrium start of hybrid
+    // runs it crosses twice before d = 0.45 (4.00); from the imperfect shape at rest, once.
     let (_, link_error, _, finished) = run(&thick_twisted(false, 100, d_end), 5);
     assert!(finished);
+    let crossings = (link_error / 2.0).round();
     assert!(
-        (link_error - 2.0).abs() < 0.05,
+        crossings >= 1.0 && (link_error - 2.0 * crossings).abs() < 0.05,
         "without contact: |Tw + Wr − R| up to {link_error:.3}"
     );
 }

@@ -267,6 +267,10 @@ fn the_seabed_cable_hockles_without_losing_its_link() {
 fn gravity_and_temperature_change_live_or_are_refused_with_the_key() {
     let mut scene = Scene::preset("seabed").expect("preset");
     scene.loading.d_end = 0.05;
+    // Untwisted, so that it lies straight on the floor: with its three turns the cable is
+    // beyond its Greenhill twist, and the equilibrium a hybrid run starts from is already a
+    // shallow helix that presses on the floor without any weight (docs/numerics.md §11.1).
+    scene.loading.twist_turns = 0.0;
     let mut sim = Simulation::new(&scene).expect("scene");
     for _ in 0..20 {
         sim.step().expect("step");

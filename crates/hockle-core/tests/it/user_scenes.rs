@@ -69,8 +69,13 @@ fn run(r: f64, rate: f64, k_c: f64, mode: DtMode) -> Result<(u64, u64, f64), Str
             sim.end_shortening()
         ));
     }
-    // Fixed and hybrid steps keep the Baumgarte-corrected closure below numerics.max_closure.
-    if worst_closure > scene.numerics.max_closure {
+    // Hybrid steps are projected onto the clamp (round-off); fixed steps keep the
+    // Baumgarte-corrected closure below numerics.max_closure.
+    let closure_limit = match mode {
+        DtMode::Fixed => scene.numerics.max_closure,
+        _ => 1e-9,
+    };
+    if worst_closure > closure_limit {
         return Err(format!("closure error {worst_closure:e}"));
     }
     Ok((sim.steps(), sim.rescued_steps(), worst_closure))
@@ -105,4 +110,44 @@ fn every_scene_of_the_user_grid_completes_with_hybrid_steps() {
     if !fixed_only {
         assert!(failures.is_empty(), "{failures:#?}");
     }
+}
+
+/// The full slider matrix behind `HOCKLE_USER_MATRIX=1` (R ∈ {−5, −3, −1, 0, 1, 3, 5} ×
+/// rate ∈ {1e-3, 5e-3, 5e-2, 0.2} m/s × k_c ∈ {−0.5, 0, 0.5}, each to d = 1.5 and back,
+/// hybrid steps): reports the count that completes, the wall time and every failure; it
+/// asserts nothing, the scenes that fail are findings (docs/numerics.md §11.1).
+#[test]
+fn full_slider_matrix_on_request() {
+    if std::env::var("HOCKLE_USER_MATRIX").is_err() {
+        return;
+    }
+    let start = std::time::Instant::now();
+    let mut done = 0;
+    let mut total = 0;
+    for r in [-5.0, -3.0, -1.0, 0.0, 1.0, 3.0, 5.0] {
+        for rate in [1e-3, 5e-3, 5e-2, 0.2] {
+            for k_c in [-0.5, 0.0, 0.5] {
+                total += 1;
+                let t = std::time::Instant::now();
+                match run(r, rate, k_c, DtMode::Hybrid) {
+                    Ok((steps, rescued, closure)) => {
+                        done += 1;
+                        println!(
+                            "R = {r:+}, {rate} m/s, k_c = {k_c:+}: {steps} steps, {rescued} \
+                             rescued, closure ≤ {closure:.1e}, {:.1} s",
+                            t.elapsed().as_secs_f64()
+                        );
+                    }
+                    Err(e) => println!(
+                        "R = {r:+}, {rate} m/s, k_c = {k_c:+}: FAILED {e} ({:.1} s)",
+                        t.elapsed().as_secs_f64()
+                    ),
+                }
+            }
+        }
+    }
+    println!(
+        "{done} of {total} complete, {:.0} s",
+        start.elapsed().as_secs_f64()
+    );
 }
