@@ -32,6 +32,10 @@
 //!   with a 100× looser Newton tolerance (`tol=1e-8`), and with the default block LU in the
 //!   other step modes: `hybrid` (the same run as `block` where no step fails) and
 //!   `adaptive` (error-controlled steps, exact closure; docs/numerics.md §11).
+//! - **popout** (full mode only) — the R = 3 pop-out: the Table-1 scene at 5e-3 m/s to
+//!   d = 1.5 in each step mode (`fixed`, `hybrid`, `adaptive`): steps, wall time and
+//!   max |P − P_stable(d)| on d ∈ [0.05, 0.30] against the stable equilibria of the reduced
+//!   trace; a mode that fails there is recorded with its failure in the note.
 //!
 //! The observed order between successive refinements of one sweep is
 //! ln(e₁/e₂)/ln(h₁/h₂), h the refined step (Δs or Δt). The results go to a table on
@@ -50,6 +54,7 @@ pub use record::{Record, StudyError};
 pub use report::CSV_HEADER;
 
 use crate::progress::Progress;
+use crate::solver::DtMode;
 use problems::{
     FIG7_SETTINGS, ONSET_SELF_KIND, closure, dynamic, elastica, energy, fig7, midspan, onset,
 };
@@ -116,7 +121,9 @@ impl Runs {
 }
 
 /// The problems that get a plot, in table order.
-pub const PROBLEMS: &[&str] = &["elastica", "onset", "dynamic", "energy", "closure", "fig7"];
+pub const PROBLEMS: &[&str] = &[
+    "elastica", "onset", "dynamic", "energy", "closure", "fig7", "popout",
+];
 
 /// Runs the study: prints the table to stdout, writes `out/work_precision.csv` and the
 /// PNGs, and returns the records.
@@ -157,7 +164,7 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
         + grids.len() + 1 // onset Δs, reuse = false
         + rhos.len() * (1 + dyn_dts.len()) + 1 + dyn_grids.len() // dynamic and references
         + 2 + 1 // energy, closure
-        + if quick { 0 } else { 2 };
+        + if quick { 0 } else { FIG7_SETTINGS.len() + 3 }; // Fig. 7 and the pop-out rows
     let mut runs = Runs::new(total as u64, options.quiet);
 
     // (a) the planar elastica.
@@ -269,6 +276,14 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
         for settings in FIG7_SETTINGS {
             runs.start(&format!("fig7 {}", settings.sweep));
             runs.push(best_of(long_repeats, || fig7(settings))?);
+        }
+    }
+    // The R = 3 pop-out to d = 1.5 in the three step modes, against the stable equilibria.
+    if !quick {
+        let pieces = problems::stable_branches(problems::POPOUT_TWIST)?;
+        for mode in [DtMode::Fixed, DtMode::Hybrid, DtMode::Adaptive] {
+            runs.start(&format!("popout {}", mode.name()));
+            runs.push(problems::popout(mode, &pieces)?);
         }
     }
     runs.bar.finish();

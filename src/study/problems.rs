@@ -18,6 +18,14 @@ pub(super) const ONSET_SELF_KIND: &str = "|P(0+; N) - P(0+; 2N)| (normalized)";
 const DYNAMIC_KIND: &str = "|x_mid - x_mid_ref| at t = 0.4 s (m)";
 const ENERGY_KIND: &str = "max |E - E0|/E0";
 const CLOSURE_KIND: &str = "max closure error (|dR|/L + angle rad)";
+const POPOUT_KIND: &str = "max |P - P_stable(d)| on d in [0.05 0.30] (normalized)";
+
+/// Twist of the pop-out problem (turns): beyond the clamped rod's Greenhill limit.
+pub(super) const POPOUT_TWIST: f64 = 3.0;
+/// End shortening the pop-out problem runs to.
+const POPOUT_D_END: f64 = 1.5;
+/// The d range before the pop-out on which P is compared with the stable branch.
+const POPOUT_D_RANGE: (f64, f64) = (0.05, 0.30);
 
 /// Midspan deflection of the released clamped mode (m).
 const MODE_AMPLITUDE_M: f64 = 0.02;
@@ -433,4 +441,132 @@ pub(super) fn fig7(settings: Fig7Settings) -> Result<Record, StudyError> {
         sim.rescued_steps()
     );
     Ok(rec)
+}
+
+/// The stable equilibrium branches of the Table-1 rod with `twist_turns` turns (the reduced
+/// trace), the reference of the pop-out problem.
+///
+/// # Errors
+/// When the continuation cannot start.
+pub(super) fn stable_branches(twist_turns: f64) -> Result<Vec<Vec<(f64, f64)>>, StudyError> {
+    let rod = crate::rod::RodParams::default();
+    let opts = crate::equilibrium::ContinuationOptions::reduced();
+    let (set, _) = crate::equilibrium::trace(&rod, twist_turns, &opts).map_err(|source| {
+        StudyError::Equilibria {
+            twist_turns,
+            source,
+        }
+    })?;
+    // Runs of consecutive stable points, each a piece of a branch (d, P).
+    let mut pieces = Vec::new();
+    for branch in &set.branches {
+        let mut piece: Vec<(f64, f64)> = Vec::new();
+        for point in &branch.points {
+            if point.stable() {
+                piece.push((point.d, point.p));
+            } else if !piece.is_empty() {
+                pieces.push(std::mem::take(&mut piece));
+            }
+        }
+        if piece.len() > 1 {
+            pieces.push(piece);
+        }
+    }
+    Ok(pieces)
+}
+
+/// Distance in P from (d, p) to the nearest stable piece that spans d (linear between its
+/// points); `None` where no stable piece spans d.
+fn distance_to_stable(pieces: &[Vec<(f64, f64)>], d: f64, p: f64) -> Option<f64> {
+    pieces
+        .iter()
+        .flat_map(|piece| piece.windows(2))
+        .filter(|w| (w[0].0 - d) * (w[1].0 - d) <= 0.0 && w[0].0 != w[1].0)
+        .map(|w| {
+            let f = (d - w[0].0) / (w[1].0 - w[0].0);
+            (p - (w[0].1 + f * (w[1].1 - w[0].1))).abs()
+        })
+        .min_by(f64::total_cmp)
+}
+
+/// The R = 3 pop-out (the Table-1 scene at 5e-3 m/s to d = 1.5) in step mode `mode`: the
+/// steps, the wall time, and the largest distance of P from the stable equilibria on
+/// d ∈ [0.05, 0.30] before the pop-out. A run that fails is recorded with what it computed
+/// up to its failure, and the failure in its note.
+pub(super) fn popout(mode: DtMode, pieces: &[Vec<(f64, f64)>]) -> Result<Record, StudyError> {
+    let mut scene = Scene::default();
+    scene.loading.twist_turns = POPOUT_TWIST;
+    scene.loading.d_end = POPOUT_D_END;
+    scene.numerics.dt_mode = mode;
+    let mut rec = record("popout", mode.name(), &scene, POPOUT_KIND);
+    let started = Instant::now();
+    let mut sim = Simulation::new(&scene).map_err(run_error("popout", &scene))?;
+    let mut rows = Vec::with_capacity(scene.expected_steps() as usize + 8);
+    let mut failure = None;
+    while !sim.protocol_done() {
+        if let Err(e) = sim.step() {
+            failure = Some(e);
+            break;
+        }
+        let o = sim.observables();
+        rows.push((o.d, o.end_tension));
+    }
+    rec.wall_s = started.elapsed().as_secs_f64();
+    rec.steps = sim.steps();
+    let (lo, hi) = POPOUT_D_RANGE;
+    rec.error = rows
+        .iter()
+        .filter(|(d, _)| (lo..=hi).contains(d))
+        .filter_map(|&(d, p)| distance_to_stable(pieces, d, p))
+        .fold(f64::NAN, f64::max);
+    let d_reached = sim.end_shortening();
+    let outcome = match failure {
+        None => format!("reached d = {d_reached:.3}"),
+        Some(e) => format!("FAILED at d = {d_reached:.3}: {e}"),
+    };
+    rec.note = format!(
+        "{outcome}; P_end {:.6}; Tw {:.3}; {} rescued, {} rejected; max closure {:.1e}",
+        sim.observables().end_tension,
+        sim.observables().twist,
+        sim.rescued_steps(),
+        sim.rejected_steps(),
+        sim.closure_error()
+    );
+    Ok(rec)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pop-out in hybrid steps reaches d = 1.5, and before the pop-out it follows the
+    /// stable equilibria; fixed steps fail at the pop-out and say so in the record.
+    #[test]
+    fn the_popout_rows_measure_against_the_stable_equilibria() {
+        let pieces = stable_branches(POPOUT_TWIST).expect("branches");
+        assert!(!pieces.is_empty());
+        let hybrid = popout(DtMode::Hybrid, &pieces).expect("record");
+        let fixed = popout(DtMode::Fixed, &pieces).expect("record");
+        for rec in [&hybrid, &fixed] {
+            println!(
+                "{}: {} steps, {:.2} s, error {:.3e}; {}",
+                rec.sweep, rec.steps, rec.wall_s, rec.error, rec.note
+            );
+        }
+        assert!(
+            hybrid.note.starts_with("reached d = 1.500"),
+            "{}",
+            hybrid.note
+        );
+        assert!(
+            fixed.note.starts_with("FAILED at d = 0.3"),
+            "{}",
+            fixed.note
+        );
+        // Before the pop-out both follow the stable branch alike: the distance (measured
+        // 8.0e-3, growing from 4e-4 at d = 0.1 to 8e-3 at d = 0.3) is the N = 100 grid's,
+        // not the steps'.
+        assert!(hybrid.error < 1e-2, "{}", hybrid.error);
+        assert!((hybrid.error - fixed.error).abs() < 1e-4);
+    }
 }

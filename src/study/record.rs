@@ -32,6 +32,15 @@ pub enum StudyError {
         /// What was missing.
         reason: String,
     },
+    /// The equilibrium branches a run is measured against could not be traced.
+    #[error("equilibria for R = {twist_turns}: {source}")]
+    Equilibria {
+        /// Imposed twist (turns).
+        twist_turns: f64,
+        /// Why.
+        #[source]
+        source: crate::equilibrium::EquilibriumError,
+    },
     /// The output folder could not be created.
     #[error("cannot create the output directory {}", path.display())]
     Folder {
