@@ -1,12 +1,13 @@
 //! Scenes a user dials in with the viewer's sliders (twist R ∈ [−5, 5], rate ≤ 0.2 m/s,
 //! k_c ∈ [−0.5, 0.5]), each swept to d = 1.5 and back with the default (hybrid) steps: every
-//! one of this grid completes. With fixed Table-1 steps alone, 8 of these 12 fail (the fast
+//! one of this grid completes. With fixed Table-1 steps alone, 8 of the first 12 fail (the fast
 //! starts at step 1, the R = ±3 pop-outs at d ≈ 0.35 – 0.4, |R| = 1 with R k_c < 0 at
 //! 5e-3 m/s at d = 0.64).
 //!
-//! Scenes of the slider ranges that do not complete yet are listed in docs/numerics.md §11
-//! with the reason (the strongly twisted rods' loops collapse to the grid spacing without
-//! self-contact; fast starts with tension–torsion coupling).
+//! Scenes of the slider ranges that do not complete yet are listed in docs/numerics.md §11.1
+//! with what is known of the reason (|R| = 3 and 5 with coupling, |R| = 5 at some rates,
+//! the stop of the 0.2 m/s sweep back with coupling); `HOCKLE_USER_MATRIX=1` runs the whole
+//! slider matrix and reports it.
 //!
 //! `HOCKLE_USER_SCENES=fixed` runs the same grid with fixed steps and reports instead of
 //! asserting (for the comparison above).
@@ -29,6 +30,8 @@ const GRID: &[(f64, f64, f64)] = &[
     (0.0, 0.05, -0.5),
     (1.0, 0.05, 0.5),
     (-1.0, 0.05, -0.5),
+    (1.0, 0.2, -0.5),
+    (-1.0, 0.2, 0.5),
 ];
 
 /// Runs one scene of the grid to the end of its protocol; `Err` with the report.
