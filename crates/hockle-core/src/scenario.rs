@@ -570,6 +570,12 @@ fn validate_fluid(f: &Fluid) -> Result<(), InvalidField> {
             "every component must be a finite speed in m/s".into(),
         ));
     }
+    if !f.current_gradient.iter().all(|c| c.is_finite()) {
+        return Err(bad(
+            "fluid.current_gradient",
+            "every entry must be a finite rate in 1/s".into(),
+        ));
+    }
     if !(f.viscosity.is_finite() && f.viscosity > 0.0) {
         return Err(bad(
             "fluid.viscosity",

@@ -144,6 +144,8 @@ pub struct Simulation {
     tangents_new: Vec<Vector3<f64>>,
     tangent_derivs_new: Vec<Vector3<f64>>,
     flow: Vec<Vector3<f64>>,
+    /// The flow set for the step with a sheared current: `flow` plus G x at the nodes.
+    flow_at_nodes: Vec<Vector3<f64>>,
     rng: ChaCha8Rng,
     /// The thermal forces' random stream (`thermal.seed`), drawn once per (sub)step in step
     /// order: independent of threads and timing (docs/numerics.md §14.4).
@@ -389,6 +391,7 @@ impl Simulation {
             tangents_new: vec![Vector3::zeros(); nodes],
             tangent_derivs_new: vec![Vector3::zeros(); nodes],
             flow: vec![Vector3::zeros(); nodes],
+            flow_at_nodes: vec![Vector3::zeros(); nodes],
             rng: ChaCha8Rng::seed_from_u64(scene.disturbance.seed),
             thermal_rng: thermal_stream(scene.thermal.seed),
             steps: 0,
@@ -641,9 +644,13 @@ impl Simulation {
             return false;
         }
         let current = self.solver.fluid().map(|f| f.current).unwrap_or_default();
+        let sheared = self
+            .solver
+            .fluid()
+            .is_some_and(|f| f.current_gradient != Matrix3::zeros());
         let kind = self.scene.disturbance.kind;
         let amp = self.scene.disturbance.amplitude;
-        if kind == DisturbanceKind::None && current == Vector3::zeros() {
+        if kind == DisturbanceKind::None && current == Vector3::zeros() && !sheared {
             self.solver.clear_flow();
             return false;
         }
@@ -665,11 +672,27 @@ impl Simulation {
         true
     }
 
-    /// Sets the flow drawn last for a step `h` (s), in the body frames of the current state.
+    /// Sets the flow drawn last for a step `h` (s), in the body frames of the current state,
+    /// with a sheared current's part G x at the nodes' positions at the start of the step
+    /// (docs/numerics.md §12.1).
     fn apply_flow(&mut self, h: f64) {
-        if self.solver.fluid().is_some() {
+        let Some(gradient) = self.solver.fluid().map(|f| f.current_gradient) else {
+            return;
+        };
+        if gradient == Matrix3::zeros() {
             self.solver.set_flow(&self.centerline, &self.flow, h);
+            return;
         }
+        for ((u, drawn), x) in self
+            .flow_at_nodes
+            .iter_mut()
+            .zip(&self.flow)
+            .zip(&self.centerline.positions)
+        {
+            *u = drawn + gradient * x;
+        }
+        self.solver
+            .set_flow(&self.centerline, &self.flow_at_nodes, h);
     }
 
     /// Advances one time step Δt with the current loading targets.

@@ -96,8 +96,12 @@ pub struct Fluid {
     pub normal_drag: f64,
     /// Tangential (skin friction) drag coefficient C_t of the Morison law (–).
     pub tangential_drag: f64,
-    /// Uniform far-field current, inertial components (m/s).
+    /// Far-field current at the origin (the fixed end's starting position), inertial
+    /// components (m/s).
     pub current: Vector3<f64>,
+    /// Velocity gradient G of the current (1/s): the far-field flow at the inertial position
+    /// x is `current + G x` (a sheared current; zero: uniform). Row i holds ∂u_i/∂x_j.
+    pub current_gradient: Matrix3<f64>,
     /// Which drag law acts.
     pub model: DragModel,
     /// Dynamic viscosity η (Pa s), for the Stokes coefficients.
@@ -117,6 +121,7 @@ impl Default for Fluid {
             normal_drag: 0.1,
             tangential_drag: 0.01,
             current: Vector3::zeros(),
+            current_gradient: Matrix3::zeros(),
             model: DragModel::Morison,
             viscosity: 1.0e-3,
             resistance: [None; 4],

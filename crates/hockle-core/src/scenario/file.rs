@@ -4,7 +4,7 @@
 use super::{LoadingSpec, Scene, SceneError};
 use crate::rod::{Disturbance, DisturbanceKind, Fluid, Profile, RodParams};
 use crate::solver::Numerics;
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
 
 /// Top-level keys of a scene file.
@@ -48,6 +48,7 @@ struct FluidSection {
     normal_drag: Option<f64>,
     tangential_drag: Option<f64>,
     current: Option<[f64; 3]>,
+    current_gradient: Option<[[f64; 3]; 3]>,
     model: Option<String>,
     viscosity: Option<f64>,
     added_mass: Option<f64>,
@@ -412,6 +413,9 @@ fn apply_fluid(origin: &str, f: FluidSection) -> Result<Option<Fluid>, SceneErro
     if let Some([x, y, z]) = f.current {
         fluid.current = Vector3::new(x, y, z);
     }
+    if let Some(rows) = f.current_gradient {
+        fluid.current_gradient = Matrix3::from_fn(|i, j| rows[i][j]);
+    }
     if let Some(v) = f.model {
         fluid.model = v
             .parse()
@@ -642,6 +646,15 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
         fluid.insert(
             "current".into(),
             floats(&[f.current.x, f.current.y, f.current.z]),
+        );
+        let g = &f.current_gradient;
+        fluid.insert(
+            "current_gradient".into(),
+            toml::Value::Array(
+                (0..3)
+                    .map(|i| floats(&[g[(i, 0)], g[(i, 1)], g[(i, 2)]]))
+                    .collect(),
+            ),
         );
         fluid.insert("model".into(), f.model.name().into());
         fluid.insert("viscosity".into(), f.viscosity.into());

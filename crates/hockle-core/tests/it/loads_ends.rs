@@ -1,7 +1,8 @@
 //! The loads of Appendix 1 inside the implicit step and the end conditions beyond clamps
 //! (docs/numerics.md §12): a cantilever under its weight against beam theory and an
 //! independent heavy-elastica shooting solve, the added mass's frequency shift, Stokes
-//! settling at the terminal velocity broadside and end-on, a propped cantilever's
+//! settling at the terminal velocity broadside and end-on, a cantilever in a sheared
+//! current against beam theory, a propped cantilever's
 //! reactions, and the closure per end condition under adaptive steps.
 
 use hockle_core::rod::{DisturbanceKind, DragModel, Fluid};
@@ -291,6 +292,65 @@ fn stokes_settling_reaches_the_terminal_velocity_broadside_and_end_on() {
     }
 }
 
+/// Tip deflection (m) of the Table-1 cantilever along z in an overdamped Stokes fluid whose
+/// current is sheared, u = (g z, 0, 0) (`current_gradient` [[0, 0, g], 0, 0]), run to rest.
+fn sheared_cantilever_tip(intervals: usize, g: f64) -> (f64, f64) {
+    let mut scene = cantilever(intervals, 0.0);
+    scene.rod.inertia_model = hockle_core::rod::InertiaModel::None;
+    let mut fluid = Fluid {
+        density: 1000.0,
+        model: DragModel::Stokes,
+        viscosity: 1e-3,
+        ..Fluid::default()
+    };
+    fluid.current_gradient[(0, 2)] = g;
+    scene.fluid = Some(fluid);
+    scene.disturbance.kind = DisturbanceKind::None;
+    scene.numerics.dt_mode = DtMode::Fixed;
+    // The slowest overdamped time ξ_n L⁴/(1.875⁴ A) is 1.9 s here: 40 s is 21 of them.
+    scene.numerics.dt_s = 0.05;
+    scene.loading.duration_s = Some(40.0);
+    let mut sim = Simulation::new(&scene).expect("scene");
+    while !sim.protocol_done() {
+        sim.step().expect("step");
+    }
+    let rod = &sim.scene().rod;
+    let xi = sim
+        .scene()
+        .fluid
+        .as_ref()
+        .expect("fluid")
+        .stokes_drag(rod.length_m, rod.diameter_m)
+        .normal;
+    let tip = sim.centerline().positions[intervals].x;
+    (tip, xi)
+}
+
+/// A cantilever held at rest in a sheared current: the drag ξ_n g s grows linearly along it,
+/// and its tip deflects by 11 q_L L⁴/(120 A), q_L = ξ_n g L (beam theory for a linearly
+/// growing load).
+#[test]
+fn cantilever_in_a_sheared_current_deflects_as_beam_theory() {
+    // A small shear: the tip deflects by ~1e-4 L, so the load stays normal to the rod.
+    let g = 5e-5;
+    let a = hockle_core::rod::RodParams::default().reference_bending_stiffness();
+    let mut errors = Vec::new();
+    for n in [10, 20, 40] {
+        let (tip, xi) = sheared_cantilever_tip(n, g);
+        let expected = 11.0 * xi * g / (120.0 * a);
+        let error = (tip - expected).abs() / expected;
+        println!("N = {n}: tip {tip:.9e} m, beam theory {expected:.9e} m, relative {error:.2e}");
+        errors.push(error);
+    }
+    // Measured 4.53e-3, 1.14e-3, 2.84e-4: second order in Δs (the drag of each interval is
+    // taken at its nodes' positions).
+    for pair in errors.windows(2) {
+        let order = (pair[0] / pair[1]).log2();
+        assert!((order - 2.0).abs() < 0.1, "order {order}: {errors:?}");
+    }
+    assert!(errors[2] < 3.5e-4, "{errors:?}");
+}
+
 #[test]
 fn pinned_pinned_rod_buckles_as_the_elastica() {
     // Both ends pinned, the rod released from a bow w ≈ ε sin(πs/L) of ε = 0.1 m and moved
@@ -386,6 +446,7 @@ viscosity = 2.0e-3
 added_mass = 0.5
 normal_resistance = 1.0e-3
 current = [0.1, 0.0, 0.0]
+current_gradient = [[0.0, 0.0, 0.2], [0.0, 0.0, 0.0], [0.0, -0.1, 0.0]]
 [gravity]
 g = [0.0, -9.81, 0.0]
 [ends]
@@ -400,6 +461,9 @@ duration = 3.5
     assert_eq!(fluid.viscosity, 2e-3);
     assert_eq!(fluid.added_mass, 0.5);
     assert_eq!(fluid.resistance, [Some(1e-3), None, None, None]);
+    assert_eq!(fluid.current_gradient[(0, 2)], 0.2);
+    assert_eq!(fluid.current_gradient[(2, 1)], -0.1);
+    assert!((fluid.current_gradient.abs().sum() - 0.3).abs() < 1e-15);
     assert_eq!(scene.gravity, Vector3::new(0.0, -9.81, 0.0));
     assert_eq!(scene.ends.fixed, EndCondition::Pinned);
     assert_eq!(scene.ends.moving, EndCondition::Free);
@@ -425,6 +489,14 @@ duration = 3.5
         (
             "[fluid]\nbending_resistance = nan",
             "fluid.bending_resistance",
+        ),
+        (
+            "[fluid]\ncurrent_gradient = [[0.0, 0.0, nan], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]",
+            "fluid.current_gradient",
+        ),
+        (
+            "[fluid]\ncurrent_gradient = [[0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]",
+            "fluid.current_gradient",
         ),
         ("[gravity]\ng = [0.0, inf, 0.0]", "gravity.g"),
         ("[gravity]\ng = [0.0, 1.0]", "gravity.g"),
