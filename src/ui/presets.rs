@@ -78,6 +78,12 @@ pub fn teaching_text(name: &str) -> Option<&'static str> {
              loop that touches itself, then intertwines: the contacts grow from ~50 to 150 \
              while twist keeps coming in at the clamp."
         }
+        "cable" => {
+            "A marine cable hung between two clamps in sea water, in a current that slows \
+             with depth, with 2.5 turns of twist. Slackened, it sags under its weight and \
+             bows downstream; near d ≈ 0.42 the twist pops out a loop (Tw falls, Wr jumps \
+             by ~0.5) that closes on itself: a hockle held by a few contacts."
+        }
         _ => return None,
     })
 }

@@ -343,6 +343,7 @@ pub const PRESET_NAMES: &[&str] = &[
     "dna",
     "seabed",
     "intertwining",
+    "cable",
 ];
 
 /// The TOML text of preset `name`, if there is one.
@@ -359,6 +360,7 @@ pub fn preset_source(name: &str) -> Option<&'static str> {
         "dna" => include_str!("../../../assets/presets/dna.toml"),
         "seabed" => include_str!("../../../assets/presets/seabed.toml"),
         "intertwining" => include_str!("../../../assets/presets/intertwining.toml"),
+        "cable" => include_str!("../../../assets/presets/cable.toml"),
         _ => return None,
     })
 }

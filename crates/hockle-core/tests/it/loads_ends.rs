@@ -513,3 +513,43 @@ duration = 3.5
         assert!(err.contains(key), "{text}: {err}");
     }
 }
+
+/// The `cable` preset: the cable sags below its clamps and bows downstream in the sheared
+/// current before its pop-out; the twist then pops a loop that touches itself (a hockle);
+/// Tw + Wr (Fuller's writhe) stays at R throughout.
+#[test]
+fn the_cable_preset_sags_bows_and_hockles_without_passing_through_itself() {
+    let mut scene = Scene::preset("cable").expect("preset");
+    scene.loading.d_end = 0.46;
+    let mut sim = Simulation::new(&scene).expect("scene");
+    let mut before_popout = None;
+    let mut worst_link = 0.0f64;
+    let mut contacts = 0;
+    while !sim.protocol_done() {
+        sim.step().unwrap_or_else(|e| panic!("{e}"));
+        let o = sim.observables();
+        worst_link = worst_link.max((o.link() - scene.loading.twist_turns).abs());
+        contacts = contacts.max(o.contacts);
+        if before_popout.is_none() && o.d >= 0.3 {
+            let line = sim.centerline();
+            before_popout = Some((line.positions[line.positions.len() / 2], o.writhe));
+        }
+    }
+    let (mid, wr) = before_popout.expect("d = 0.3 reached");
+    let o = sim.observables();
+    println!(
+        "at d = 0.3: midpoint {mid:?}, Wr {wr:.3}; at d = {:.2}: Wr {:.3}, {contacts} contacts, \
+         |Tw + Wr − R| ≤ {worst_link:.1e}",
+        o.d, o.writhe
+    );
+    assert!(mid.x < -0.1, "the cable sags below its clamps: {mid:?}");
+    assert!(mid.y > 0.01, "and bows downstream (+y): {mid:?}");
+    assert!(wr < 0.5, "no loop yet at d = 0.3: Wr = {wr}");
+    assert!(
+        o.writhe > 0.9,
+        "a loop after the pop-out: Wr = {}",
+        o.writhe
+    );
+    assert!(contacts >= 1, "the loop touches itself");
+    assert!(worst_link < 1e-2, "the link drifted by {worst_link}");
+}
