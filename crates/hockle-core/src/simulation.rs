@@ -585,8 +585,8 @@ impl Simulation {
         let mut velocity = frame1 * velocity_inertial;
         let mut angular_velocity =
             Vector3::new(0.0, 0.0, 2.0 * PI * (r1 - self.rotation_turns) / h);
-        // Closure correction toward the clamp pose at the current level.
-        // Adaptive steps project the far end onto the clamp instead.
+        // Closure correction toward the clamp pose at the current level (fixed steps).
+        // Adaptive, hybrid and thermal steps project the far end onto the clamp instead.
         let gain = if self.projects_every_step() {
             0.0
         } else {
