@@ -225,10 +225,7 @@ impl SimHandle {
         let (tx, rx) = mpsc::channel();
         let first = model.snapshot();
         let display = gravity_up(&first, scene.gravity.into());
-        let last = Arc::new(match display {
-            Some(q) => rotated(&first, q),
-            None => first,
-        });
+        let last = Arc::new(turned_for_display(first, display));
         let shared = Arc::new(Shared::default());
         let mut worker = Worker {
             model,
@@ -351,6 +348,14 @@ struct Worker<M: RodModel> {
     /// The turn that shows the scene with its weight down ([`gravity_up`]); `None`
     /// without gravity: snapshots as simulated.
     display: Option<Quat>,
+}
+
+/// `snap` turned by the display rotation `display` ([`gravity_up`]), or as simulated.
+fn turned_for_display(snap: RodSnapshot, display: Option<Quat>) -> RodSnapshot {
+    match display {
+        Some(q) => rotated(&snap, q),
+        None => snap,
+    }
 }
 
 enum Flow {
@@ -557,11 +562,7 @@ impl<M: RodModel> Worker<M> {
 
     /// The model's snapshot, turned for display.
     fn snapshot(&self) -> RodSnapshot {
-        let snap = self.model.snapshot();
-        match self.display {
-            Some(q) => rotated(&snap, q),
-            None => snap,
-        }
+        turned_for_display(self.model.snapshot(), self.display)
     }
 
     fn publish(&mut self, snapshot: Option<Arc<RodSnapshot>>) {

@@ -1318,6 +1318,16 @@ impl Simulation {
         self.solver.set_coupling_c5(self.scene.rod.coupling_c5());
     }
 
+    /// Validates the scene as `change` would leave it, without changing it: the error names
+    /// the key ([`SimError::Scene`]).
+    fn check_live_change(&self, change: impl FnOnce(&mut Scene)) -> Result<(), SimError> {
+        let mut scene = self.scene.clone();
+        change(&mut scene);
+        scene
+            .validate()
+            .map_err(|e| SimError::Scene(format!("{}: {}", e.key, e.reason)))
+    }
+
     /// Changes gravity to `g` (m/s², inertial; zero: no weight), with the buoyancy of the
     /// scene's fluid (eq. 25); takes effect at the next step. The floor's barrier keeps the
     /// stiffness it was set up with.
@@ -1325,11 +1335,7 @@ impl Simulation {
     /// # Errors
     /// [`SimError::Scene`] naming `gravity.g` for a non-finite vector; nothing changes.
     pub fn set_gravity(&mut self, g: Vector3<f64>) -> Result<(), SimError> {
-        let mut scene = self.scene.clone();
-        scene.gravity = g;
-        scene
-            .validate()
-            .map_err(|e| SimError::Scene(format!("{}: {}", e.key, e.reason)))?;
+        self.check_live_change(|scene| scene.gravity = g)?;
         self.scene.gravity = g;
         self.solver.set_gravity(&g, self.scene.rod.diameter_m);
         Ok(())
@@ -1342,11 +1348,7 @@ impl Simulation {
     /// [`SimError::Scene`] where the scene cannot have thermal forces (no Stokes drag, or
     /// steps other than fixed ones), naming the key; nothing changes.
     pub fn set_temperature(&mut self, temperature_k: f64) -> Result<(), SimError> {
-        let mut scene = self.scene.clone();
-        scene.thermal.temperature_k = temperature_k;
-        scene
-            .validate()
-            .map_err(|e| SimError::Scene(format!("{}: {}", e.key, e.reason)))?;
+        self.check_live_change(|scene| scene.thermal.temperature_k = temperature_k)?;
         self.scene.thermal.temperature_k = temperature_k;
         self.solver.set_thermal(self.scene.thermal.energy_j());
         Ok(())

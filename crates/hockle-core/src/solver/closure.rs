@@ -194,36 +194,53 @@ mod tests {
     use crate::geometry::exp_so3;
     use std::f64::consts::PI;
 
+    /// The rod of unit length with nodal curvature `kappa(s)` on `n` intervals, its far end's
+    /// target moved off the reconstruction by `offset` (m) and turned by `turn` (rad); the
+    /// projection to `tol`. Returns the nodes before and after, the target pose and the
+    /// projection's result.
+    #[allow(clippy::type_complexity)]
+    fn project_moved_end(
+        n: usize,
+        kappa: impl Fn(f64) -> Vector3<f64>,
+        offset: Vector3<f64>,
+        turn: Vector3<f64>,
+        tol: f64,
+    ) -> (
+        Vec<NodeState>,
+        Vec<NodeState>,
+        (Vector3<f64>, Matrix3<f64>),
+        Result<f64, f64>,
+    ) {
+        let ds = 1.0 / n as f64;
+        let before: Vec<NodeState> = (0..=n)
+            .map(|i| NodeState {
+                k: kappa(i as f64 * ds),
+                ..NodeState::default()
+            })
+            .collect();
+        let mut nodes = before.clone();
+        let mut line = Centerline::with_nodes(n + 1);
+        let (frame0, position0) = (Matrix3::identity(), Vector3::zeros());
+        line.reconstruct(nodes.iter().map(|n| n.k), ds, &frame0, &position0);
+        let target = (line.positions[n] + offset, exp_so3(&turn) * line.frames[n]);
+        let result = ClosureProjection::new(n + 1).project(
+            &mut nodes, &mut line, ds, 1.0, &target.0, &target.1, None, tol,
+        );
+        (before, nodes, target, result)
+    }
+
     /// On a coarse grid with three turns of twist (1.9 rad per interval) the exact
     /// sensitivity still converges to round-off within the iterations allowed.
     #[test]
     fn projection_closes_a_coarse_strongly_twisted_rod() {
-        let n = 10;
-        let ds = 1.0 / n as f64;
-        let mut nodes: Vec<NodeState> = (0..=n)
-            .map(|i| NodeState {
-                k: Vector3::new(0.4, 0.1 * i as f64, -6.0 * PI),
-                ..NodeState::default()
-            })
-            .collect();
-        let mut line = Centerline::with_nodes(n + 1);
-        let origin = (Matrix3::identity(), Vector3::zeros());
-        line.reconstruct(nodes.iter().map(|n| n.k), ds, &origin.0, &origin.1);
-        let target_position = line.positions[n] + Vector3::new(1e-3, 2e-3, -1e-3);
-        let target_frame = exp_so3(&Vector3::new(-2e-3, 1e-3, 2e-3)) * line.frames[n];
-        let mut projection = ClosureProjection::new(n + 1);
-        let left = projection
-            .project(
-                &mut nodes,
-                &mut line,
-                ds,
-                1.0,
-                &target_position,
-                &target_frame,
-                None,
-                1e-14,
-            )
-            .expect("converges");
+        let (_, _, _, result) = project_moved_end(
+            10,
+            |s| Vector3::new(0.4, s, -6.0 * PI),
+            Vector3::new(1e-3, 2e-3, -1e-3),
+            Vector3::new(-2e-3, 1e-3, 2e-3),
+            1e-14,
+        );
+        let left = result.expect("converges");
         assert!(left < 1e-14, "{left}");
     }
 
@@ -232,53 +249,28 @@ mod tests {
     #[test]
     fn projection_closes_a_spatial_rod_to_round_off() {
         let n = 100;
-        let ds = 1.0 / n as f64;
-        let mut nodes: Vec<NodeState> = (0..=n)
-            .map(|i| {
-                let s = i as f64 * ds;
-                NodeState {
-                    k: Vector3::new(3.0 * (PI * s).sin(), 5.0 * s, 2.0 * PI),
-                    ..NodeState::default()
-                }
-            })
-            .collect();
-        let mut line = Centerline::with_nodes(n + 1);
-        line.reconstruct(
-            nodes.iter().map(|n| n.k),
-            ds,
-            &Matrix3::identity(),
-            &Vector3::zeros(),
+        let (before, nodes, (position, frame), result) = project_moved_end(
+            n,
+            |s| Vector3::new(3.0 * (PI * s).sin(), 5.0 * s, 2.0 * PI),
+            Vector3::new(2e-3, -1e-3, 1.5e-3),
+            Vector3::new(1e-3, -2e-3, 3e-3),
+            1e-13,
         );
-        let target_position = line.positions[n] + Vector3::new(2e-3, -1e-3, 1.5e-3);
-        let target_frame = exp_so3(&Vector3::new(1e-3, -2e-3, 3e-3)) * line.frames[n];
-        let before: Vec<Vector3<f64>> = nodes.iter().map(|n| n.k).collect();
-        let mut projection = ClosureProjection::new(n + 1);
-        let left = projection
-            .project(
-                &mut nodes,
-                &mut line,
-                ds,
-                1.0,
-                &target_position,
-                &target_frame,
-                None,
-                1e-13,
-            )
-            .expect("converges");
+        let left = result.expect("converges");
         assert!(left < 1e-13, "{left}");
         // The check is independent of the projection's own bookkeeping.
         let mut fresh = Centerline::with_nodes(n + 1);
         fresh.reconstruct(
             nodes.iter().map(|n| n.k),
-            ds,
+            1.0 / n as f64,
             &Matrix3::identity(),
             &Vector3::zeros(),
         );
-        assert!(closure_error(&fresh, &target_position, &target_frame, 1.0) < 1e-13);
+        assert!(closure_error(&fresh, &position, &frame, 1.0) < 1e-13);
         let change = nodes
             .iter()
             .zip(&before)
-            .map(|(n, k)| (n.k - k).norm())
+            .map(|(n, b)| (n.k - b.k).norm())
             .fold(0.0, f64::max);
         assert!(change < 0.1, "largest curvature change {change} 1/m");
     }

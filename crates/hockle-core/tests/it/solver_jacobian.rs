@@ -50,14 +50,7 @@ fn jacobian_with_loads_and_end_conditions_matches_finite_differences() {
         current: Vector3::new(0.05, -0.02, 0.01),
         ..Fluid::default()
     };
-    let stokes = Fluid {
-        density: 500.0,
-        model: DragModel::Stokes,
-        viscosity: 1e-3,
-        added_mass: 0.5,
-        current: Vector3::new(0.01, 0.03, -0.02),
-        ..Fluid::default()
-    };
+    let stokes = stokes_fluid();
     use EndCondition::{Clamp, Free, Pinned, Sliding};
     let cases = [
         (Some(morison.clone()), Clamp, Free),
@@ -75,6 +68,18 @@ fn jacobian_with_loads_and_end_conditions_matches_finite_differences() {
             InertiaModel::Full,
             false,
         );
+    }
+}
+
+/// The Stokes fluid (with added mass and a current) of the Jacobian checks.
+fn stokes_fluid() -> Fluid {
+    Fluid {
+        density: 500.0,
+        model: DragModel::Stokes,
+        viscosity: 1e-3,
+        added_mass: 0.5,
+        current: Vector3::new(0.01, 0.03, -0.02),
+        ..Fluid::default()
     }
 }
 
@@ -102,14 +107,7 @@ fn jacobian_with_a_floor_and_friction_matches_finite_differences() {
 fn overdamped_jacobian_matches_finite_differences() {
     let g = Vector3::new(3.0, -9.81, 2.0);
     let clamp = moving_clamp();
-    let stokes = Fluid {
-        density: 500.0,
-        model: DragModel::Stokes,
-        viscosity: 1e-3,
-        added_mass: 0.5,
-        current: Vector3::new(0.01, 0.03, -0.02),
-        ..Fluid::default()
-    };
+    let stokes = stokes_fluid();
     use EndCondition::{Clamp, Free, Pinned, Sliding};
     for (fixed, moving) in [
         (Clamp, Clamp),
