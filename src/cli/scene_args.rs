@@ -3,7 +3,7 @@
 
 use crate::rod::{DisturbanceKind, RodParams};
 use crate::scenario::{InvalidField, PRESET_NAMES, Scene, SceneError};
-use crate::solver::DtMode;
+use crate::solver::{DtMode, SpaceOrder};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -46,6 +46,10 @@ pub struct SceneArgs {
     /// error-controlled; Δt is the output interval).
     #[arg(long = "dt-mode", value_name = "MODE", value_parser = parse_dt_mode)]
     pub dt_mode: Option<DtMode>,
+    /// Order of the space discretization in Δs: 2 (the paper's box scheme) or 4
+    /// (Hermite–Simpson collocation, docs/numerics.md §3.1).
+    #[arg(long = "space-order", value_name = "2|4", value_parser = parse_space_order)]
+    pub space_order: Option<SpaceOrder>,
     /// Tolerance of the adaptive steps' local error estimate (scaled units).
     #[arg(long = "error-tol", value_name = "TOL", allow_negative_numbers = true)]
     pub error_tol: Option<f64>,
@@ -69,6 +73,11 @@ fn parse_dt_mode(s: &str) -> Result<DtMode, String> {
     s.parse()
 }
 
+/// Parses `--space-order`.
+fn parse_space_order(s: &str) -> Result<SpaceOrder, String> {
+    s.parse()
+}
+
 /// Parses `--contact`: `on` or `off`.
 fn parse_on_off(s: &str) -> Result<bool, String> {
     match s {
@@ -89,6 +98,7 @@ fn flag_for(args: &SceneArgs, key: &str) -> Option<&'static str> {
         "rod.ds" | "rod.intervals" => ("--ds", args.ds.is_some()),
         "numerics.rho_inf" => ("--rho-inf", args.rho_inf.is_some()),
         "numerics.error_tol" => ("--error-tol", args.error_tol.is_some()),
+        "numerics.space_order" => ("--space-order", args.space_order.is_some()),
         _ => return None,
     };
     given.then_some(flag)
@@ -145,6 +155,9 @@ impl SceneArgs {
         }
         if let Some(tol) = self.error_tol {
             scene.numerics.error_tol = tol;
+        }
+        if let Some(order) = self.space_order {
+            scene.numerics.space_order = order;
         }
         if let Some(kind) = self.disturbance {
             if kind != DisturbanceKind::None && scene.fluid.is_none() {

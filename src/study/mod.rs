@@ -32,6 +32,12 @@
 //!   with a 100× looser Newton tolerance (`tol=1e-8`), and with the default block LU in the
 //!   other step modes: `hybrid` (the same run as `block` where no step fails) and
 //!   `adaptive` (error-controlled steps, exact closure; docs/numerics.md §11).
+//! - **fourth order** (`numerics.space_order = 4`, docs/numerics.md §3.1) — the elastica
+//!   rows `slow-o2` and `slow-o4`: both orders on the slow sweep (1e-3 m/s, Δt = 1 s,
+//!   ρ∞ = 0, whose lag leaves the grid's error alone) over N = 12…200 (12…100 with
+//!   `--quick`); `ds-o4`: order 4 on the Table-1 sweep, whose own lag sets its floor; the
+//!   dynamic Δs rows `ds-o4 dt=0.001` against an order-4 reference; the energy (`-o4`) and
+//!   closure (`long-o4`) rows of the same runs at order 4.
 //! - **popout** (full mode only) — the R = 3 pop-out: the Table-1 scene at 5e-3 m/s to
 //!   d = 1.5 in each step mode (`fixed`, `hybrid`, `adaptive`): steps, wall time and
 //!   max |P − P_stable(d)| on d ∈ [0.05, 0.30] against the stable equilibria of the reduced
@@ -54,9 +60,10 @@ pub use record::{Record, StudyError};
 pub use report::CSV_HEADER;
 
 use crate::progress::Progress;
-use crate::solver::DtMode;
+use crate::solver::{DtMode, SpaceOrder};
 use problems::{
-    FIG7_SETTINGS, ONSET_SELF_KIND, closure, dynamic, elastica, energy, fig7, midspan, onset,
+    FIG7_SETTINGS, ONSET_SELF_KIND, closure, dynamic, elastica, elastica_at_order, energy, fig7,
+    midspan, onset,
 };
 use report::{fig7_summary, fill_orders, plot, reuse_ratios, table, write_csv};
 use std::path::PathBuf;
@@ -151,6 +158,11 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
         &[20, 40, 80, 160]
     };
     let dyn_n = 40;
+    let order_grids: &[usize] = if quick {
+        &[12, 25, 50, 100]
+    } else {
+        &[12, 25, 50, 100, 200]
+    };
     let dyn_dt_space = 0.001;
     let long_steps: u64 = if quick { 10_000 } else { 100_000 };
     // Wall times are the least of a few identical runs (the machine may be shared); the
@@ -162,8 +174,9 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
     let total = grids.len() + 2 + 2 // elastica: Δs, Δt 0.2 and 0.05, ρ∞ 0 and 1
         + 1 // elastica reuse = false
         + grids.len() + 1 // onset Δs, reuse = false
-        + rhos.len() * (1 + dyn_dts.len()) + 1 + dyn_grids.len() // dynamic and references
-        + 2 + 1 // energy, closure
+        + rhos.len() * (1 + dyn_dts.len()) + 2 * (1 + dyn_grids.len()) // dynamic, references
+        + 2 * (2 + 1) // energy, closure, in both orders
+        + 3 * order_grids.len() // the elastica in both orders
         + if quick { 0 } else { FIG7_SETTINGS.len() + 3 }; // Fig. 7 and the pop-out rows
     let mut runs = Runs::new(total as u64, options.quiet);
 
@@ -240,36 +253,71 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
     for rho in rhos {
         let dt_ref = dyn_dts[0] / 64.0;
         runs.start(&format!("dynamic reference dt={dt_ref} rho={rho}"));
-        let (reference, _, ref_wall) = midspan(dyn_n, dt_ref, rho)?;
+        let (reference, _, ref_wall) = midspan(dyn_n, dt_ref, rho, SpaceOrder::Second)?;
         runs.skip();
         let note = format!("reference N={dyn_n} dt={dt_ref} rho={rho} ({ref_wall:.2} s)");
         for &dt in dyn_dts {
             runs.start(&format!("dynamic dt={dt} rho={rho}"));
             let sweep = format!("dt rho={rho}");
             runs.push(best_of(repeats, || {
-                dynamic(&sweep, dyn_n, dt, rho, &reference, &note)
+                dynamic(
+                    &sweep,
+                    (dyn_n, dt, rho),
+                    SpaceOrder::Second,
+                    &reference,
+                    &note,
+                )
             })?);
         }
     }
     let n_ref = dyn_grids[dyn_grids.len() - 1] * 4;
-    runs.start(&format!("dynamic reference N={n_ref}"));
-    let (reference, _, ref_wall) = midspan(n_ref, dyn_dt_space, 0.5)?;
-    runs.skip();
-    let note = format!("reference N={n_ref} dt={dyn_dt_space} rho=0.5 ({ref_wall:.2} s)");
-    for &n in dyn_grids {
-        runs.start(&format!("dynamic N={n}"));
-        runs.push(best_of(repeats, || {
-            dynamic("ds dt=0.001", n, dyn_dt_space, 0.5, &reference, &note)
-        })?);
+    for (order, sweep) in [
+        (SpaceOrder::Second, "ds dt=0.001"),
+        (SpaceOrder::Fourth, "ds-o4 dt=0.001"),
+    ] {
+        runs.start(&format!(
+            "dynamic reference N={n_ref} order {}",
+            order.order()
+        ));
+        let (reference, _, ref_wall) = midspan(n_ref, dyn_dt_space, 0.5, order)?;
+        runs.skip();
+        let note = format!(
+            "reference N={n_ref} dt={dyn_dt_space} rho=0.5 order {} ({ref_wall:.2} s)",
+            order.order()
+        );
+        for &n in dyn_grids {
+            runs.start(&format!("dynamic N={n} order {}", order.order()));
+            runs.push(best_of(repeats, || {
+                dynamic(sweep, (n, dyn_dt_space, 0.5), order, &reference, &note)
+            })?);
+        }
     }
 
     // (d) long-run invariants; the energy also at 2 Δt over the same time, for the order.
-    runs.start(&format!("energy dt=0.04 {} steps", long_steps / 2));
-    runs.push(energy("dt rho=1", dyn_n, 0.04, long_steps / 2)?);
-    runs.start(&format!("energy dt=0.02 {long_steps} steps"));
-    runs.push(energy("dt rho=1", dyn_n, 0.02, long_steps)?);
-    runs.start(&format!("closure {long_steps} steps"));
-    runs.push(closure("long", 100, long_steps)?);
+    for (order, suffix) in [(SpaceOrder::Second, ""), (SpaceOrder::Fourth, "-o4")] {
+        let sweep = format!("dt rho=1{suffix}");
+        runs.start(&format!("energy dt=0.04 {} steps{suffix}", long_steps / 2));
+        runs.push(energy(&sweep, dyn_n, 0.04, long_steps / 2, order)?);
+        runs.start(&format!("energy dt=0.02 {long_steps} steps{suffix}"));
+        runs.push(energy(&sweep, dyn_n, 0.02, long_steps, order)?);
+        runs.start(&format!("closure {long_steps} steps{suffix}"));
+        runs.push(closure(&format!("long{suffix}"), 100, long_steps, order)?);
+    }
+
+    // (e) fourth against second order in space: the elastica on the slow sweep (the
+    // grid's error alone) and on the Table-1 sweep (with the sweep's own lag).
+    for &n in order_grids {
+        for (order, slow, sweep) in [
+            (SpaceOrder::Second, true, "slow-o2"),
+            (SpaceOrder::Fourth, true, "slow-o4"),
+            (SpaceOrder::Fourth, false, "ds-o4"),
+        ] {
+            runs.start(&format!("elastica {sweep} N={n}"));
+            runs.push(best_of(repeats, || {
+                elastica_at_order(sweep, n, order, slow)
+            })?);
+        }
+    }
 
     // The full Fig. 7 protocol, once per step of the speed work.
     if !quick {

@@ -8,7 +8,7 @@ use crate::observe;
 use crate::rod::DisturbanceKind;
 use crate::scenario::Scene;
 use crate::simulation::{SimError, Simulation};
-use crate::solver::{DtMode, LinearSolver};
+use crate::solver::{DtMode, LinearSolver, SpaceOrder};
 use nalgebra::Vector3;
 use std::time::Instant;
 
@@ -124,8 +124,32 @@ pub(super) fn elastica(
         rho,
         reuse,
     );
-    let mut rec = record("elastica", sweep, &scene, ELASTICA_KIND);
-    let (rows, steps, wall) = timed_sweep("elastica", &scene)?;
+    elastica_of(sweep, &scene)
+}
+
+/// Rate (m/s), Δt (s) and ρ∞ of the slow elastica sweep, whose own lag (below 1e-7 in P)
+/// leaves the grid's error alone (docs/numerics.md §3.1).
+pub const SLOW_SWEEP: (f64, f64, f64) = (1e-3, 1.0, 0.0);
+
+/// The planar elastica at space order `order` on N intervals: the Table-1 sweep, or with
+/// `slow` the [`SLOW_SWEEP`].
+pub(super) fn elastica_at_order(
+    sweep: &str,
+    intervals: usize,
+    order: SpaceOrder,
+    slow: bool,
+) -> Result<Record, StudyError> {
+    let (rate, dt, rho) = if slow { SLOW_SWEEP } else { (5e-3, 0.1, 0.5) };
+    let mut scene = sweep_scene(0.0, DisturbanceKind::Planar, 0.96, intervals, dt, rho, true);
+    scene.loading.rate_m_per_s = rate;
+    scene.numerics.space_order = order;
+    elastica_of(sweep, &scene)
+}
+
+/// Max |P − P_elastica(d)| on d ∈ [0.05, 0.95] of the sweep `scene`.
+fn elastica_of(sweep: &str, scene: &Scene) -> Result<Record, StudyError> {
+    let mut rec = record("elastica", sweep, scene, ELASTICA_KIND);
+    let (rows, steps, wall) = timed_sweep("elastica", scene)?;
     let errors: Vec<(f64, f64)> = rows
         .iter()
         .filter(|r| (0.05..=0.95).contains(&r.0))
@@ -200,9 +224,12 @@ pub(super) fn onset(
     Ok(rec)
 }
 
-/// The free-vibration scene ([`Scene::free_vibration`]) of the mode release.
-fn vibration_scene(intervals: usize, dt: f64, rho: f64) -> Scene {
-    Scene::free_vibration(MODE_AMPLITUDE_M, intervals, dt, rho)
+/// The free-vibration scene ([`Scene::free_vibration`]) of the mode release, at space
+/// order `order`.
+fn vibration_scene(intervals: usize, dt: f64, rho: f64, order: SpaceOrder) -> Scene {
+    let mut scene = Scene::free_vibration(MODE_AMPLITUDE_M, intervals, dt, rho);
+    scene.numerics.space_order = order;
+    scene
 }
 
 /// The rod released from rest in the first clamped–clamped mode.
@@ -221,8 +248,9 @@ pub(super) fn midspan(
     intervals: usize,
     dt: f64,
     rho: f64,
+    order: SpaceOrder,
 ) -> Result<(Vector3<f64>, u64, f64), StudyError> {
-    let scene = vibration_scene(intervals, dt, rho);
+    let scene = vibration_scene(intervals, dt, rho, order);
     let steps = (DYNAMIC_T_S / dt).round() as u64;
     let started = Instant::now();
     let mut sim = mode_vibration(&scene).map_err(run_error("dynamic", &scene))?;
@@ -233,17 +261,17 @@ pub(super) fn midspan(
     Ok((sim.centerline().positions[intervals / 2], steps, wall))
 }
 
+/// The midspan error of the mode vibration at space order `order` against `reference`.
 pub(super) fn dynamic(
     sweep: &str,
-    intervals: usize,
-    dt: f64,
-    rho: f64,
+    (intervals, dt, rho): (usize, f64, f64),
+    order: SpaceOrder,
     reference: &Vector3<f64>,
     reference_note: &str,
 ) -> Result<Record, StudyError> {
-    let scene = vibration_scene(intervals, dt, rho);
+    let scene = vibration_scene(intervals, dt, rho, order);
     let mut rec = record("dynamic", sweep, &scene, DYNAMIC_KIND);
-    let (x, steps, wall) = midspan(intervals, dt, rho)?;
+    let (x, steps, wall) = midspan(intervals, dt, rho, order)?;
     rec.steps = steps;
     rec.wall_s = wall;
     rec.error = (x - reference).norm();
@@ -251,14 +279,16 @@ pub(super) fn dynamic(
     Ok(rec)
 }
 
-/// Energy drift of the ρ∞ = 1 mode vibration over `steps` steps of `dt`.
+/// Energy drift of the ρ∞ = 1 mode vibration over `steps` steps of `dt` at space order
+/// `order` (the box quadrature's energy in both orders).
 pub(super) fn energy(
     sweep: &str,
     intervals: usize,
     dt: f64,
     steps: u64,
+    order: SpaceOrder,
 ) -> Result<Record, StudyError> {
-    let scene = vibration_scene(intervals, dt, 1.0);
+    let scene = vibration_scene(intervals, dt, 1.0, order);
     let mut rec = record("energy", sweep, &scene, ENERGY_KIND);
     let started = Instant::now();
     let mut sim = mode_vibration(&scene).map_err(run_error("energy", &scene))?;
@@ -285,8 +315,14 @@ pub(super) fn energy(
     Ok(rec)
 }
 
-/// Closure error of the R = 1 sweep to d = 1.2 and back, then held, over `steps` steps.
-pub(super) fn closure(sweep: &str, intervals: usize, steps: u64) -> Result<Record, StudyError> {
+/// Closure error of the R = 1 sweep to d = 1.2 and back, then held, over `steps` steps,
+/// at space order `order`.
+pub(super) fn closure(
+    sweep: &str,
+    intervals: usize,
+    steps: u64,
+    order: SpaceOrder,
+) -> Result<Record, StudyError> {
     let mut scene = sweep_scene(
         1.0,
         DisturbanceKind::Spatial,
@@ -297,6 +333,7 @@ pub(super) fn closure(sweep: &str, intervals: usize, steps: u64) -> Result<Recor
         true,
     );
     scene.loading.return_sweep = true;
+    scene.numerics.space_order = order;
     let mut rec = record("closure", sweep, &scene, CLOSURE_KIND);
     let started = Instant::now();
     let mut sim = Simulation::new(&scene).map_err(run_error("closure", &scene))?;

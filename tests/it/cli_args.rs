@@ -427,6 +427,41 @@ fn step_mode_flags_are_read_and_bad_values_named() {
 }
 
 #[test]
+fn space_order_flag_is_read_and_bad_values_refused() {
+    let cli = Cli::try_parse_from(["hockle", "sim", "--space-order", "4", "--csv", "o.csv"])
+        .expect("parses");
+    match cli.into_command() {
+        Command::Sim(args) => {
+            let scene = args.scene.resolve().expect("scene");
+            assert_eq!(scene.numerics.space_order.order(), 4);
+        }
+        other => panic!("{other:?}"),
+    }
+    let e = Cli::try_parse_from(["hockle", "sim", "--space-order", "3", "--csv", "o.csv"])
+        .expect_err("order 3");
+    assert!(e.to_string().contains("3 is not one of 2, 4"), "{e}");
+    // A scene the fourth-order rows do not take yet is named by the flag.
+    let cli = Cli::try_parse_from([
+        "hockle",
+        "sim",
+        "--preset",
+        "seabed",
+        "--space-order",
+        "4",
+        "--csv",
+        "o.csv",
+    ])
+    .expect("parses");
+    match cli.into_command() {
+        Command::Sim(args) => {
+            let err = args.scene.resolve().expect_err("gravity").to_string();
+            assert!(err.starts_with("--space-order: "), "{err}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
 fn contact_flag_switches_self_contact_on_every_command() {
     let scene = |c: Command| match c {
         Command::Sim(a) => a.scene.resolve().expect("sim scene"),

@@ -90,6 +90,10 @@ pub struct Centerline {
     pub frames: Vec<Matrix3<f64>>,
     /// Positions R(s_i), inertial (m).
     pub positions: Vec<Vector3<f64>>,
+    /// Reconstruct to fourth order in Δs ([`Centerline::reconstruct`]) instead of second.
+    fourth_order: bool,
+    /// The nodal curvature of the last fourth-order reconstruction (1/m, body).
+    kappa: Vec<Vector3<f64>>,
 }
 
 impl Centerline {
@@ -98,7 +102,26 @@ impl Centerline {
         Centerline {
             frames: vec![Matrix3::identity(); nodes],
             positions: vec![Vector3::zeros(); nodes],
+            fourth_order: false,
+            kappa: Vec::new(),
         }
+    }
+
+    /// This storage, reconstructing to fourth order in Δs when `fourth` (the rows of
+    /// `numerics.space_order = 4`; docs/numerics.md §6).
+    pub fn with_fourth_order(mut self, fourth: bool) -> Self {
+        self.fourth_order = fourth;
+        self.kappa = if fourth {
+            vec![Vector3::zeros(); self.frames.len()]
+        } else {
+            Vec::new()
+        };
+        self
+    }
+
+    /// Whether [`Centerline::reconstruct`] is fourth order.
+    pub fn is_fourth_order(&self) -> bool {
+        self.fourth_order
     }
 
     /// The tangent a3 at node `i`, inertial components.
@@ -111,6 +134,9 @@ impl Centerline {
     ///
     /// Each interval is a second-order Lie midpoint step: `L_{i+1} = exp(−Δs κ̃_{i+½}) L_i`
     /// with `κ_{i+½}` the mean of the two nodes, and `R_{i+1} = R_i + Δs a3(s_{i+½})`.
+    /// At fourth order ([`Centerline::with_fourth_order`]) each half interval is a
+    /// fourth-order Magnus step with κ at its two Gauss points from the cubic through four
+    /// neighbouring nodes, and R advances by Simpson's rule on a3 at the ends and the middle.
     pub fn reconstruct(
         &mut self,
         kappa: impl Iterator<Item = Vector3<f64>>,
@@ -118,6 +144,13 @@ impl Centerline {
         frame0: &Matrix3<f64>,
         position0: &Vector3<f64>,
     ) {
+        if self.fourth_order {
+            for (slot, k) in self.kappa.iter_mut().zip(kappa) {
+                *slot = k;
+            }
+            self.reconstruct_fourth_order(ds, frame0, position0);
+            return;
+        }
         let mut kappa = kappa;
         let Some(mut k_prev) = kappa.next() else {
             return;
@@ -132,6 +165,56 @@ impl Centerline {
             self.positions[i + 1] = self.positions[i] + tangent_mid * ds;
             self.frames[i + 1] = half * frame_mid;
             k_prev = k;
+        }
+    }
+
+    /// The curvature at `s_i + t Δs`, t ∈ [0, 1], from the cubic through four neighbouring
+    /// nodes (the line through the interval's two on grids of fewer than three intervals).
+    fn curvature_within(&self, i: usize, t: f64) -> Vector3<f64> {
+        let k = &self.kappa;
+        let intervals = k.len() - 1;
+        if intervals < 3 {
+            return k[i] * (1.0 - t) + k[i + 1] * t;
+        }
+        let base = i.saturating_sub(1).min(intervals - 3);
+        let u = (i - base) as f64 + t;
+        let l0 = -(u - 1.0) * (u - 2.0) * (u - 3.0) / 6.0;
+        let l1 = u * (u - 2.0) * (u - 3.0) / 2.0;
+        let l2 = -u * (u - 1.0) * (u - 3.0) / 2.0;
+        let l3 = u * (u - 1.0) * (u - 2.0) / 6.0;
+        k[base] * l0 + k[base + 1] * l1 + k[base + 2] * l2 + k[base + 3] * l3
+    }
+
+    /// The fourth-order Magnus rotation vector of ∂L/∂s = −κ̃L over `[s_i + t0 Δs,
+    /// s_i + t1 Δs]`: −(h/2)(κ₁ + κ₂) − (√3/12) h² κ₁ × κ₂ at the Gauss points.
+    fn magnus(&self, i: usize, t0: f64, t1: f64, ds: f64) -> Vector3<f64> {
+        const GAUSS: f64 = 0.288_675_134_594_812_9; // √3/6
+        let h = (t1 - t0) * ds;
+        let k1 = self.curvature_within(i, t0 + (t1 - t0) * (0.5 - GAUSS));
+        let k2 = self.curvature_within(i, t0 + (t1 - t0) * (0.5 + GAUSS));
+        -(k1 + k2) * (0.5 * h) - k1.cross(&k2) * (h * h * 2.0 * GAUSS / 4.0)
+    }
+
+    fn reconstruct_fourth_order(
+        &mut self,
+        ds: f64,
+        frame0: &Matrix3<f64>,
+        position0: &Vector3<f64>,
+    ) {
+        let nodes = self.kappa.len();
+        if nodes == 0 {
+            return;
+        }
+        self.frames[0] = *frame0;
+        self.positions[0] = *position0;
+        for i in 0..nodes - 1 {
+            let frame_mid = exp_so3(&self.magnus(i, 0.0, 0.5, ds)) * self.frames[i];
+            let frame_end = exp_so3(&self.magnus(i, 0.5, 1.0, ds)) * frame_mid;
+            let tangent = |f: &Matrix3<f64>| f.row(2).transpose();
+            self.positions[i + 1] = self.positions[i]
+                + (tangent(&self.frames[i]) + tangent(&frame_mid) * 4.0 + tangent(&frame_end))
+                    * (ds / 6.0);
+            self.frames[i + 1] = frame_end;
         }
     }
 }
@@ -179,6 +262,39 @@ mod tests {
             assert!(
                 (got - angle).abs() <= 1e-15 + 1e-12 * angle,
                 "{angle}: {got}"
+            );
+        }
+    }
+
+    /// The fourth-order reconstruction converges at order 4 on a curvature that varies in
+    /// all three components (the second-order one at order 2), against a grid 16× finer.
+    #[test]
+    fn fourth_order_reconstruction_converges_at_fourth_order() {
+        let curvature = |s: f64| Vector3::new(3.0 * s * s, 2.0 + (3.0 * s).sin(), 5.0 * s);
+        let end = |n: usize, fourth: bool| {
+            let ds = 1.0 / n as f64;
+            let mut c = Centerline::with_nodes(n + 1).with_fourth_order(fourth);
+            c.reconstruct(
+                (0..=n).map(|i| curvature(i as f64 * ds)),
+                ds,
+                &Matrix3::identity(),
+                &Vector3::zeros(),
+            );
+            (c.positions[n], c.frames[n])
+        };
+        let (p_ref, f_ref) = end(640, true);
+        for (fourth, order) in [(false, 2.0), (true, 4.0)] {
+            let errors: Vec<f64> = [20, 40]
+                .iter()
+                .map(|&n| {
+                    let (p, f) = end(n, fourth);
+                    (p - p_ref).norm() + (f - f_ref).norm()
+                })
+                .collect();
+            let observed = (errors[0] / errors[1]).log2();
+            assert!(
+                (observed - order).abs() < 0.3,
+                "fourth = {fourth}: errors {errors:?}, order {observed}"
             );
         }
     }

@@ -103,6 +103,60 @@ impl Normalization {
     }
 }
 
+/// The rule that integrates nodal values along the rod, matched to the space order.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Quadrature {
+    /// The trapezoidal rule: second order, the box scheme's.
+    #[default]
+    Trapezoid,
+    /// Gregory's end-corrected trapezoidal rule (weights 3/8, 7/6, 23/24, 1, …, 1, 23/24,
+    /// 7/6, 3/8): fourth order, for `numerics.space_order = 4`; the trapezoidal rule on
+    /// grids of fewer than four intervals.
+    Gregory,
+}
+
+impl Quadrature {
+    /// The rule for fourth-order rows (`fourth`) or the box scheme's.
+    pub fn for_fourth_order(fourth: bool) -> Self {
+        if fourth {
+            Quadrature::Gregory
+        } else {
+            Quadrature::Trapezoid
+        }
+    }
+
+    /// Weight of node `i` of `nodes` (in units of Δs).
+    #[inline]
+    pub fn weight(self, i: usize, nodes: usize) -> f64 {
+        let from_end = i.min(nodes - 1 - i);
+        match self {
+            Quadrature::Gregory if nodes >= 5 => match from_end {
+                0 => 3.0 / 8.0,
+                1 => 7.0 / 6.0,
+                2 => 23.0 / 24.0,
+                _ => 1.0,
+            },
+            _ => {
+                if from_end == 0 {
+                    0.5
+                } else {
+                    1.0
+                }
+            }
+        }
+    }
+
+    /// Integral of nodal values on a uniform grid of spacing `ds`.
+    pub fn integrate(self, values: impl ExactSizeIterator<Item = f64>, ds: f64) -> f64 {
+        let n = values.len();
+        values
+            .enumerate()
+            .map(|(i, v)| self.weight(i, n) * v)
+            .sum::<f64>()
+            * ds
+    }
+}
+
 /// Trapezoidal integral of nodal values on a uniform grid of spacing `ds`.
 pub fn trapezoid(values: impl ExactSizeIterator<Item = f64>, ds: f64) -> f64 {
     let n = values.len();
@@ -113,13 +167,18 @@ pub fn trapezoid(values: impl ExactSizeIterator<Item = f64>, ds: f64) -> f64 {
         * ds
 }
 
-/// Strain energies (bending, torsion) of `state` (J), trapezoidal over the nodes.
-pub fn strain_energies(state: &RodState, law: &Constitutive, ds: f64) -> (f64, f64) {
+/// Strain energies (bending, torsion) of `state` (J), integrated over the nodes by `rule`.
+pub fn strain_energies(
+    state: &RodState,
+    law: &Constitutive,
+    ds: f64,
+    rule: Quadrature,
+) -> (f64, f64) {
     let n = state.nodes.len();
     let mut b = 0.0;
     let mut t = 0.0;
     for (i, node) in state.nodes.iter().enumerate() {
-        let w = if i == 0 || i + 1 == n { 0.5 } else { 1.0 };
+        let w = rule.weight(i, n);
         let (eb, et) = law.energy_density(i, &node.k, &node.f);
         b += w * eb;
         t += w * et;
@@ -143,9 +202,9 @@ pub fn kinetic_energy(state: &RodState, law: &Constitutive, ds: f64) -> f64 {
         * ds
 }
 
-/// Twist Tw = (1/2π) ∫ κ3 ds (turns).
-pub fn twist(state: &RodState, ds: f64) -> f64 {
-    trapezoid(state.nodes.iter().map(|n| n.k.z), ds) / (2.0 * PI)
+/// Twist Tw = (1/2π) ∫ κ3 ds (turns), integrated by `rule`.
+pub fn twist(state: &RodState, ds: f64, rule: Quadrature) -> f64 {
+    rule.integrate(state.nodes.iter().map(|n| n.k.z), ds) / (2.0 * PI)
 }
 
 /// Loop angle φ (eq. 22): angle between a3(0) and a3 at the node farthest from the axis
@@ -183,6 +242,7 @@ pub fn writhe_change(
     tangents1: &[Vector3<f64>],
     derivs1: &[Vector3<f64>],
     ds: f64,
+    rule: Quadrature,
 ) -> f64 {
     let it = (0..tangents0.len()).map(|i| {
         let (t0, t1) = (&tangents0[i], &tangents1[i]);
@@ -193,7 +253,7 @@ pub fn writhe_change(
             t0.cross(t1).dot(&(derivs0[i] + derivs1[i])) / denom
         }
     });
-    trapezoid(it, ds) / (2.0 * PI)
+    rule.integrate(it, ds) / (2.0 * PI)
 }
 
 /// Writhe of the polyline `points` closed by two rays along `axis` (leaving the first point

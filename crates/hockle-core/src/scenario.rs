@@ -9,7 +9,7 @@
 use crate::contact::ContactModel;
 use crate::contact::floor::FloorModel;
 use crate::rod::{Disturbance, DragModel, Fluid, InertiaModel, RodParams, Thermal};
-use crate::solver::{DtMode, EndCondition, Ends, Numerics};
+use crate::solver::{DtMode, EndCondition, Ends, Numerics, SpaceOrder};
 use nalgebra::Vector3;
 
 /// The loading protocol of the moving clamp.
@@ -665,6 +665,37 @@ fn validate_thermal(scene: &Scene) -> Result<(), InvalidField> {
     Ok(())
 }
 
+/// The fourth-order rows take the rod's own terms, drag, added mass and the random
+/// disturbance (held per interval); the loads below still enter at second order in Δs
+/// (docs/numerics.md §3.1), so the scene is refused rather than silently degraded.
+fn validate_space_order(scene: &Scene) -> Result<(), InvalidField> {
+    if scene.numerics.space_order != SpaceOrder::Fourth {
+        return Ok(());
+    }
+    let current = scene.fluid.as_ref().is_some_and(|f| {
+        f.current != Vector3::zeros() || f.current_gradient != nalgebra::Matrix3::zeros()
+    });
+    let second_order_load = [
+        (scene.gravity != Vector3::zeros(), "gravity"),
+        (scene.thermal.is_on(), "thermal forces"),
+        (scene.contact.self_contact, "self-contact"),
+        (scene.floor.is_some(), "a floor"),
+        (current, "a current"),
+    ]
+    .into_iter()
+    .find_map(|(on, what)| on.then_some(what));
+    match second_order_load {
+        Some(what) => Err(bad(
+            "numerics.space_order",
+            format!(
+                "4 does not take {what} yet (its terms are second order in Δs): \
+                 use space_order = 2 for this scene"
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 fn validate_ends(ends: &Ends, loading: &LoadingSpec) -> Result<(), InvalidField> {
     if ends.moving == EndCondition::Free && loading.duration_s.is_none() {
         return Err(bad(
@@ -740,7 +771,8 @@ impl Scene {
         }
         validate_ends(&self.ends, &self.loading)?;
         validate_numerics(&self.numerics)?;
-        validate_thermal(self)
+        validate_thermal(self)?;
+        validate_space_order(self)
     }
 
     /// The scene as TOML text (every key written, in the layout of the presets), e.g. for

@@ -11,13 +11,13 @@
 
 use crate::analytic;
 use crate::geometry::{Centerline, exp_so3, log_so3};
-use crate::observe::{self, Normalization, Observables};
+use crate::observe::{self, Normalization, Observables, Quadrature};
 use crate::rod::{DisturbanceKind, NodeState, RodState};
 use crate::scenario::Scene;
 use crate::snapshot::{Pose, RodSnapshot, SweepDirection};
 use crate::solver::closure::{ClosureProjection, closure_error};
 use crate::solver::step_control::{StepController, Verdict};
-use crate::solver::{ClampMotion, DtMode, EndCondition, FailureCause, RodSolver};
+use crate::solver::{ClampMotion, DtMode, EndCondition, FailureCause, RodSolver, SpaceOrder};
 use nalgebra::{Matrix3, Vector3};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -318,7 +318,8 @@ impl Simulation {
         }
         let rod = &scene.rod;
         let nodes = rod.intervals + 1;
-        let mut centerline = Centerline::with_nodes(nodes);
+        let fourth = scene.numerics.space_order == SpaceOrder::Fourth;
+        let mut centerline = Centerline::with_nodes(nodes).with_fourth_order(fourth);
         centerline.reconstruct(
             state.nodes.iter().map(|n| n.k),
             rod.ds(),
@@ -408,7 +409,7 @@ impl Simulation {
             rescued_steps: 0,
             relaxed_start: false,
             step_start: StepStart {
-                centerline: Centerline::with_nodes(nodes),
+                centerline: Centerline::with_nodes(nodes).with_fourth_order(fourth),
                 tangents: vec![Vector3::zeros(); nodes],
                 tangent_derivs: vec![Vector3::zeros(); nodes],
                 d: d_initial,
@@ -1238,6 +1239,7 @@ impl Simulation {
             &self.tangents_new,
             &self.tangent_derivs_new,
             self.solver.ds(),
+            self.quadrature(),
         );
         std::mem::swap(&mut self.tangents, &mut self.tangents_new);
         std::mem::swap(&mut self.tangent_derivs, &mut self.tangent_derivs_new);
@@ -1290,6 +1292,15 @@ impl Simulation {
             })
             .collect();
         let mut sim = Simulation::with_initial_curvature(scene, &kappa)?;
+        let half = 0.5 * rod.ds();
+        sim.solver.set_midpoint_curvature(|e| {
+            let s = rod.s_node(e) + half;
+            Vector3::new(
+                0.0,
+                amplitude_m * analytic::clamped_beam_mode_curvature(s, rod.length_m),
+                0.0,
+            )
+        });
         sim.release()?;
         Ok(sim)
     }
@@ -1359,6 +1370,11 @@ impl Simulation {
         &self.solver
     }
 
+    /// The rule the observables integrate along the rod with, matched to the space order.
+    pub fn quadrature(&self) -> Quadrature {
+        Quadrature::for_fourth_order(self.centerline.is_fourth_order())
+    }
+
     /// Frames and positions of the current state.
     pub fn centerline(&self) -> &Centerline {
         &self.centerline
@@ -1406,7 +1422,7 @@ impl Simulation {
         let state = self.solver.state();
         let law = self.solver.constitutive();
         let ds = self.solver.ds();
-        let (ub, ut) = observe::strain_energies(state, law, ds);
+        let (ub, ut) = observe::strain_energies(state, law, ds, self.quadrature());
         let n0 = &state.nodes[0];
         let q0 = law.moment(0, &n0.k, &n0.f);
         let (contacts, contact_force) = self.solver.contact().map_or((0, 0.0), |c| {
@@ -1423,7 +1439,7 @@ impl Simulation {
             bending_energy: self.norm.energy(ub),
             torsion_energy: self.norm.energy(ut),
             loop_angle: observe::loop_angle(&self.centerline),
-            twist: observe::twist(state, ds),
+            twist: observe::twist(state, ds, self.quadrature()),
             writhe: self.writhe,
             closure_error: self.closure_error(),
             newton_iters: self.last_iters,

@@ -15,7 +15,7 @@
 use super::segments::{Shape, System};
 use super::shooting::ShapeNode;
 use super::{BranchPoint, SpecialKind};
-use crate::observe::writhe_change;
+use crate::observe::{Quadrature, writhe_change};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// Largest condition number of the corrector's linear system a branch is followed to.
@@ -329,7 +329,7 @@ impl Tracer<'_> {
         let t1: Vec<_> = b_nodes.iter().map(ShapeNode::tangent).collect();
         let d1: Vec<_> = b_nodes.iter().map(ShapeNode::tangent_derivative).collect();
         let h = self.system.rod.length_m / self.system.rod.steps as f64;
-        a.point.wr + writhe_change(&t0, &d0, &t1, &d1, h)
+        a.point.wr + writhe_change(&t0, &d0, &t1, &d1, h, Quadrature::Trapezoid)
     }
 
     /// Solves from `a` a step `h` along `dir` (the arclength row), measures the point and

@@ -23,7 +23,19 @@ pub struct Constitutive {
 impl Constitutive {
     /// Samples `rod` at its N + 1 nodes.
     pub fn new(rod: &RodParams) -> Self {
-        let n = rod.intervals + 1;
+        Self::sampled(rod, (0..rod.intervals + 1).map(|i| rod.s_node(i)))
+    }
+
+    /// Samples `rod` at the N interval midpoints `s_{j+½}` (the fourth-order rows'
+    /// collocation points besides the nodes).
+    pub fn at_midpoints(rod: &RodParams) -> Self {
+        let half = 0.5 * rod.ds();
+        Self::sampled(rod, (0..rod.intervals).map(|i| rod.s_node(i) + half))
+    }
+
+    /// Samples `rod` at the arc lengths `at` (m).
+    fn sampled(rod: &RodParams, at: impl ExactSizeIterator<Item = f64>) -> Self {
+        let n = at.len();
         let mut c = Constitutive {
             stiffness: Vec::with_capacity(n),
             kappa0: Vec::with_capacity(n),
@@ -31,8 +43,7 @@ impl Constitutive {
             inertia: Vec::with_capacity(n),
             c5: rod.coupling_c5(),
         };
-        for i in 0..n {
-            let s = rod.s_node(i);
+        for s in at {
             c.stiffness.push(Vector3::new(
                 rod.bending_stiffness_1.at(s),
                 rod.bending_stiffness_2.at(s),

@@ -3,7 +3,7 @@
 
 use super::{LoadingSpec, Scene, SceneError};
 use crate::rod::{Disturbance, DisturbanceKind, Fluid, Profile, RodParams};
-use crate::solver::Numerics;
+use crate::solver::{Numerics, SpaceOrder};
 use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
 
@@ -135,6 +135,7 @@ struct NumericsSection {
     quadratic_predictor: Option<bool>,
     max_closure: Option<f64>,
     linear_solver: Option<String>,
+    space_order: Option<i64>,
     dt_mode: Option<String>,
     dt_min: Option<f64>,
     dt_max: Option<f64>,
@@ -544,6 +545,10 @@ fn apply_numerics(
             .parse()
             .map_err(|reason| invalid(origin, "numerics.linear_solver", reason))?;
     }
+    if let Some(v) = n.space_order {
+        numerics.space_order = SpaceOrder::from_order(v)
+            .map_err(|reason| invalid(origin, "numerics.space_order", reason))?;
+    }
     if let Some(v) = n.dt_mode {
         numerics.dt_mode = v
             .parse()
@@ -725,6 +730,10 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     numerics.insert("quadratic_predictor".into(), n.quadratic_predictor.into());
     numerics.insert("max_closure".into(), n.max_closure.into());
     numerics.insert("linear_solver".into(), n.linear_solver.name().into());
+    numerics.insert(
+        "space_order".into(),
+        Value::Integer(n.space_order.order().into()),
+    );
     numerics.insert("dt_mode".into(), n.dt_mode.name().into());
     numerics.insert("dt_min".into(), n.dt_min_s.into());
     numerics.insert("dt_max".into(), n.dt_max_s.into());

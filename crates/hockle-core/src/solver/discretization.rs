@@ -193,10 +193,13 @@ pub struct StepProblem<'a> {
     pub contact: Option<&'a std::cell::RefCell<super::contact_step::ContactStep>>,
     /// Floor contact of the step (docs/numerics.md §13.2); `None`: no floor.
     pub floor: Option<&'a std::cell::RefCell<super::floor_step::FloorStep>>,
+    /// The interval midpoints' history for the fourth-order rows
+    /// ([`super::hermite_simpson`]); `None`: the box scheme.
+    pub midpoints: Option<super::hermite_simpson::Midpoints<'a>>,
 }
 
 /// The two 12×12 Jacobian blocks of one interval (nodes j and j+1).
-type IntervalJacobian<'b> = (&'b mut [[f64; 12]; 12], &'b mut [[f64; 12]; 12]);
+pub(super) type IntervalJacobian<'b> = (&'b mut [[f64; 12]; 12], &'b mut [[f64; 12]; 12]);
 
 /// Node values derived from the unknowns, computed once per node and shared by the two
 /// intervals the node bounds.
@@ -649,13 +652,22 @@ impl StepProblem<'_> {
         // values are moved.
         let mut ends = [NodeLevels::default(), NodeLevels::default()];
         self.levels(0, x, &rates, &mut ends[0]);
+        let fourth_order = self.midpoints.is_some();
         for e in 0..last {
-            self.levels(e + 1, x, &rates, &mut ends[(e + 1) % 2]);
-            let (left, right) = (&ends[e % 2], &ends[(e + 1) % 2]);
-            let r = if jac.is_some() {
-                self.interval(e, left, right, Some((&mut ja, &mut jb)))
+            let r = if fourth_order {
+                if jac.is_some() {
+                    self.hermite_simpson_interval(e, x, &rates, Some((&mut ja, &mut jb)))
+                } else {
+                    self.hermite_simpson_interval(e, x, &rates, None)
+                }
             } else {
-                self.interval(e, left, right, None)
+                self.levels(e + 1, x, &rates, &mut ends[(e + 1) % 2]);
+                let (left, right) = (&ends[e % 2], &ends[(e + 1) % 2]);
+                if jac.is_some() {
+                    self.interval(e, left, right, Some((&mut ja, &mut jb)))
+                } else {
+                    self.interval(e, left, right, None)
+                }
             };
             let row = 6 + NODE_DOF * e;
             for k in 0..12 {

@@ -13,6 +13,7 @@ pub mod discretization;
 pub mod ends;
 pub mod floor_step;
 pub mod generalized_alpha;
+pub mod hermite_simpson;
 pub mod numerics;
 pub mod prediction;
 pub mod step_control;
@@ -20,5 +21,5 @@ pub mod stepper;
 
 pub use ends::{EndCondition, Ends};
 pub use generalized_alpha::GeneralizedAlpha;
-pub use numerics::{DtMode, LinearSolver, Numerics};
+pub use numerics::{DtMode, LinearSolver, Numerics, SpaceOrder};
 pub use stepper::{ClampMotion, FailureCause, RodSolver, SolverStats};

@@ -45,6 +45,48 @@ pub struct Numerics {
     pub quadratic_predictor: bool,
     /// How the Newton matrix is factored and solved.
     pub linear_solver: LinearSolver,
+    /// Order of the space discretization (docs/numerics.md §3, §3.1).
+    pub space_order: SpaceOrder,
+}
+
+/// Order of accuracy in Δs of the rows on each interval (docs/numerics.md §3.1).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SpaceOrder {
+    /// The centred box scheme (the paper's): second order.
+    #[default]
+    Second,
+    /// Hermite–Simpson (three-point Lobatto IIIA) collocation with the midpoints condensed
+    /// ([`super::hermite_simpson`]): fourth order.
+    Fourth,
+}
+
+impl SpaceOrder {
+    /// The order as written in scene files and on the command line (2 or 4).
+    pub fn order(self) -> u32 {
+        match self {
+            SpaceOrder::Second => 2,
+            SpaceOrder::Fourth => 4,
+        }
+    }
+
+    /// The order `n` (2 or 4), or a reason why not.
+    pub fn from_order(n: i64) -> Result<Self, String> {
+        match n {
+            2 => Ok(SpaceOrder::Second),
+            4 => Ok(SpaceOrder::Fourth),
+            other => Err(format!("{other} is not one of 2, 4")),
+        }
+    }
+}
+
+impl std::str::FromStr for SpaceOrder {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        s.trim()
+            .parse::<i64>()
+            .map_err(|_| format!("'{s}' is not one of 2, 4"))
+            .and_then(SpaceOrder::from_order)
+    }
 }
 
 /// How the time step is chosen (docs/numerics.md §11).
@@ -141,6 +183,7 @@ impl Default for Numerics {
             reuse_factors: true,
             quadratic_predictor: true,
             linear_solver: LinearSolver::Block,
+            space_order: SpaceOrder::Second,
         }
     }
 }

@@ -9,7 +9,8 @@ use super::discretization::{BANDWIDTH, JacobianSink, NODE_DOF, Scales, StepLoads
 use super::ends::{EndCondition, Ends};
 use super::floor_step::FloorStep;
 use super::generalized_alpha::GeneralizedAlpha;
-use super::numerics::{LinearSolver, Numerics};
+use super::hermite_simpson::Midpoints;
+use super::numerics::{LinearSolver, Numerics, SpaceOrder};
 use crate::contact::ContactModel;
 use crate::contact::floor::FloorModel;
 use crate::geometry::{Centerline, exp_so3};
@@ -99,6 +100,11 @@ pub struct ClampMotion {
 /// step: after construction, stepping allocates nothing.
 pub struct RodSolver {
     constitutive: Constitutive,
+    /// The material samples at the interval midpoints for the fourth-order rows; `None`:
+    /// the box scheme.
+    constitutive_mid: Option<Constitutive>,
+    /// The new level's midpoint unknowns of the step being committed (fourth order).
+    mid_new: Vec<[f64; NODE_DOF]>,
     ds: f64,
     diameter_m: f64,
     fluid: Option<Fluid>,
@@ -165,13 +171,29 @@ pub(crate) struct Level {
     h_last: Option<f64>,
     /// Time of this level (s).
     time_s: f64,
+    /// Values of `v, ω, κ` at the interval midpoints (fourth-order rows only; empty
+    /// otherwise).
+    mid: Vec<[f64; 9]>,
+    /// Their rates.
+    mid_rates: Vec<[f64; 9]>,
 }
 
 impl Level {
-    /// The level of `state` at rest (zero rates, no force history) at time 0.
-    fn at_rest(state: RodState) -> Self {
+    /// The level of `state` at rest (zero rates, no force history) at time 0; with
+    /// `midpoints`, the curvature at the interval midpoints is interpolated from the nodes'
+    /// to fourth order ([`midpoint_curvature`]).
+    fn at_rest(state: RodState, midpoints: bool) -> Self {
         let nodes = state.nodes.len();
+        let intervals = if midpoints { nodes - 1 } else { 0 };
+        let mid = (0..intervals)
+            .map(|e| {
+                let k = midpoint_curvature(&state.nodes, e);
+                [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, k.x, k.y, k.z]
+            })
+            .collect();
         Level {
+            mid,
+            mid_rates: vec![[0.0; 9]; intervals],
             f_alpha: state.nodes.iter().map(|n| n.f).collect(),
             state,
             rates: vec![[0.0; 9]; nodes],
@@ -197,7 +219,34 @@ impl Level {
         self.f_alpha_time_prev = other.f_alpha_time_prev;
         self.h_last = other.h_last;
         self.time_s = other.time_s;
+        self.mid.copy_from_slice(&other.mid);
+        self.mid_rates.copy_from_slice(&other.mid_rates);
     }
+}
+
+/// The nodes and weights of the cubic through four neighbouring nodes evaluated at the
+/// midpoint of interval `e` of `intervals` (one-sided at the ends; the mean, with two
+/// zero weights, on grids of fewer than three intervals).
+fn midpoint_stencil(intervals: usize, e: usize) -> [(usize, f64); 4] {
+    if intervals < 3 {
+        return [(e, 0.5), (e + 1, 0.5), (e, 0.0), (e + 1, 0.0)];
+    }
+    let w = |j: usize, v: f64| (j, v / 16.0);
+    if e == 0 {
+        [w(0, 5.0), w(1, 15.0), w(2, -5.0), w(3, 1.0)]
+    } else if e + 1 == intervals {
+        [w(e + 1, 5.0), w(e, 15.0), w(e - 1, -5.0), w(e - 2, 1.0)]
+    } else {
+        [w(e - 1, -1.0), w(e, 9.0), w(e + 1, 9.0), w(e + 2, -1.0)]
+    }
+}
+
+/// The curvature at the midpoint of interval `e` by [`midpoint_stencil`] (1/m).
+fn midpoint_curvature(nodes: &[NodeState], e: usize) -> Vector3<f64> {
+    midpoint_stencil(nodes.len() - 1, e)
+        .iter()
+        .map(|&(j, w)| nodes[j].k * w)
+        .sum()
 }
 
 /// The Newton matrix in the storage of the chosen [`LinearSolver`].
@@ -604,7 +653,9 @@ impl RodSolver {
             }
             _ => Scales::new(rod.length_m, a, rod.mass_per_length.at(0.5 * rod.length_m)),
         };
-        let level = Level::at_rest(state);
+        let fourth = numerics.space_order == SpaceOrder::Fourth;
+        let constitutive_mid = fourth.then(|| Constitutive::at_midpoints(rod));
+        let level = Level::at_rest(state, fourth);
         let loads = StepLoads {
             weight_body: Vec::new(),
             added_mass: fluid
@@ -621,6 +672,8 @@ impl RodSolver {
             ends: Ends::default(),
             relaxed_end_motion: (Vector3::zeros(), Vector3::zeros()),
             constitutive,
+            constitutive_mid,
+            mid_new: vec![[0.0; NODE_DOF]; if fourth { rod.intervals } else { 0 }],
             ds: rod.ds(),
             diameter_m: rod.diameter_m,
             fluid,
@@ -674,6 +727,9 @@ impl RodSolver {
     /// Changes the tension–torsion coupling C5 (1/N) from the next step on.
     pub fn set_coupling_c5(&mut self, c5: f64) {
         self.constitutive.c5 = c5;
+        if let Some(mid) = &mut self.constitutive_mid {
+            mid.c5 = c5;
+        }
     }
 
     /// Sets gravity `g` (m/s², inertial): each node then carries its net weight per length
@@ -898,6 +954,11 @@ impl RodSolver {
                     self.ends.moving
                 },
             },
+            midpoints: self.constitutive_mid.as_ref().map(|c| Midpoints {
+                constitutive: c,
+                y0: &self.level.mid,
+                ydot0: &self.level.mid_rates,
+            }),
         }
     }
 
@@ -979,6 +1040,14 @@ impl RodSolver {
         if result.is_ok() {
             if self.estimate_error {
                 self.local_error = self.error_estimate(&self.problem(h, clamp), &mut work);
+            }
+            if self.constitutive_mid.is_some() {
+                let mut mid_new = std::mem::take(&mut self.mid_new);
+                let problem = self.problem(h, clamp);
+                for (e, m) in mid_new.iter_mut().enumerate() {
+                    m.copy_from_slice(problem.midpoint_unknowns(e, &work.x).as_slice());
+                }
+                self.mid_new = mid_new;
             }
             self.commit(h, &work.x);
         }
@@ -1077,17 +1146,54 @@ impl RodSolver {
     pub fn start_consistently(&mut self, clamp: &ClampMotion) -> Result<(), FailureCause> {
         let saved_alpha = self.alpha;
         let saved_state = self.level.state.clone();
+        let saved_mid = self.level.mid.clone();
         self.alpha = GeneralizedAlpha {
             alpha_f: 1.0,
             alpha_m: 1.0,
             gamma: 1.0,
         };
         let h0 = 1e-3 * self.numerics.dt_s;
-        let result = self.advance(h0, clamp);
+        // Fourth-order rows: midpoints interpolated at rest match the nodes only to O(Δs⁴),
+        // and that mismatch over h₀ would be taken for a rate. A first tiny step makes them
+        // consistent (the rows' own midpoints); the rates come from a second one, and the
+        // start is the first step's level moved back by h₀ times those rates
+        // (docs/numerics.md §3.1).
+        let mut first = None;
+        let mut result = Ok(0);
+        if !saved_mid.is_empty() {
+            result = self.advance(h0, clamp);
+            if result.is_ok() {
+                first = Some(self.level.clone());
+            }
+        }
+        if result.is_ok() {
+            result = self.advance(h0, clamp);
+        }
         self.alpha = saved_alpha;
         if result.is_ok() {
             let forces: Vec<Vector3<f64>> = self.level.state.nodes.iter().map(|n| n.f).collect();
-            self.level.state = saved_state;
+            match first {
+                None => self.level.state = saved_state,
+                Some(first) => {
+                    let back = |y: &mut [f64], rate: &[f64; 9]| {
+                        for (v, r) in y.iter_mut().zip(rate) {
+                            *v -= h0 * r;
+                        }
+                    };
+                    self.level.state = first.state;
+                    for (node, rate) in self.level.state.nodes.iter_mut().zip(&self.level.rates) {
+                        let mut y = node.to_array();
+                        back(&mut y[0..9], rate);
+                        node.v = Vector3::new(y[0], y[1], y[2]);
+                        node.w = Vector3::new(y[3], y[4], y[5]);
+                        node.k = Vector3::new(y[6], y[7], y[8]);
+                    }
+                    self.level.mid = first.mid;
+                    for (m, rate) in self.level.mid.iter_mut().zip(&self.level.mid_rates) {
+                        back(m, rate);
+                    }
+                }
+            }
             for (node, f) in self.level.state.nodes.iter_mut().zip(&forces) {
                 node.f = *f;
             }
@@ -1101,7 +1207,9 @@ impl RodSolver {
             self.level.time_s = 0.0;
         } else {
             self.level.state = saved_state;
+            self.level.mid = saved_mid;
             self.level.rates.iter_mut().for_each(|r| *r = [0.0; 9]);
+            self.level.mid_rates.iter_mut().for_each(|r| *r = [0.0; 9]);
             self.level.accel.iter_mut().for_each(|a| *a = [0.0; 9]);
             self.level.h_last = None;
             self.level.time_s = 0.0;
@@ -1136,6 +1244,7 @@ impl RodSolver {
         match result {
             Ok(iterations) => {
                 let relaxed = self.level.state.clone();
+                let relaxed_mid = self.level.mid.clone();
                 let n0 = relaxed.nodes[0];
                 self.relaxed_end_motion = (n0.v * span_s, n0.w * span_s);
                 self.restore_level();
@@ -1147,7 +1256,10 @@ impl RodSolver {
                         f: r.f,
                     };
                 }
-                let level = Level::at_rest(self.level.state.clone());
+                let mut level = Level::at_rest(self.level.state.clone(), !relaxed_mid.is_empty());
+                for (m, r) in level.mid.iter_mut().zip(&relaxed_mid) {
+                    m[6..9].copy_from_slice(&r[6..9]);
+                }
                 self.level.copy_from(&level);
                 Ok(iterations)
             }
@@ -1200,6 +1312,23 @@ impl RodSolver {
                 f: f_at_new,
             };
         }
+        for ((y, rate), x) in self
+            .level
+            .mid
+            .iter_mut()
+            .zip(self.level.mid_rates.iter_mut())
+            .zip(&self.mid_new)
+        {
+            for c in 0..9 {
+                let new = if c < 6 && self.loads.overdamped {
+                    0.0
+                } else {
+                    ga.rate(x[c], y[c], rate[c], h)
+                };
+                rate[c] = new;
+                y[c] = x[c];
+            }
+        }
         self.level.f_alpha_time_prev = self.level.f_alpha_time;
         self.level.f_alpha_time = Some(tau);
         self.level.h_last = Some(h);
@@ -1237,8 +1366,37 @@ impl RodSolver {
     /// Applies a position-level correction `correct` to the node values of the current
     /// level (the closure projection of [`super::closure`]); the rates and the force
     /// history are kept, so the next step starts from the corrected state.
+    /// With fourth-order rows, each midpoint's curvature moves by the mean of its two
+    /// nodes' corrections.
     pub fn correct_state<R>(&mut self, correct: impl FnOnce(&mut [NodeState]) -> R) -> R {
-        correct(&mut self.level.state.nodes)
+        if self.level.mid.is_empty() {
+            return correct(&mut self.level.state.nodes);
+        }
+        // The old-level work array holds the curvature before the correction (it is
+        // reloaded at the start of every step).
+        for (y, n) in self.y0.iter_mut().zip(&self.level.state.nodes) {
+            y[6..9].copy_from_slice(n.k.as_slice());
+        }
+        let result = correct(&mut self.level.state.nodes);
+        let nodes = &self.level.state.nodes;
+        for (e, m) in self.level.mid.iter_mut().enumerate() {
+            for c in 0..3 {
+                let before = self.y0[e][6 + c] + self.y0[e + 1][6 + c];
+                let after = nodes[e].k[c] + nodes[e + 1].k[c];
+                m[6 + c] += 0.5 * (after - before);
+            }
+        }
+        result
+    }
+
+    /// Sets the curvature at the interval midpoints of the current level (fourth-order rows;
+    /// nothing otherwise) from `kappa(e)`, the curvature at the midpoint of interval `e`
+    /// (1/m, body): a start given as a function of s is then sampled exactly there instead of
+    /// interpolated from the nodes.
+    pub fn set_midpoint_curvature(&mut self, kappa: impl Fn(usize) -> Vector3<f64>) {
+        for (e, m) in self.level.mid.iter_mut().enumerate() {
+            m[6..9].copy_from_slice(kappa(e).as_slice());
+        }
     }
 
     /// Work counters of the Newton iteration so far.

@@ -5,6 +5,7 @@ use hockle_core::analytic;
 use hockle_core::observe;
 use hockle_core::scenario::Scene;
 use hockle_core::simulation::Simulation;
+use hockle_core::solver::SpaceOrder;
 
 /// A rod released from rest in the in-plane shape w = a(1 − cos 2πs/L)/2 of amplitude
 /// `amplitude_m`, no fluid, the moving clamp held in rotation and laterally but free to
@@ -24,9 +25,17 @@ fn free_vibration(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -
 /// corner singularity at t = 0 that radiates dispersive waves of all wavelengths (at a fixed
 /// Δt, boundary layers of width (A Δt²/m)^¼ ≈ 2 cm at Δt = 1 ms); convergence orders
 /// measured on it are pre-asymptotic (≈ 1 in Δs on 20/40/80 intervals, 1.8 then 1.1 in Δt).
-/// The mode shape has w'''' = 0 at the ends, and the motion is smooth.
-fn mode_vibration(amplitude_m: f64, intervals: usize, dt_s: f64, rho_inf: f64) -> Simulation {
-    let scene = Scene::free_vibration(amplitude_m, intervals, dt_s, rho_inf);
+/// The mode shape has w'''' = 0 at the ends, and the motion is smooth. The rows are those
+/// of space order `order`.
+fn mode_vibration_at(
+    amplitude_m: f64,
+    intervals: usize,
+    dt_s: f64,
+    rho_inf: f64,
+    order: SpaceOrder,
+) -> Simulation {
+    let mut scene = Scene::free_vibration(amplitude_m, intervals, dt_s, rho_inf);
+    scene.numerics.space_order = order;
     Simulation::released_in_first_mode(&scene, amplitude_m).expect("scene")
 }
 
@@ -151,7 +160,12 @@ fn first_torsional_frequency_matches_theory() {
 /// free vibration from the clamped–clamped mode (midspan deflection 2 cm) at t = 0.4 s,
 /// ≈ 0.4 of the first period.
 fn positions_at(intervals: usize, dt: f64) -> Vec<nalgebra::Vector3<f64>> {
-    let mut sim = mode_vibration(0.02, intervals, dt, 0.5);
+    positions_at_order(intervals, dt, SpaceOrder::Second)
+}
+
+/// [`positions_at`] with the rows of space order `order`.
+fn positions_at_order(intervals: usize, dt: f64, order: SpaceOrder) -> Vec<nalgebra::Vector3<f64>> {
+    let mut sim = mode_vibration_at(0.02, intervals, dt, 0.5, order);
     let steps = (0.4 / dt).round() as usize;
     for _ in 0..steps {
         sim.step().expect("step");
@@ -210,4 +224,35 @@ fn convergence_is_second_order_in_time() {
     );
     assert!((1.8..2.2).contains(&mid), "order in Δt at midspan {mid}");
     assert!((1.8..2.2).contains(&max), "order in Δt, max-norm {max}");
+}
+
+/// The fourth-order rows (docs/numerics.md §3.1) on the same release (midpoints started
+/// from the mode shape itself): at least fourth order in Δs at a fixed Δt whose own error is
+/// common to all grids. Measured: max-norm differences 2.18e-6, 9.42e-8 (order 4.53),
+/// midspan 5.09e-7, 9.01e-9 (5.82); one grid further, 4.67 and 3.94. The finer grids
+/// converge faster than Δs⁴ in the max-norm (4.5–4.9 in the linear regime, midspan
+/// deflection 2 mm); at 2 cm a wave packet the nonlinear axial motion sends out from the
+/// ends at t = 0 makes single-point differences erratic, so no upper bound is asserted.
+#[test]
+fn convergence_is_fourth_order_in_space_with_fourth_order_rows() {
+    let dt = 0.001;
+    let x: Vec<_> = [20, 40, 80]
+        .iter()
+        .map(|&n| positions_at_order(n, dt, SpaceOrder::Fourth))
+        .collect();
+    let (mid, max, e) = orders(&x);
+    println!(
+        "Δs, order 4: midspan differences {:.3e}, {:.3e}, order {mid:.3}; max-norm {:.3e}, {:.3e}, order {max:.3}",
+        e[0], e[1], e[2], e[3]
+    );
+    assert!(mid > 3.7, "order in Δs at midspan {mid}");
+    assert!(max > 3.7, "order in Δs, max-norm {max}");
+    // N = 40 at order 4 differs from N = 80 by less than the box scheme's N = 80 from 160.
+    let box_fine = orders(&[
+        positions_at(40, dt),
+        positions_at(80, dt),
+        positions_at(160, dt),
+    ])
+    .2[3];
+    assert!(e[3] < box_fine / 10.0, "{} against {box_fine}", e[3]);
 }

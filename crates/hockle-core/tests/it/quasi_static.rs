@@ -6,6 +6,7 @@ use hockle_core::analytic;
 use hockle_core::rod::DisturbanceKind;
 use hockle_core::scenario::Scene;
 use hockle_core::simulation::Simulation;
+use hockle_core::solver::{DtMode, SpaceOrder};
 
 /// The Table-1 scene with `twist` turns, planar or spatial disturbance, swept to `d_end`.
 fn scene(twist: f64, kind: DisturbanceKind, d_end: f64, intervals: usize) -> Scene {
@@ -66,6 +67,46 @@ fn planar_compression_follows_the_clamped_elastica_and_stays_planar() {
             (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         );
     }
+}
+
+/// Largest |P − P_elastica(d)| over d ∈ [0.05, 0.95] of a planar R = 0 sweep at space
+/// order `order`, slow enough (1e-3 m/s, Δt = 1 s, ρ∞ = 0) that the sweep's own lag stays
+/// below 1e-7 and the grid's error shows.
+fn static_elastica_error(intervals: usize, order: SpaceOrder) -> f64 {
+    let mut scene = scene(0.0, DisturbanceKind::Planar, 0.96, intervals);
+    scene.loading.rate_m_per_s = 1e-3;
+    scene.numerics.dt_s = 1.0;
+    scene.numerics.rho_inf = 0.0;
+    scene.numerics.dt_mode = DtMode::Fixed;
+    scene.numerics.space_order = order;
+    let (_, rows) = sweep(&scene);
+    rows.iter()
+        .filter(|r| (0.05..=0.95).contains(&r.0))
+        .map(|r| (r.1 - analytic::elastica_tension_at(r.0)).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The fourth-order rows (docs/numerics.md §3.1) on the elastica: the error falls 16× per
+/// halving of Δs (measured 7.79e-4, 4.88e-5, 2.12e-6 at N = 25, 50, 100: orders 4.0 and
+/// 4.5, the uniform elastica's P converging a little faster than Δs⁴ on fine grids), N = 25
+/// is more accurate than the box scheme on N = 100 (2.23e-3), and N = 100 is within 1e-5.
+#[test]
+fn fourth_order_rows_follow_the_elastica_at_fourth_order() {
+    let e25 = static_elastica_error(25, SpaceOrder::Fourth);
+    let e50 = static_elastica_error(50, SpaceOrder::Fourth);
+    let e100 = static_elastica_error(100, SpaceOrder::Fourth);
+    let box100 = static_elastica_error(100, SpaceOrder::Second);
+    let order = (e25 / e50).log2();
+    println!(
+        "order 4: N=25 {e25:.3e}, N=50 {e50:.3e} (order {order:.2}), N=100 {e100:.3e}; \
+         order 2: N=100 {box100:.3e}"
+    );
+    assert!(
+        (3.7..4.3).contains(&order),
+        "fourth order expected: {order}"
+    );
+    assert!(e25 < box100, "{e25} against {box100}");
+    assert!(e100 < 1e-5, "{e100}");
 }
 
 /// P at d → 0+ from a quadratic fit of the settled branch on d ∈ [d0, d1].

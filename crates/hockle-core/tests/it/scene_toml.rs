@@ -214,6 +214,18 @@ fn invalid_values_name_the_key_and_the_reason() {
             "[numerics]\nlinear_solver = \"dense\"",
             "numerics.linear_solver: 'dense' is not one of block, banded",
         ),
+        (
+            "[numerics]\nspace_order = 3",
+            "numerics.space_order: 3 is not one of 2, 4",
+        ),
+        (
+            "[numerics]\nspace_order = 4\n[gravity]\ng = [0.0, 0.0, -9.81]",
+            "numerics.space_order: 4 does not take gravity yet",
+        ),
+        (
+            "[numerics]\nspace_order = 4\n[contact]\nself = true",
+            "numerics.space_order: 4 does not take self-contact yet",
+        ),
         ("[rod]\nlength = -1", "rod.length"),
         ("[rod]\nds = 0.03", "rod.ds"),
         ("[rod]\nintervals = -5", "rod.intervals"),
@@ -325,6 +337,9 @@ fn scenes_round_trip_through_toml() {
         stiffness: Some(12.5),
     });
     scenes.push(custom);
+    let mut fourth = Scene::default();
+    fourth.numerics.space_order = hockle_core::solver::SpaceOrder::Fourth;
+    scenes.push(fourth);
     for scene in scenes {
         let text = scene.to_toml_string().expect("serializable");
         let back = Scene::from_toml_str(&text, "round trip").expect("reparses");

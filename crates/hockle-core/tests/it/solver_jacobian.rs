@@ -6,7 +6,7 @@
 use hockle_core::contact::floor::FloorModel;
 use hockle_core::geometry::Centerline;
 use hockle_core::rod::{DragModel, Fluid, InertiaModel, Profile, RodParams, RodState};
-use hockle_core::solver::{ClampMotion, EndCondition, Ends, Numerics, RodSolver};
+use hockle_core::solver::{ClampMotion, EndCondition, Ends, Numerics, RodSolver, SpaceOrder};
 use nalgebra::{Matrix3, Vector3};
 
 fn lcg(seed: &mut u64) -> f64 {
@@ -126,6 +126,64 @@ fn overdamped_jacobian_matches_finite_differences() {
     }
 }
 
+/// The fourth-order rows (docs/numerics.md §3.1): the condensed midpoint's dependence on
+/// both nodes, with Morison drag and a flow, coupling and a non-homogeneous rod, with
+/// Stokes drag and added mass at other ends, and overdamped.
+#[test]
+fn fourth_order_jacobian_matches_finite_differences() {
+    let numerics = Numerics {
+        space_order: SpaceOrder::Fourth,
+        ..Numerics::default()
+    };
+    let morison = Fluid {
+        density: 500.0,
+        added_mass: 1.0,
+        ..Fluid::default()
+    };
+    let axially_free = ClampMotion {
+        axial_free: true,
+        ..moving_clamp()
+    };
+    use EndCondition::{Clamp, Free, Pinned};
+    let cases = [
+        (
+            Some(morison),
+            Ends::default(),
+            axially_free,
+            InertiaModel::Full,
+        ),
+        (
+            Some(stokes_fluid()),
+            Ends {
+                fixed: Pinned,
+                moving: Free,
+            },
+            moving_clamp(),
+            InertiaModel::Full,
+        ),
+        (
+            Some(stokes_fluid()),
+            Ends {
+                fixed: Clamp,
+                moving: Clamp,
+            },
+            moving_clamp(),
+            InertiaModel::None,
+        ),
+    ];
+    for (fluid, ends, clamp, inertia) in cases {
+        check_jacobian_with(
+            &numerics,
+            fluid,
+            Vector3::zeros(),
+            ends,
+            clamp,
+            inertia,
+            false,
+        );
+    }
+}
+
 /// A clamp motion with every component non-zero.
 fn moving_clamp() -> ClampMotion {
     ClampMotion {
@@ -136,6 +194,26 @@ fn moving_clamp() -> ClampMotion {
 }
 
 fn check_jacobian(
+    fluid: Option<Fluid>,
+    g: Vector3<f64>,
+    ends: Ends,
+    clamp: ClampMotion,
+    inertia_model: InertiaModel,
+    floor: bool,
+) {
+    check_jacobian_with(
+        &Numerics::default(),
+        fluid,
+        g,
+        ends,
+        clamp,
+        inertia_model,
+        floor,
+    );
+}
+
+fn check_jacobian_with(
+    numerics: &Numerics,
     fluid: Option<Fluid>,
     g: Vector3<f64>,
     ends: Ends,
@@ -166,7 +244,7 @@ fn check_jacobian(
         &Matrix3::identity(),
         &Vector3::zeros(),
     );
-    let mut solver = RodSolver::new(&rod, fluid, &Numerics::default(), state);
+    let mut solver = RodSolver::new(&rod, fluid, numerics, state);
     solver.set_ends(ends);
     solver.set_gravity(&g, rod.diameter_m);
     solver.set_frames(&line);
@@ -176,7 +254,7 @@ fn check_jacobian(
     if solver.fluid().is_some() {
         solver.set_flow(&line, &flow, 0.05);
     }
-    if inertia_model == InertiaModel::None {
+    if inertia_model == InertiaModel::None && numerics.space_order == SpaceOrder::Second {
         use rand_core::SeedableRng;
         solver.set_thermal(1e-6);
         solver.draw_thermal(&mut rand_chacha::ChaCha8Rng::seed_from_u64(3), 0.05);
