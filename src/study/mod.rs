@@ -33,11 +33,12 @@
 //!   other step modes: `hybrid` (the same run as `block` where no step fails) and
 //!   `adaptive` (error-controlled steps, exact closure; docs/numerics.md §11).
 //! - **fourth order** (`numerics.space_order = 4`, docs/numerics.md §3.1) — the elastica
-//!   rows `slow-o2` and `slow-o4`: both orders on the slow sweep (1e-3 m/s, Δt = 1 s,
+//!   rows `ds-slow-o2` and `ds-slow-o4`: both orders on the slow sweep (1e-3 m/s, Δt = 1 s,
 //!   ρ∞ = 0, whose lag leaves the grid's error alone) over N = 12…200 (12…100 with
 //!   `--quick`); `ds-o4`: order 4 on the Table-1 sweep, whose own lag sets its floor; the
-//!   dynamic Δs rows `ds-o4 dt=0.001` against an order-4 reference; the energy (`-o4`) and
-//!   closure (`long-o4`) rows of the same runs at order 4.
+//!   dynamic Δs rows `ds-o4 dt=0.001` against an order-4 reference; the energy (`-o4`, in
+//!   Simpson's rule with the midpoints) and closure (`long-o4`) rows of the same runs at
+//!   order 4.
 //! - **popout** (full mode only) — the R = 3 pop-out: the Table-1 scene at 5e-3 m/s to
 //!   d = 1.5 in each step mode (`fixed`, `hybrid`, `adaptive`): steps, wall time and
 //!   max |P − P_stable(d)| on d ∈ [0.05, 0.30] against the stable equilibria of the reduced
@@ -308,8 +309,8 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
     // grid's error alone) and on the Table-1 sweep (with the sweep's own lag).
     for &n in order_grids {
         for (order, slow, sweep) in [
-            (SpaceOrder::Second, true, "slow-o2"),
-            (SpaceOrder::Fourth, true, "slow-o4"),
+            (SpaceOrder::Second, true, "ds-slow-o2"),
+            (SpaceOrder::Fourth, true, "ds-slow-o4"),
             (SpaceOrder::Fourth, false, "ds-o4"),
         ] {
             runs.start(&format!("elastica {sweep} N={n}"));

@@ -237,10 +237,20 @@ fn mode_vibration(scene: &Scene) -> Result<Simulation, SimError> {
     Simulation::released_in_first_mode(scene, MODE_AMPLITUDE_M)
 }
 
-/// Total energy in the box scheme's own quadrature (J), [`observe::box_energy`].
+/// Total energy in the box scheme's own quadrature (J), [`observe::box_energy`], or at
+/// fourth order in Simpson's rule with the midpoints, [`observe::simpson_energy`].
 pub fn box_energy(sim: &Simulation) -> f64 {
     let s = sim.solver();
-    observe::box_energy(s.state(), s.constitutive(), s.ds())
+    match s.midpoint_constitutive() {
+        Some(mid_law) => observe::simpson_energy(
+            s.state(),
+            s.midpoint_values(),
+            s.constitutive(),
+            mid_law,
+            s.ds(),
+        ),
+        None => observe::box_energy(s.state(), s.constitutive(), s.ds()),
+    }
 }
 
 /// Midspan position (m) of the mode vibration at t = 0.4 s, the steps and the wall time.

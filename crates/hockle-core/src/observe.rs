@@ -333,3 +333,38 @@ pub fn box_energy(state: &RodState, law: &Constitutive, ds: f64) -> f64 {
     }
     e * ds
 }
+
+/// The total energy (kinetic + strain, J) of the fourth-order rows by Simpson's rule on each
+/// interval, with the midpoints' own values (`mid`: v, ω, κ per interval midpoint; `mid_law`
+/// the material there): the quadrature of Hermite–Simpson collocation (docs/numerics.md
+/// §3.1), which the order-4 scheme conserves to its order at ρ∞ = 1 without drag. The
+/// tension–torsion coupling is left out (the free vibration has none).
+pub fn simpson_energy(
+    state: &RodState,
+    mid: &[[f64; 9]],
+    law: &Constitutive,
+    mid_law: &Constitutive,
+    ds: f64,
+) -> f64 {
+    let density =
+        |law: &Constitutive, i: usize, v: Vector3<f64>, w: Vector3<f64>, k: Vector3<f64>| {
+            let k = k - law.kappa0[i];
+            0.5 * law.mass[i] * v.norm_squared()
+                + 0.5 * w.dot(&law.inertia[i].component_mul(&w))
+                + 0.5 * k.dot(&law.stiffness[i].component_mul(&k))
+        };
+    let nodes = &state.nodes;
+    let node = |j: usize| density(law, j, nodes[j].v, nodes[j].w, nodes[j].k);
+    let mut e = 0.0;
+    for (j, m) in mid.iter().enumerate() {
+        let at_mid = density(
+            mid_law,
+            j,
+            Vector3::new(m[0], m[1], m[2]),
+            Vector3::new(m[3], m[4], m[5]),
+            Vector3::new(m[6], m[7], m[8]),
+        );
+        e += (node(j) + 4.0 * at_mid + node(j + 1)) / 6.0;
+    }
+    e * ds
+}

@@ -24,6 +24,7 @@ use super::abd::AbdMatrix;
 use super::banded::BandedMatrix;
 use super::ends::{EndCondition, Ends};
 use super::generalized_alpha::{GeneralizedAlpha, RateCoefficients};
+use super::hermite_simpson::PointRows;
 use crate::geometry::{exp_so3, skew};
 use crate::rod::{Constitutive, Fluid, StokesDrag};
 use nalgebra::{Matrix3, Vector3};
@@ -653,12 +654,34 @@ impl StepProblem<'_> {
         let mut ends = [NodeLevels::default(), NodeLevels::default()];
         self.levels(0, x, &rates, &mut ends[0]);
         let fourth_order = self.midpoints.is_some();
+        // Fourth order: the rows of the two nodes of the interval, in alternating slots (each
+        // node's rows serve both its intervals), and of its midpoint.
+        let mut point_rows = fourth_order.then(|| {
+            let mut slots = [PointRows::new(), PointRows::new(), PointRows::new()];
+            self.node_rows(0, x, &rates, jac.is_some(), &mut slots[0]);
+            slots
+        });
         for e in 0..last {
-            let r = if fourth_order {
-                if jac.is_some() {
-                    self.hermite_simpson_interval(e, x, &rates, Some((&mut ja, &mut jb)))
+            let r = if let Some(slots) = point_rows.as_mut() {
+                let (nodes, mid) = slots.split_at_mut(2);
+                let (first, second) = nodes.split_at_mut(1);
+                let (left, right) = if e % 2 == 0 {
+                    (&first[0], &mut second[0])
                 } else {
-                    self.hermite_simpson_interval(e, x, &rates, None)
+                    (&second[0], &mut first[0])
+                };
+                self.node_rows(e + 1, x, &rates, jac.is_some(), right);
+                let ends = (left, &*right);
+                if jac.is_some() {
+                    self.hermite_simpson_interval(
+                        e,
+                        ends,
+                        &rates,
+                        &mut mid[0],
+                        Some((&mut ja, &mut jb)),
+                    )
+                } else {
+                    self.hermite_simpson_interval(e, ends, &rates, &mut mid[0], None)
                 }
             } else {
                 self.levels(e + 1, x, &rates, &mut ends[(e + 1) % 2]);

@@ -56,8 +56,19 @@ pub(crate) struct PointRows {
     pub z: Values,
     /// The right-hand sides `G` of `∂z/∂s = G`.
     pub g: Values,
-    /// `∂G/∂x`, filled only when the Jacobian is asked for.
+    /// `∂G/∂x`, written only when the Jacobian is asked for.
     pub dg: Block,
+}
+
+impl PointRows {
+    /// Storage for one point's rows (written in place, so that no 12 × 12 block is moved).
+    pub(crate) fn new() -> Self {
+        PointRows {
+            z: Values::zeros(),
+            g: Values::zeros(),
+            dg: Block::zeros(),
+        }
+    }
 }
 
 #[inline]
@@ -153,14 +164,15 @@ impl StepProblem<'_> {
         x
     }
 
-    /// `z`, `G` and optionally `∂G/∂x` of the point `p` at unknowns `x` (SI).
+    /// `z`, `G` and optionally `∂G/∂x` of the point `p` at unknowns `x` (SI), into `out`.
     pub(crate) fn point_rows(
         &self,
         p: &Point<'_>,
         x: &Values,
         rates: &RateCoefficients,
         jacobian: bool,
-    ) -> PointRows {
+        out: &mut PointRows,
+    ) {
         let ga = &self.alpha;
         let c = p.constitutive;
         let i = p.i;
@@ -224,8 +236,7 @@ impl StepProblem<'_> {
             g3 += normal * (vd + wa.cross(&va)) * ma;
         }
 
-        let mut z = Values::zeros();
-        let mut g = Values::zeros();
+        let (z, g) = (&mut out.z, &mut out.g);
         for r in 0..3 {
             z[r] = v1[r];
             z[3 + r] = wa[r];
@@ -236,20 +247,21 @@ impl StepProblem<'_> {
             g[6 + r] = g2[r];
             g[9 + r] = g3[r];
         }
-        let mut dg = Block::zeros();
         if jacobian {
+            let dg = &mut out.dg;
+            dg.fill(0.0);
             let af = ga.alpha_f;
             let vf = self.point_velocity_weight();
             let cm = ga.rate_weight(self.h);
             let id = Matrix3::identity();
             // Inextensibility.
-            put(&mut dg, 0, 0, &(-skew(&kin)));
-            put(&mut dg, 0, 1, &(-skew(&e3)));
+            put(dg, 0, 0, &(-skew(&kin)));
+            put(dg, 0, 1, &(-skew(&e3)));
             let kin_weight = if overdamped { af } else { 1.0 };
-            put(&mut dg, 0, 2, &(skew(&v1) * kin_weight));
+            put(dg, 0, 2, &(skew(&v1) * kin_weight));
             // Compatibility.
-            put(&mut dg, 1, 1, &(-skew(&ka) * vf));
-            put(&mut dg, 1, 2, &(id * cm + skew(&wa) * af));
+            put(dg, 1, 1, &(-skew(&ka) * vf));
+            put(dg, 1, 2, &(id * cm + skew(&wa) * af));
             // Angular momentum.
             let di = Matrix3::from_diagonal(&inertia);
             let bm = Matrix3::from_diagonal(&c.stiffness[i]);
@@ -257,11 +269,11 @@ impl StepProblem<'_> {
             if self.loads.stokes.is_some() {
                 dw += rot_drag * vf;
             }
-            put(&mut dg, 2, 1, &dw);
-            put(&mut dg, 2, 2, &((skew(&q) - skew(&ka) * bm) * af));
+            put(dg, 2, 1, &dw);
+            put(dg, 2, 2, &((skew(&q) - skew(&ka) * bm) * af));
             let mut gc = Matrix3::zeros();
             gc[(2, 2)] = -c.stiffness[i].z * c.c5;
-            put(&mut dg, 2, 3, &(-skew(&ka) * gc - skew(&e3)));
+            put(dg, 2, 3, &(-skew(&ka) * gc - skew(&e3)));
             // Linear momentum.
             let mut dv = if overdamped {
                 drag_jac * vf
@@ -273,23 +285,47 @@ impl StepProblem<'_> {
                 dv += normal * (id * cm + skew(&wa) * af) * ma;
                 dwl -= normal * skew(&va) * (af * ma);
             }
-            put(&mut dg, 3, 0, &dv);
-            put(&mut dg, 3, 1, &dwl);
-            put(&mut dg, 3, 2, &(skew(&f) * af));
-            put(&mut dg, 3, 3, &(-skew(&ka)));
+            put(dg, 3, 0, &dv);
+            put(dg, 3, 1, &dwl);
+            put(dg, 3, 2, &(skew(&f) * af));
+            put(dg, 3, 3, &(-skew(&ka)));
         }
-        PointRows { z, g, dg }
     }
 
-    /// The point of node `j` (flow of interval `e`, which the node bounds).
-    fn node_point(&self, j: usize, e: usize) -> Point<'_> {
+    /// The point of node `j`, whose far-field flow is the mean of the flows of the (one
+    /// or two) intervals it bounds (the random disturbance is held per interval).
+    fn node_point(&self, j: usize) -> Point<'_> {
+        let left = j.checked_sub(1).and_then(|e| self.flow_body.get(e));
+        let flow = match (left, self.flow_body.get(j)) {
+            (Some(l), Some(r)) => (l + r) * 0.5,
+            (Some(one), None) | (None, Some(one)) => *one,
+            (None, None) => Vector3::zeros(),
+        };
         Point {
             constitutive: self.constitutive,
             i: j,
             y0: &self.y0[j],
             ydot0: &self.ydot0[j],
-            flow: self.flow_body.get(e).copied().unwrap_or_default(),
+            flow,
         }
+    }
+
+    /// The rows of node `j` at the global unknowns `x`, into `out`.
+    pub(crate) fn node_rows(
+        &self,
+        j: usize,
+        x: &[f64],
+        rates: &RateCoefficients,
+        jacobian: bool,
+        out: &mut PointRows,
+    ) {
+        self.point_rows(
+            &self.node_point(j),
+            &Self::node_values(x, j),
+            rates,
+            jacobian,
+            out,
+        );
     }
 
     /// The midpoint of interval `e`.
@@ -317,29 +353,23 @@ impl StepProblem<'_> {
     /// second line of the rule.
     pub(crate) fn midpoint_unknowns(&self, e: usize, x: &[f64]) -> Values {
         let rates = self.alpha.rate_coefficients(self.h);
-        let a = self.point_rows(
-            &self.node_point(e, e),
-            &Self::node_values(x, e),
-            &rates,
-            false,
-        );
-        let b = self.point_rows(
-            &self.node_point(e + 1, e),
-            &Self::node_values(x, e + 1),
-            &rates,
-            false,
-        );
+        let (mut a, mut b) = (PointRows::new(), PointRows::new());
+        self.node_rows(e, x, &rates, false, &mut a);
+        self.node_rows(e + 1, x, &rates, false, &mut b);
         let zm = (a.z + b.z) * 0.5 + (a.g - b.g) * (self.ds / 8.0);
         self.unknowns_from_z(&self.mid_point(e), &zm)
     }
 
     /// Residual (12 rows, unscaled) of interval `e` and, if asked, its two 12 × 12 blocks
-    /// with respect to the unknowns of nodes `e` and `e + 1` (unscaled).
+    /// with respect to the unknowns of nodes `e` and `e + 1` (unscaled), from the rows `a`
+    /// and `b` of its two nodes ([`StepProblem::node_rows`], each shared by two intervals,
+    /// with their Jacobians when this one is asked for); `m` is storage for the midpoint's.
     pub(crate) fn hermite_simpson_interval(
         &self,
         e: usize,
-        x: &[f64],
+        (a, b): (&PointRows, &PointRows),
         rates: &RateCoefficients,
+        m: &mut PointRows,
         jac: Option<IntervalJacobian<'_>>,
     ) -> [f64; 12] {
         debug_assert!(
@@ -348,14 +378,10 @@ impl StepProblem<'_> {
         );
         let want = jac.is_some();
         let ds = self.ds;
-        let xa = Self::node_values(x, e);
-        let xb = Self::node_values(x, e + 1);
-        let a = self.point_rows(&self.node_point(e, e), &xa, rates, want);
-        let b = self.point_rows(&self.node_point(e + 1, e), &xb, rates, want);
         let mid = self.mid_point(e);
         let zm = (a.z + b.z) * 0.5 + (a.g - b.g) * (ds / 8.0);
         let xm = self.unknowns_from_z(&mid, &zm);
-        let m = self.point_rows(&mid, &xm, rates, want);
+        self.point_rows(&mid, &xm, rates, want, m);
         let res = (b.z - a.z) / ds - (a.g + m.g * 4.0 + b.g) / 6.0;
         let mut r = [0.0; 12];
         for k in 0..12 {
@@ -370,11 +396,12 @@ impl StepProblem<'_> {
             let za = self.z_jacobian(self.constitutive, e);
             let zb = self.z_jacobian(self.constitutive, e + 1);
             let zm_inv = self.z_inverse(mid_c, e);
-            let gm = m.dg * zm_inv;
-            let dxa = za * 0.5 + a.dg * (ds / 8.0);
-            let dxb = zb * 0.5 - b.dg * (ds / 8.0);
-            let blk_a = -za / ds - (a.dg + gm * dxa * 4.0) / 6.0;
-            let blk_b = zb / ds - (b.dg + gm * dxb * 4.0) / 6.0;
+            let (dga, dgb, dgm) = (&a.dg, &b.dg, &m.dg);
+            let gm = dgm * zm_inv;
+            let dxa = za * 0.5 + dga * (ds / 8.0);
+            let dxb = zb * 0.5 - dgb * (ds / 8.0);
+            let blk_a = -za / ds - (dga + gm * dxa * 4.0) / 6.0;
+            let blk_b = zb / ds - (dgb + gm * dxb * 4.0) / 6.0;
             for row in 0..12 {
                 let s = ROW_SIGN[row / 3];
                 for col in 0..12 {

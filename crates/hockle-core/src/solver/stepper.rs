@@ -1399,6 +1399,17 @@ impl RodSolver {
         }
     }
 
+    /// Values of (v, ω, κ) at the interval midpoints of the current level (SI; empty unless
+    /// the rows are fourth order).
+    pub fn midpoint_values(&self) -> &[[f64; 9]] {
+        &self.level.mid
+    }
+
+    /// The material samples at the interval midpoints (fourth-order rows only).
+    pub fn midpoint_constitutive(&self) -> Option<&Constitutive> {
+        self.constitutive_mid.as_ref()
+    }
+
     /// Work counters of the Newton iteration so far.
     pub fn stats(&self) -> SolverStats {
         self.work.stats
