@@ -36,7 +36,8 @@
 //!   rows `ds-slow-o2` and `ds-slow-o4`: both orders on the slow sweep (1e-3 m/s, Δt = 1 s,
 //!   ρ∞ = 0, whose lag leaves the grid's error alone) over N = 12…200 (12…100 with
 //!   `--quick`); `ds-o4`: order 4 on the Table-1 sweep, whose own lag sets its floor; the
-//!   dynamic Δs rows `ds-o4 dt=0.001` against an order-4 reference; the energy (`-o4`, in
+//!   dynamic Δs rows `ds-o4 dt=0.001` and Δt rows `dt-o4 rho=0.5` against order-4
+//!   references; the energy (`-o4`, in
 //!   Simpson's rule with the midpoints) and closure (`long-o4`) rows of the same runs at
 //!   order 4.
 //! - **popout** (full mode only) — the R = 3 pop-out: the Table-1 scene at 5e-3 m/s to
@@ -66,7 +67,9 @@ use problems::{
     FIG7_SETTINGS, ONSET_SELF_KIND, closure, dynamic, elastica, elastica_at_order, energy, fig7,
     midspan, onset,
 };
-use report::{fig7_summary, fill_orders, plot, reuse_ratios, table, write_csv};
+use report::{
+    fig7_summary, fill_orders, plot, reuse_ratios, space_order_summary, table, write_csv,
+};
 use std::path::PathBuf;
 
 /// Options of a study.
@@ -175,7 +178,7 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
     let total = grids.len() + 2 + 2 // elastica: Δs, Δt 0.2 and 0.05, ρ∞ 0 and 1
         + 1 // elastica reuse = false
         + grids.len() + 1 // onset Δs, reuse = false
-        + rhos.len() * (1 + dyn_dts.len()) + 2 * (1 + dyn_grids.len()) // dynamic, references
+        + (rhos.len() + 1) * (1 + dyn_dts.len()) + 2 * (1 + dyn_grids.len()) // dynamic, references
         + 2 * (2 + 1) // energy, closure, in both orders
         + 3 * order_grids.len() // the elastica in both orders
         + if quick { 0 } else { FIG7_SETTINGS.len() + 3 }; // Fig. 7 and the pop-out rows
@@ -271,6 +274,21 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
             })?);
         }
     }
+    // The order in Δt at fourth order in space (ρ∞ = 0.5), against its own reference.
+    {
+        let (rho, order) = (0.5, SpaceOrder::Fourth);
+        let dt_ref = dyn_dts[0] / 64.0;
+        runs.start(&format!("dynamic reference dt={dt_ref} order 4"));
+        let (reference, _, ref_wall) = midspan(dyn_n, dt_ref, rho, order)?;
+        runs.skip();
+        let note = format!("reference N={dyn_n} dt={dt_ref} rho={rho} order 4 ({ref_wall:.2} s)");
+        for &dt in dyn_dts {
+            runs.start(&format!("dynamic dt={dt} order 4"));
+            runs.push(best_of(repeats, || {
+                dynamic("dt-o4 rho=0.5", (dyn_n, dt, rho), order, &reference, &note)
+            })?);
+        }
+    }
     let n_ref = dyn_grids[dyn_grids.len() - 1] * 4;
     for (order, sweep) in [
         (SpaceOrder::Second, "ds dt=0.001"),
@@ -344,6 +362,9 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
         println!("reuse_factors {problem}: false {slow:.3} s, true {fast:.3} s, ratio {ratio:.2}");
     }
     if let Some(line) = fig7_summary(&records) {
+        println!("{line}");
+    }
+    for line in space_order_summary(&records) {
         println!("{line}");
     }
     let csv = options.out.join("work_precision.csv");

@@ -37,6 +37,37 @@ pub fn fig7_summary(records: &[Record]) -> Option<String> {
     ))
 }
 
+/// The fourth order's lead at equal error, per sweep: the box scheme on N = 100 against the
+/// coarsest order-4 grid at least as accurate, with their wall times as a ratio (`ds` against
+/// `ds-o4` on the Table-1 sweep, `ds-slow-o2` against `ds-slow-o4` on the slow one).
+pub fn space_order_summary(records: &[Record]) -> Vec<String> {
+    [("ds", "ds-o4"), ("ds-slow-o2", "ds-slow-o4")]
+        .iter()
+        .filter_map(|&(second, fourth)| {
+            let base = records.iter().find(|r| {
+                r.problem == "elastica"
+                    && r.sweep == second
+                    && r.intervals == 100
+                    && r.reuse_factors
+            })?;
+            let match4 = records
+                .iter()
+                .filter(|r| r.problem == "elastica" && r.sweep == fourth && r.error <= base.error)
+                .min_by_key(|r| r.intervals)?;
+            Some(format!(
+                "space order ({second} / {fourth}): order 2 on N = 100 {:.3e} in {:.3} s; order 4 \
+                 on N = {} {:.3e} in {:.3} s; wall ratio {:.2}",
+                base.error,
+                base.wall_s,
+                match4.intervals,
+                match4.error,
+                match4.wall_s,
+                base.wall_s / match4.wall_s
+            ))
+        })
+        .collect()
+}
+
 /// Fills in the observed orders: within each (problem, sweep) group, against the previous
 /// run whose step (Δs for `ds` sweeps, Δt for `dt` sweeps) was larger.
 pub fn fill_orders(records: &mut [Record]) {

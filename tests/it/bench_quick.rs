@@ -52,6 +52,32 @@ fn quick_bench_writes_the_csv_and_the_plots() {
     assert_eq!(count("dynamic", "ds dt=0.001"), 3);
     assert_eq!(count("energy", "dt rho=1"), 2);
     assert_eq!(count("closure", "long"), 1);
+    // Fourth order: both orders on the slow sweep and order 4 on the Table-1 sweep over
+    // N = 12…100; the dynamic, energy and closure rows at order 4.
+    for sweep in ["ds-slow-o2", "ds-slow-o4", "ds-o4"] {
+        assert_eq!(count("elastica", sweep), 4, "{sweep}");
+    }
+    assert_eq!(count("dynamic", "ds-o4 dt=0.001"), 3);
+    assert_eq!(count("dynamic", "dt-o4 rho=0.5"), 3);
+    assert_eq!(count("energy", "dt rho=1-o4"), 2);
+    assert_eq!(count("closure", "long-o4"), 1);
+    // The slow sweep's observed order from N = 25 to 50 (measured 4.00; 2.02 at order 2).
+    let order_at = |sweep: &str, n: &str| -> f64 {
+        let row = rows
+            .iter()
+            .find(|r| {
+                r[col("problem")] == "elastica"
+                    && r[col("sweep")] == sweep
+                    && r[col("intervals")] == n
+            })
+            .unwrap_or_else(|| panic!("{sweep} N={n}"));
+        row[col("order")].parse().expect("an order")
+    };
+    let fourth = order_at("ds-slow-o4", "50");
+    assert!((3.7..4.3).contains(&fourth), "order {fourth}");
+    let second = order_at("ds-slow-o2", "50");
+    assert!((1.8..2.2).contains(&second), "order {second}");
+    assert!(stdout.contains("space order (ds / ds-o4)"), "{stdout}");
     let reused: Vec<&str> = rows.iter().map(|r| r[col("reuse_factors")]).collect();
     assert!(reused.contains(&"true") && reused.contains(&"false"));
 
