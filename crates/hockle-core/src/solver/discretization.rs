@@ -592,6 +592,73 @@ impl StepProblem<'_> {
         }
     }
 
+    /// Writes interval `e`'s residual `r` (unscaled) into `out` and, when assembling the
+    /// Jacobian, its blocks `(ja, jb)` on nodes e and e + 1, both scaled.
+    fn put_interval<M: JacobianSink>(
+        &self,
+        e: usize,
+        r: &[f64; 12],
+        (ja, jb): (&[[f64; 12]; 12], &[[f64; 12]; 12]),
+        out: &mut [f64],
+        jac: &mut Option<&mut M>,
+    ) {
+        let sc = &self.scales;
+        let inv_row = sc.row.map(|r| 1.0 / r);
+        let row = 6 + NODE_DOF * e;
+        for k in 0..12 {
+            out[row + k] = r[k] * inv_row[k / 3];
+        }
+        if let Some(j) = jac.as_deref_mut() {
+            for k in 0..12 {
+                let rs = inv_row[k / 3];
+                for c in 0..12 {
+                    let cs = sc.column(c) * rs;
+                    let va = ja[k][c];
+                    if va != 0.0 {
+                        j.add(row + k, NODE_DOF * e + c, va * cs);
+                    }
+                    let vb = jb[k][c];
+                    if vb != 0.0 {
+                        j.add(row + k, NODE_DOF * (e + 1) + c, vb * cs);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The fourth-order rows of every interval ([`super::hermite_simpson`]): each node's
+    /// rows are computed once, in alternating slots, and serve both its intervals.
+    fn hermite_simpson_rows<M: JacobianSink>(
+        &self,
+        x: &[f64],
+        rates: &RateCoefficients,
+        out: &mut [f64],
+        jac: &mut Option<&mut M>,
+    ) {
+        let want = jac.is_some();
+        let mut ja = [[0.0; 12]; 12];
+        let mut jb = [[0.0; 12]; 12];
+        let mut slots = [PointRows::new(), PointRows::new()];
+        let mut mid = PointRows::new();
+        self.node_rows(0, x, rates, want, &mut slots[0]);
+        for e in 0..self.nodes() - 1 {
+            let (first, second) = slots.split_at_mut(1);
+            let (left, right) = if e % 2 == 0 {
+                (&first[0], &mut second[0])
+            } else {
+                (&second[0], &mut first[0])
+            };
+            self.node_rows(e + 1, x, rates, want, right);
+            let ends = (left, &*right);
+            let r = if want {
+                self.hermite_simpson_interval(e, ends, rates, &mut mid, Some((&mut ja, &mut jb)))
+            } else {
+                self.hermite_simpson_interval(e, ends, rates, &mut mid, None)
+            };
+            self.put_interval(e, &r, (&ja, &jb), out, jac);
+        }
+    }
+
     fn assemble<M: JacobianSink>(&self, x: &[f64], out: &mut [f64], mut jac: Option<&mut M>) {
         let nodes = self.nodes();
         let last = nodes - 1;
@@ -645,72 +712,25 @@ impl StepProblem<'_> {
                 &mut jac,
             ),
         }
-        let mut ja = [[0.0; 12]; 12];
-        let mut jb = [[0.0; 12]; 12];
         let rates = self.alpha.rate_coefficients(self.h);
-        let inv_row = sc.row.map(|r| 1.0 / r);
-        // The two nodes of the current interval, alternating slots so that no node's
-        // values are moved.
-        let mut ends = [NodeLevels::default(), NodeLevels::default()];
-        self.levels(0, x, &rates, &mut ends[0]);
-        let fourth_order = self.midpoints.is_some();
-        // Fourth order: the rows of the two nodes of the interval, in alternating slots (each
-        // node's rows serve both its intervals), and of its midpoint.
-        let mut point_rows = fourth_order.then(|| {
-            let mut slots = [PointRows::new(), PointRows::new(), PointRows::new()];
-            self.node_rows(0, x, &rates, jac.is_some(), &mut slots[0]);
-            slots
-        });
-        for e in 0..last {
-            let r = if let Some(slots) = point_rows.as_mut() {
-                let (nodes, mid) = slots.split_at_mut(2);
-                let (first, second) = nodes.split_at_mut(1);
-                let (left, right) = if e % 2 == 0 {
-                    (&first[0], &mut second[0])
-                } else {
-                    (&second[0], &mut first[0])
-                };
-                self.node_rows(e + 1, x, &rates, jac.is_some(), right);
-                let ends = (left, &*right);
-                if jac.is_some() {
-                    self.hermite_simpson_interval(
-                        e,
-                        ends,
-                        &rates,
-                        &mut mid[0],
-                        Some((&mut ja, &mut jb)),
-                    )
-                } else {
-                    self.hermite_simpson_interval(e, ends, &rates, &mut mid[0], None)
-                }
-            } else {
+        if self.midpoints.is_some() {
+            self.hermite_simpson_rows(x, &rates, out, &mut jac);
+        } else {
+            let mut ja = [[0.0; 12]; 12];
+            let mut jb = [[0.0; 12]; 12];
+            // The two nodes of the current interval, alternating slots so that no node's
+            // values are moved.
+            let mut ends = [NodeLevels::default(), NodeLevels::default()];
+            self.levels(0, x, &rates, &mut ends[0]);
+            for e in 0..last {
                 self.levels(e + 1, x, &rates, &mut ends[(e + 1) % 2]);
                 let (left, right) = (&ends[e % 2], &ends[(e + 1) % 2]);
-                if jac.is_some() {
+                let r = if jac.is_some() {
                     self.interval(e, left, right, Some((&mut ja, &mut jb)))
                 } else {
                     self.interval(e, left, right, None)
-                }
-            };
-            let row = 6 + NODE_DOF * e;
-            for k in 0..12 {
-                out[row + k] = r[k] * inv_row[k / 3];
-            }
-            if let Some(j) = jac.as_deref_mut() {
-                for k in 0..12 {
-                    let rs = inv_row[k / 3];
-                    for c in 0..12 {
-                        let cs = sc.column(c) * rs;
-                        let va = ja[k][c];
-                        if va != 0.0 {
-                            j.add(row + k, NODE_DOF * e + c, va * cs);
-                        }
-                        let vb = jb[k][c];
-                        if vb != 0.0 {
-                            j.add(row + k, NODE_DOF * (e + 1) + c, vb * cs);
-                        }
-                    }
-                }
+                };
+                self.put_interval(e, &r, (&ja, &jb), out, &mut jac);
             }
         }
         if let Some(contact) = self.contact {
