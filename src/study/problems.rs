@@ -127,9 +127,9 @@ pub(super) fn elastica(
     elastica_of(sweep, &scene)
 }
 
-/// Rate (m/s), Δt (s) and ρ∞ of the slow elastica sweep, whose own lag (below 1e-7 in P)
-/// leaves the grid's error alone (docs/numerics.md §3.1).
-pub const SLOW_SWEEP: (f64, f64, f64) = (1e-3, 1.0, 0.0);
+/// Rate (m/s), Δt (s) and ρ∞ of the slow elastica sweep, whose own lag (2e-7 in P, at the
+/// start) leaves the grid's error alone down to N = 200 (docs/numerics.md §3.1).
+pub const SLOW_SWEEP: (f64, f64, f64) = (2.5e-4, 4.0, 0.0);
 
 /// The planar elastica at space order `order` on N intervals: the Table-1 sweep, or with
 /// `slow` the [`SLOW_SWEEP`].
