@@ -665,22 +665,18 @@ fn validate_thermal(scene: &Scene) -> Result<(), InvalidField> {
     Ok(())
 }
 
-/// The fourth-order rows take the rod's own terms, drag, added mass and the random
-/// disturbance (held per interval); the loads below still enter at second order in Δs
-/// (docs/numerics.md §3.1), so the scene is refused rather than silently degraded.
+/// The fourth-order rows take the rod's own terms, both drag laws with any current or
+/// disturbance, added mass and gravity; the loads below still enter at second order in Δs
+/// (thermal forces: their fluctuation–dissipation balance is derived for the box rows;
+/// docs/numerics.md §3.1), so the scene is refused rather than silently degraded.
 fn validate_space_order(scene: &Scene) -> Result<(), InvalidField> {
     if scene.numerics.space_order != SpaceOrder::Fourth {
         return Ok(());
     }
-    let current = scene.fluid.as_ref().is_some_and(|f| {
-        f.current != Vector3::zeros() || f.current_gradient != nalgebra::Matrix3::zeros()
-    });
     let second_order_load = [
-        (scene.gravity != Vector3::zeros(), "gravity"),
         (scene.thermal.is_on(), "thermal forces"),
         (scene.contact.self_contact, "self-contact"),
         (scene.floor.is_some(), "a floor"),
-        (current, "a current"),
     ]
     .into_iter()
     .find_map(|(on, what)| on.then_some(what));

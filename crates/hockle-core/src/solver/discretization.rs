@@ -169,6 +169,8 @@ pub struct StepProblem<'a> {
     pub fluid: Option<&'a Fluid>,
     /// Far-field flow in body components at each interval midpoint (m/s), used with a fluid.
     pub flow_body: &'a [Vector3<f64>],
+    /// Far-field flow in body components at each node (m/s), for the fourth-order rows.
+    pub flow_body_nodes: &'a [Vector3<f64>],
     /// Old values `v, ω, κ` per node (9 numbers each).
     pub y0: &'a [[f64; 9]],
     /// Old rates per node (9 numbers each).

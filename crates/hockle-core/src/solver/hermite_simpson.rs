@@ -21,7 +21,7 @@
 //! The rows keep the box scheme's signs (`+` for inextensibility, `−` for the other
 //! three), so both orders scale and pivot alike.
 
-use super::discretization::{IntervalJacobian, NODE_DOF, StepProblem};
+use super::discretization::{IntervalJacobian, NODE_DOF, StepProblem, rotated_and_derivative};
 use super::generalized_alpha::RateCoefficients;
 use crate::geometry::skew;
 use crate::rod::Constitutive;
@@ -48,6 +48,8 @@ pub(crate) struct Point<'p> {
     pub ydot0: &'p [f64; 9],
     /// Far-field flow in body components (m/s).
     pub flow: Vector3<f64>,
+    /// Net weight per length in the old level's body frame (N/m); `None`: no gravity.
+    pub weight: Option<Vector3<f64>>,
 }
 
 /// `z`, `G` and (when asked) `∂G/∂x` of one point.
@@ -235,6 +237,16 @@ impl StepProblem<'_> {
         if ma > 0.0 {
             g3 += normal * (vd + wa.cross(&va)) * ma;
         }
+        // Eq. 25: the weight turns with the frame over [t_n, t_n + α_f h] by
+        // θ = α_f h (ω⁰ + ω^α)/2, as in the box rows.
+        let lead = 0.5 * ga.alpha_f * self.h;
+        let mut weight_jac = Matrix3::zeros();
+        if let Some(b) = &p.weight {
+            let theta = (Vector3::new(p.y0[3], p.y0[4], p.y0[5]) + wa) * lead;
+            let (weight, d_weight) = rotated_and_derivative(&theta, b);
+            g3 -= weight;
+            weight_jac = d_weight * (lead * self.point_velocity_weight());
+        }
 
         let (z, g) = (&mut out.z, &mut out.g);
         for r in 0..3 {
@@ -286,27 +298,21 @@ impl StepProblem<'_> {
                 dwl -= normal * skew(&va) * (af * ma);
             }
             put(dg, 3, 0, &dv);
-            put(dg, 3, 1, &dwl);
+            put(dg, 3, 1, &(dwl - weight_jac));
             put(dg, 3, 2, &(skew(&f) * af));
             put(dg, 3, 3, &(-skew(&ka)));
         }
     }
 
-    /// The point of node `j`, whose far-field flow is the mean of the flows of the (one
-    /// or two) intervals it bounds (the random disturbance is held per interval).
+    /// The point of node `j`.
     fn node_point(&self, j: usize) -> Point<'_> {
-        let left = j.checked_sub(1).and_then(|e| self.flow_body.get(e));
-        let flow = match (left, self.flow_body.get(j)) {
-            (Some(l), Some(r)) => (l + r) * 0.5,
-            (Some(one), None) | (None, Some(one)) => *one,
-            (None, None) => Vector3::zeros(),
-        };
         Point {
             constitutive: self.constitutive,
             i: j,
             y0: &self.y0[j],
             ydot0: &self.ydot0[j],
-            flow,
+            flow: self.flow_body_nodes.get(j).copied().unwrap_or_default(),
+            weight: self.loads.weight_body.get(j).copied(),
         }
     }
 
@@ -328,8 +334,19 @@ impl StepProblem<'_> {
         );
     }
 
-    /// The midpoint of interval `e`.
+    /// The midpoint of interval `e`; its flow and weight in body components are the cubic
+    /// through four neighbouring nodes' ([`midpoint_stencil`]; both are smooth in s).
     fn mid_point(&self, e: usize) -> Point<'_> {
+        let stencil = midpoint_stencil(self.nodes() - 1, e);
+        let at_mid = |values: &[Vector3<f64>]| -> Vector3<f64> {
+            stencil.iter().map(|&(j, w)| values[j] * w).sum()
+        };
+        let flow = if self.flow_body_nodes.is_empty() {
+            Vector3::zeros()
+        } else {
+            at_mid(self.flow_body_nodes)
+        };
+        let weight = (!self.loads.weight_body.is_empty()).then(|| at_mid(&self.loads.weight_body));
         let mid = self
             .midpoints
             .as_ref()
@@ -339,7 +356,8 @@ impl StepProblem<'_> {
             i: e,
             y0: &mid.y0[e],
             ydot0: &mid.ydot0[e],
-            flow: self.flow_body.get(e).copied().unwrap_or_default(),
+            flow,
+            weight,
         }
     }
 
@@ -373,8 +391,8 @@ impl StepProblem<'_> {
         jac: Option<IntervalJacobian<'_>>,
     ) -> [f64; 12] {
         debug_assert!(
-            self.loads.weight_body.is_empty() && self.loads.thermal_force.is_empty(),
-            "the scene's validation keeps gravity and thermal forces from fourth-order rows"
+            self.loads.thermal_force.is_empty(),
+            "the scene's validation keeps thermal forces from fourth-order rows"
         );
         let want = jac.is_some();
         let ds = self.ds;
@@ -423,4 +441,21 @@ pub struct Midpoints<'a> {
     pub y0: &'a [[f64; 9]],
     /// Old rates per midpoint (SI per s).
     pub ydot0: &'a [[f64; 9]],
+}
+
+/// The nodes and weights of the cubic through four neighbouring nodes evaluated at the
+/// midpoint of interval `e` of `intervals` (one-sided at the ends; the mean, with two
+/// zero weights, on grids of fewer than three intervals).
+pub(crate) fn midpoint_stencil(intervals: usize, e: usize) -> [(usize, f64); 4] {
+    if intervals < 3 {
+        return [(e, 0.5), (e + 1, 0.5), (e, 0.0), (e + 1, 0.0)];
+    }
+    let w = |j: usize, v: f64| (j, v / 16.0);
+    if e == 0 {
+        [w(0, 5.0), w(1, 15.0), w(2, -5.0), w(3, 1.0)]
+    } else if e + 1 == intervals {
+        [w(e + 1, 5.0), w(e, 15.0), w(e - 1, -5.0), w(e - 2, 1.0)]
+    } else {
+        [w(e - 1, -1.0), w(e, 9.0), w(e + 1, 9.0), w(e + 2, -1.0)]
+    }
 }

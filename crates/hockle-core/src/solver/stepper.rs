@@ -9,7 +9,7 @@ use super::discretization::{BANDWIDTH, JacobianSink, NODE_DOF, Scales, StepLoads
 use super::ends::{EndCondition, Ends};
 use super::floor_step::FloorStep;
 use super::generalized_alpha::GeneralizedAlpha;
-use super::hermite_simpson::Midpoints;
+use super::hermite_simpson::{Midpoints, midpoint_stencil};
 use super::numerics::{LinearSolver, Numerics, SpaceOrder};
 use crate::contact::ContactModel;
 use crate::contact::floor::FloorModel;
@@ -135,6 +135,8 @@ pub struct RodSolver {
     // Work storage.
     y0: Vec<[f64; 9]>,
     flow_body: Vec<Vector3<f64>>,
+    /// The far-field flow in body components at each node (m/s), for the fourth-order rows.
+    flow_body_nodes: Vec<Vector3<f64>>,
     /// Self-contact of the steps (docs/numerics.md §13); `None`: off.
     contact: Option<RefCell<ContactStep>>,
     /// Floor contact of the steps (docs/numerics.md §13.2); `None`: no floor.
@@ -221,23 +223,6 @@ impl Level {
         self.time_s = other.time_s;
         self.mid.copy_from_slice(&other.mid);
         self.mid_rates.copy_from_slice(&other.mid_rates);
-    }
-}
-
-/// The nodes and weights of the cubic through four neighbouring nodes evaluated at the
-/// midpoint of interval `e` of `intervals` (one-sided at the ends; the mean, with two
-/// zero weights, on grids of fewer than three intervals).
-fn midpoint_stencil(intervals: usize, e: usize) -> [(usize, f64); 4] {
-    if intervals < 3 {
-        return [(e, 0.5), (e + 1, 0.5), (e, 0.0), (e + 1, 0.0)];
-    }
-    let w = |j: usize, v: f64| (j, v / 16.0);
-    if e == 0 {
-        [w(0, 5.0), w(1, 15.0), w(2, -5.0), w(3, 1.0)]
-    } else if e + 1 == intervals {
-        [w(e + 1, 5.0), w(e, 15.0), w(e - 1, -5.0), w(e - 2, 1.0)]
-    } else {
-        [w(e - 1, -1.0), w(e, 9.0), w(e + 1, 9.0), w(e + 2, -1.0)]
     }
 }
 
@@ -688,6 +673,7 @@ impl RodSolver {
             estimate_error: numerics.is_adaptive(),
             y0: vec![[0.0; 9]; nodes],
             flow_body: vec![Vector3::zeros(); nodes - 1],
+            flow_body_nodes: vec![Vector3::zeros(); nodes],
             contact: None,
             floor: None,
             thermal_strength: None,
@@ -800,6 +786,7 @@ impl RodSolver {
             let w = self.level.state.nodes[j].w;
             let frame = exp_so3(&(-w * lead)) * centerline.frames[j];
             let body = frame * u;
+            self.flow_body_nodes[j] = body;
             if j > 0 {
                 self.flow_body[j - 1] = (prev + body) * 0.5;
             }
@@ -810,6 +797,7 @@ impl RodSolver {
     /// Sets a zero far-field flow for the next step.
     pub fn clear_flow(&mut self) {
         self.flow_body.fill(Vector3::zeros());
+        self.flow_body_nodes.fill(Vector3::zeros());
     }
 
     /// Turns self-contact on with `model`, or off with `None`.
@@ -935,6 +923,7 @@ impl RodSolver {
                 .as_ref()
                 .filter(|f| f.model == DragModel::Morison),
             flow_body: &self.flow_body,
+            flow_body_nodes: &self.flow_body_nodes,
             contact: self.contact.as_ref(),
             floor: self.floor.as_ref(),
             y0: &self.y0,

@@ -8,7 +8,7 @@
 use hockle_core::rod::{DisturbanceKind, DragModel, Fluid};
 use hockle_core::scenario::Scene;
 use hockle_core::simulation::Simulation;
-use hockle_core::solver::{DtMode, EndCondition, Ends};
+use hockle_core::solver::{DtMode, EndCondition, Ends, SpaceOrder};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 
@@ -295,7 +295,13 @@ fn stokes_settling_reaches_the_terminal_velocity_broadside_and_end_on() {
 /// Tip deflection (m) of the Table-1 cantilever along z in an overdamped Stokes fluid whose
 /// current is sheared, u = (g z, 0, 0) (`current_gradient` [[0, 0, g], 0, 0]), run to rest.
 fn sheared_cantilever_tip(intervals: usize, g: f64) -> (f64, f64) {
+    sheared_cantilever_tip_at(intervals, g, SpaceOrder::Second)
+}
+
+/// [`sheared_cantilever_tip`] with the rows of space order `order`.
+fn sheared_cantilever_tip_at(intervals: usize, g: f64, order: SpaceOrder) -> (f64, f64) {
     let mut scene = cantilever(intervals, 0.0);
+    scene.numerics.space_order = order;
     scene.rod.inertia_model = hockle_core::rod::InertiaModel::None;
     let mut fluid = Fluid {
         density: 1000.0,
@@ -552,4 +558,51 @@ fn the_cable_preset_sags_bows_and_hockles_without_passing_through_itself() {
     );
     assert!(contacts >= 1, "the loop touches itself");
     assert!(worst_link < 1e-2, "the link drifted by {worst_link}");
+}
+
+/// The heavy elastica at fourth order in space (docs/numerics.md §3.1): the weight enters
+/// at the nodes and, interpolated in body components, at the midpoints. Measured 2.74e-8,
+/// 2.22e-9, 1.57e-10, 1.04e-11 L at N = 40, 80, 160, 320 (orders 3.62, 3.83, 3.92).
+#[test]
+fn cantilever_under_a_large_weight_matches_the_heavy_elastica_at_fourth_order() {
+    let base = Scene::free_vibration(0.0, 10, 0.1, 0.5);
+    let rod = &base.rod;
+    let (a, m, l) = (
+        rod.reference_bending_stiffness(),
+        rod.mass_per_length.at(0.5),
+        rod.length_m,
+    );
+    let g = 3.0 * a / (m * l.powi(3));
+    let (x_ref, z_ref) = heavy_elastica_tip(m * g, a, l, 4000);
+    let errors: Vec<f64> = [40, 80, 160]
+        .iter()
+        .map(|&n| {
+            let mut scene = cantilever(n, g);
+            scene.numerics.space_order = SpaceOrder::Fourth;
+            let tip = static_tip(&scene);
+            ((tip.x - x_ref).powi(2) + (tip.z - z_ref).powi(2)).sqrt() / l
+        })
+        .collect();
+    let orders: Vec<f64> = errors.windows(2).map(|p| (p[0] / p[1]).log2()).collect();
+    println!("order 4: errors {errors:?} L, orders {orders:?}");
+    assert!(orders[1] > 3.6, "fourth order expected: {orders:?}");
+    // N = 40 at order 4 beats N = 200 of the box scheme (1.49e-7 L).
+    assert!(errors[0] < 1.49e-7, "{errors:?}");
+}
+
+/// The sheared current at fourth order in space: the flow in body components is taken at
+/// the nodes and interpolated to the midpoints. Measured 3.61e-7 at N = 10 against the box
+/// scheme's 4.53e-3; from N = 20 on (5.8e-9, 1.6e-8) the error is beam theory's own, the
+/// tip's geometric nonlinearity (deflection 1e-4 L, relative (1e-4)²).
+#[test]
+fn cantilever_in_a_sheared_current_at_fourth_order() {
+    let g = 5e-5;
+    let a = hockle_core::rod::RodParams::default().reference_bending_stiffness();
+    let (tip, xi) = sheared_cantilever_tip_at(10, g, SpaceOrder::Fourth);
+    let expected = 11.0 * xi * g / (120.0 * a);
+    let error = (tip - expected).abs() / expected;
+    println!(
+        "order 4, N = 10: tip {tip:.9e} m, beam theory {expected:.9e} m, relative {error:.2e}"
+    );
+    assert!(error < 1e-6, "{error}");
 }

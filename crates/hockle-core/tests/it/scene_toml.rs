@@ -219,10 +219,6 @@ fn invalid_values_name_the_key_and_the_reason() {
             "numerics.space_order: 3 is not one of 2, 4",
         ),
         (
-            "[numerics]\nspace_order = 4\n[gravity]\ng = [0.0, 0.0, -9.81]",
-            "numerics.space_order: 4 does not take gravity yet",
-        ),
-        (
             "[numerics]\nspace_order = 4\n[contact]\nself = true",
             "numerics.space_order: 4 does not take self-contact yet",
         ),

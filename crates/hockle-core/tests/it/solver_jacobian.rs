@@ -127,8 +127,8 @@ fn overdamped_jacobian_matches_finite_differences() {
 }
 
 /// The fourth-order rows (docs/numerics.md §3.1): the condensed midpoint's dependence on
-/// both nodes, with Morison drag and a flow, coupling and a non-homogeneous rod, with
-/// Stokes drag and added mass at other ends, and overdamped.
+/// both nodes, with gravity throughout, with Morison drag and a flow, coupling and a
+/// non-homogeneous rod, with Stokes drag and added mass at other ends, and overdamped.
 #[test]
 fn fourth_order_jacobian_matches_finite_differences() {
     let numerics = Numerics {
@@ -172,15 +172,8 @@ fn fourth_order_jacobian_matches_finite_differences() {
         ),
     ];
     for (fluid, ends, clamp, inertia) in cases {
-        check_jacobian_with(
-            &numerics,
-            fluid,
-            Vector3::zeros(),
-            ends,
-            clamp,
-            inertia,
-            false,
-        );
+        let g = Vector3::new(3.0, -9.81, 2.0);
+        check_jacobian_with(&numerics, fluid, g, ends, clamp, inertia, false);
     }
 }
 
