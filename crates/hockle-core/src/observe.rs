@@ -224,6 +224,75 @@ pub fn loop_angle(c: &Centerline) -> f64 {
     axis.dot(&c.tangent(tip)).clamp(-1.0, 1.0).acos()
 }
 
+/// Loop angle φ (eq. 22) to fourth order in Δs: the point farthest from the axis is located
+/// between nodes, as the root of h(s) = (a × (R − R₀))·(a × a3), the derivative of half the
+/// squared distance (exact at the nodes), on the cubic through four neighbouring nodes; the
+/// tangent there is the same cubic through the nodes' tangents, normalized (rad). Falls
+/// back to [`loop_angle`] on grids of fewer than three intervals.
+pub fn loop_angle_fourth_order(c: &Centerline) -> f64 {
+    let nodes = c.positions.len();
+    if nodes < 4 {
+        return loop_angle(c);
+    }
+    let axis = c.tangent(0);
+    let origin = c.positions[0];
+    let lateral = |i: usize| axis.cross(&(c.positions[i] - origin));
+    let (tip, best) = (0..nodes)
+        .map(|i| (i, lateral(i).norm()))
+        .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    if best == 0.0 {
+        return 0.0;
+    }
+    let h = |i: usize| lateral(i).dot(&axis.cross(&c.tangent(i)));
+    // The root lies on the side of the node where h changes sign.
+    let interval = if tip + 1 < nodes && h(tip) > 0.0 {
+        Some(tip)
+    } else if tip > 0 && h(tip) < 0.0 {
+        Some(tip - 1)
+    } else {
+        None
+    };
+    let Some(e) = interval else {
+        return loop_angle(c);
+    };
+    let base = e.saturating_sub(1).min(nodes - 4);
+    let weights = |t: f64| {
+        let u = (e - base) as f64 + t;
+        [
+            -(u - 1.0) * (u - 2.0) * (u - 3.0) / 6.0,
+            u * (u - 2.0) * (u - 3.0) / 2.0,
+            -u * (u - 1.0) * (u - 3.0) / 2.0,
+            u * (u - 1.0) * (u - 2.0) / 6.0,
+        ]
+    };
+    let h_at = |t: f64| -> f64 {
+        weights(t)
+            .iter()
+            .enumerate()
+            .map(|(k, w)| w * h(base + k))
+            .sum()
+    };
+    // Bisection on [0, 1], where h changes sign (h(e) ≥ 0 ≥ h(e + 1)).
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if h_at(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let t = 0.5 * (lo + hi);
+    let tangent: Vector3<f64> = weights(t)
+        .iter()
+        .enumerate()
+        .map(|(k, w)| c.tangent(base + k) * *w)
+        .sum();
+    (axis.dot(&tangent) / tangent.norm())
+        .clamp(-1.0, 1.0)
+        .acos()
+}
+
 /// Tangent derivative ∂a3/∂s at each node in inertial components: Lᵀ(κ × e3) (1/m).
 pub fn tangent_derivative(c: &Centerline, state: &RodState, i: usize) -> Vector3<f64> {
     let k = state.nodes[i].k;
@@ -367,4 +436,41 @@ pub fn simpson_energy(
         e += (node(j) + 4.0 * at_mid + node(j + 1)) / 6.0;
     }
     e * ds
+}
+
+#[cfg(test)]
+mod loop_angle_tests {
+    use super::*;
+    use nalgebra::Matrix3;
+
+    /// A bent, twisted rod whose farthest point from the axis lies between nodes: the
+    /// fourth-order φ converges at order 4, the node's at order 1.
+    #[test]
+    fn fourth_order_loop_angle_converges_at_fourth_order() {
+        let curvature = |s: f64| Vector3::new(1.5 * s, 4.0 + s, 2.0);
+        let line = |n: usize| {
+            let ds = 1.0 / n as f64;
+            let mut c = Centerline::with_nodes(n + 1).with_fourth_order(true);
+            c.reconstruct(
+                (0..=n).map(|i| curvature(i as f64 * ds)),
+                ds,
+                &Matrix3::identity(),
+                &Vector3::zeros(),
+            );
+            c
+        };
+        let exact = loop_angle_fourth_order(&line(2560));
+        let fourth: Vec<f64> = [40, 80, 160]
+            .iter()
+            .map(|&n| (loop_angle_fourth_order(&line(n)) - exact).abs())
+            .collect();
+        let nodal: Vec<f64> = [40, 80, 160]
+            .iter()
+            .map(|&n| (loop_angle(&line(n)) - exact).abs())
+            .collect();
+        let order = (fourth[1] / fourth[2]).log2();
+        println!("φ = {exact:.9} rad; errors {fourth:?} (order {order:.2}); nodal {nodal:?}");
+        assert!((3.5..4.5).contains(&order), "{fourth:?}: order {order}");
+        assert!(fourth[2] < 1e-3 * nodal[2], "{fourth:?} against {nodal:?}");
+    }
 }

@@ -1438,7 +1438,11 @@ impl Simulation {
             strain_energy: self.norm.energy(ub + ut),
             bending_energy: self.norm.energy(ub),
             torsion_energy: self.norm.energy(ut),
-            loop_angle: observe::loop_angle(&self.centerline),
+            loop_angle: if self.centerline.is_fourth_order() {
+                observe::loop_angle_fourth_order(&self.centerline)
+            } else {
+                observe::loop_angle(&self.centerline)
+            },
             twist: observe::twist(state, ds, self.quadrature()),
             writhe: self.writhe,
             closure_error: self.closure_error(),
