@@ -27,6 +27,12 @@ use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3, Vector6};
 
 /// Gauss–Newton iterations allowed per projection.
 const MAX_ITERATIONS: u32 = 10;
+/// Gauss–Newton iterations allowed with a fourth-order reconstruction, whose sensitivity is
+/// approximated by the second-order one's for the first [`MAX_ITERATIONS`] and taken by
+/// differences of the reconstruction after them.
+const MAX_ITERATIONS_FOURTH_ORDER: u32 = 20;
+/// Curvature step of those differences, times Δs (rad).
+const FD_CURVATURE_STEP: f64 = 1e-6;
 
 /// Work storage of the closure projection (allocated once per grid).
 #[derive(Clone, Debug)]
@@ -56,6 +62,39 @@ impl ClosureProjection {
         ClosureProjection {
             node_jacobians: vec![SMatrix::zeros(); nodes],
             interval_jacobians: vec![SMatrix::zeros(); nodes.saturating_sub(1)],
+        }
+    }
+
+    /// The sensitivity of the far end's pose to each node's curvature for the second-order
+    /// reconstruction (exact there, with the SO(3) right Jacobian), into `node_jacobians`:
+    /// each interval's, shared half by half between its two nodes.
+    fn fill_node_jacobians(
+        &mut self,
+        nodes: &[NodeState],
+        line: &Centerline,
+        ds: f64,
+        end: Vector3<f64>,
+        hold_frame: bool,
+    ) {
+        for (i, jac) in self.interval_jacobians.iter_mut().enumerate() {
+            let rotation = -(nodes[i].k + nodes[i + 1].k) * (0.5 * ds);
+            let back = line.frames[i].transpose();
+            let turn = back * right_jacobian_so3(&rotation) * ds;
+            let half_turn = back * right_jacobian_so3(&(rotation * 0.5)) * (0.5 * ds);
+            let (start, next) = (line.positions[i], line.positions[i + 1]);
+            jac.fixed_view_mut::<3, 3>(0, 0)
+                .copy_from(&(-skew(&(end - next)) * turn - skew(&(next - start)) * half_turn));
+            if hold_frame {
+                jac.fixed_view_mut::<3, 3>(3, 0).copy_from(&turn);
+            } else {
+                jac.fixed_view_mut::<3, 3>(3, 0).fill(0.0);
+            }
+        }
+        for (j, jac) in self.node_jacobians.iter_mut().enumerate() {
+            let left = j.checked_sub(1).map(|i| self.interval_jacobians[i]);
+            let right = self.interval_jacobians.get(j).copied();
+            *jac =
+                (left.unwrap_or_else(SMatrix::zeros) + right.unwrap_or_else(SMatrix::zeros)) * 0.5;
         }
     }
 
@@ -121,31 +160,50 @@ impl ClosureProjection {
             (None, true) => closure_error(line, position, frame, length_m),
         };
         let mut error = measure(line);
-        for _ in 0..MAX_ITERATIONS {
-            if error < tol {
-                return Ok(error);
-            }
-            let end = line.positions[last];
+        // The sensitivity of `fill_node_jacobians` is the exact one of the second-order
+        // reconstruction; for the fourth-order one it is an approximation.
+        let iterations = if line.is_fourth_order() {
+            MAX_ITERATIONS_FOURTH_ORDER
+        } else {
+            MAX_ITERATIONS
+        };
+        let mismatch = |line: &Centerline| {
             let mut e = Vector6::zeros();
             e.fixed_rows_mut::<3>(0)
-                .copy_from(&(across * (position - end)));
+                .copy_from(&(across * (position - line.positions[last])));
             if hold_frame {
                 e.fixed_rows_mut::<3>(3)
                     .copy_from(&log_so3(&(frame.transpose() * line.frames[last])));
             }
-            for (i, jac) in self.interval_jacobians.iter_mut().enumerate() {
-                let rotation = -(nodes[i].k + nodes[i + 1].k) * (0.5 * ds);
-                let back = line.frames[i].transpose();
-                let turn = back * right_jacobian_so3(&rotation) * ds;
-                let half_turn = back * right_jacobian_so3(&(rotation * 0.5)) * (0.5 * ds);
-                let (start, next) = (line.positions[i], line.positions[i + 1]);
-                jac.fixed_view_mut::<3, 3>(0, 0)
-                    .copy_from(&(-skew(&(end - next)) * turn - skew(&(next - start)) * half_turn));
-                if hold_frame {
-                    jac.fixed_view_mut::<3, 3>(3, 0).copy_from(&turn);
-                } else {
-                    jac.fixed_view_mut::<3, 3>(3, 0).fill(0.0);
+            e
+        };
+        let mut scratch: Option<Centerline> = None;
+        for iteration in 0..iterations {
+            if error < tol {
+                return Ok(error);
+            }
+            let end = line.positions[last];
+            let e = mismatch(line);
+            if iteration >= MAX_ITERATIONS {
+                // Still not closed with the approximate sensitivity (a coarse, strongly
+                // twisted fourth-order rod): the sensitivity of the reconstruction itself, by
+                // central differences of each nodal curvature (O(N²), so only here).
+                let probe = scratch.get_or_insert_with(|| line.clone());
+                let step = FD_CURVATURE_STEP / ds;
+                for (j, jac) in self.node_jacobians.iter_mut().enumerate() {
+                    for c in 0..3 {
+                        let mut column = Vector6::zeros();
+                        for sign in [1.0, -1.0] {
+                            nodes[j].k[c] += sign * step;
+                            probe.reconstruct(nodes.iter().map(|n| n.k), ds, &base.0, &base.1);
+                            nodes[j].k[c] -= sign * step;
+                            column -= mismatch(probe) * (sign / (2.0 * step));
+                        }
+                        jac.set_column(c, &column);
+                    }
                 }
+            } else {
+                self.fill_node_jacobians(nodes, line, ds, end, hold_frame);
             }
             let mut normal = Matrix6::zeros();
             if let Some(a) = free_axis {
@@ -161,10 +219,6 @@ impl ClosureProjection {
                     .copy_from(&Matrix3::identity());
             }
             for (j, jac) in self.node_jacobians.iter_mut().enumerate() {
-                let left = j.checked_sub(1).map(|i| self.interval_jacobians[i]);
-                let right = self.interval_jacobians.get(j).copied();
-                *jac = (left.unwrap_or_else(SMatrix::zeros) + right.unwrap_or_else(SMatrix::zeros))
-                    * 0.5;
                 if (j == 0 && keep_ends[0]) || (j == last && keep_ends[1]) {
                     *jac = SMatrix::zeros();
                 }
@@ -211,6 +265,24 @@ mod tests {
         (Vector3<f64>, Matrix3<f64>),
         Result<f64, f64>,
     ) {
+        project_moved_end_at(n, kappa, offset, turn, tol, false)
+    }
+
+    /// [`project_moved_end`] with the fourth-order reconstruction where `fourth`.
+    #[allow(clippy::type_complexity)]
+    fn project_moved_end_at(
+        n: usize,
+        kappa: impl Fn(f64) -> Vector3<f64>,
+        offset: Vector3<f64>,
+        turn: Vector3<f64>,
+        tol: f64,
+        fourth: bool,
+    ) -> (
+        Vec<NodeState>,
+        Vec<NodeState>,
+        (Vector3<f64>, Matrix3<f64>),
+        Result<f64, f64>,
+    ) {
         let ds = 1.0 / n as f64;
         let before: Vec<NodeState> = (0..=n)
             .map(|i| NodeState {
@@ -219,7 +291,7 @@ mod tests {
             })
             .collect();
         let mut nodes = before.clone();
-        let mut line = Centerline::with_nodes(n + 1);
+        let mut line = Centerline::with_nodes(n + 1).with_fourth_order(fourth);
         let (frame0, position0) = (Matrix3::identity(), Vector3::zeros());
         line.reconstruct(nodes.iter().map(|n| n.k), ds, &frame0, &position0);
         let target = (line.positions[n] + offset, exp_so3(&turn) * line.frames[n]);
@@ -242,6 +314,24 @@ mod tests {
         );
         let left = result.expect("converges");
         assert!(left < 1e-14, "{left}");
+    }
+
+    /// The same coarse, strongly twisted rod with the fourth-order reconstruction, whose
+    /// sensitivity the second-order formulas only approximate: the differences taken after
+    /// them close it (on the hybrid start of the same rod, N = 10 with R = −3, forty
+    /// iterations of the approximate sensitivity alone left 3.7e-7).
+    #[test]
+    fn projection_closes_a_coarse_strongly_twisted_rod_at_fourth_order() {
+        let (_, _, _, result) = project_moved_end_at(
+            10,
+            |s| Vector3::new(0.4, s, -6.0 * PI),
+            Vector3::new(1e-3, 2e-3, -1e-3),
+            Vector3::new(-2e-3, 1e-3, 2e-3),
+            1e-13,
+            true,
+        );
+        let left = result.expect("converges");
+        assert!(left < 1e-13, "{left}");
     }
 
     /// A bent, twisted rod whose far end is moved off its reconstruction: the projection
