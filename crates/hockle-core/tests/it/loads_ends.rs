@@ -108,8 +108,10 @@ fn cantilever_under_a_small_weight_deflects_by_ql4_over_8a() {
     }
 }
 
-#[test]
-fn cantilever_under_a_large_weight_matches_the_heavy_elastica() {
+/// The large-load case of the Table-1 cantilever: qL³/A = 3, so the tip drops by ~0.3 L
+/// and rises by ~0.06 L. Returns g (m/s²), the rod's length (m) and the shooting solution's
+/// tip (m) with `steps` RK4 steps.
+fn heavy_case(steps: usize) -> (f64, f64, (f64, f64)) {
     let base = Scene::free_vibration(0.0, 10, 0.1, 0.5);
     let rod = &base.rod;
     let (a, m, l) = (
@@ -117,10 +119,14 @@ fn cantilever_under_a_large_weight_matches_the_heavy_elastica() {
         rod.mass_per_length.at(0.5),
         rod.length_m,
     );
-    // qL³/A = 3: the tip drops by ~0.3 L and rises by ~0.06 L.
     let g = 3.0 * a / (m * l.powi(3));
-    let (x_ref, z_ref) = heavy_elastica_tip(m * g, a, l, 4000);
-    let (x_ref2, z_ref2) = heavy_elastica_tip(m * g, a, l, 2000);
+    (g, l, heavy_elastica_tip(m * g, a, l, steps))
+}
+
+#[test]
+fn cantilever_under_a_large_weight_matches_the_heavy_elastica() {
+    let (g, l, (x_ref, z_ref)) = heavy_case(4000);
+    let (_, _, (x_ref2, z_ref2)) = heavy_case(2000);
     assert!((x_ref - x_ref2).abs() < 1e-12 && (z_ref - z_ref2).abs() < 1e-12);
     let mut errors = Vec::new();
     for n in [50, 100, 200] {
@@ -565,15 +571,7 @@ fn the_cable_preset_sags_bows_and_hockles_without_passing_through_itself() {
 /// 2.22e-9, 1.57e-10, 1.04e-11 L at N = 40, 80, 160, 320 (orders 3.62, 3.83, 3.92).
 #[test]
 fn cantilever_under_a_large_weight_matches_the_heavy_elastica_at_fourth_order() {
-    let base = Scene::free_vibration(0.0, 10, 0.1, 0.5);
-    let rod = &base.rod;
-    let (a, m, l) = (
-        rod.reference_bending_stiffness(),
-        rod.mass_per_length.at(0.5),
-        rod.length_m,
-    );
-    let g = 3.0 * a / (m * l.powi(3));
-    let (x_ref, z_ref) = heavy_elastica_tip(m * g, a, l, 4000);
+    let (g, l, (x_ref, z_ref)) = heavy_case(4000);
     let errors: Vec<f64> = [40, 80, 160]
         .iter()
         .map(|&n| {
