@@ -367,15 +367,24 @@ impl StepProblem<'_> {
         Values::from_column_slice(&x[NODE_DOF * j..NODE_DOF * (j + 1)])
     }
 
-    /// The unknowns of the midpoint of interval `e` at the global unknowns `x` (SI): the
-    /// second line of the rule.
-    pub(crate) fn midpoint_unknowns(&self, e: usize, x: &[f64]) -> Values {
+    /// The unknowns of every interval's midpoint at the global unknowns `x` (SI), by the
+    /// second line of the rule, into `out` (one per interval); each node's rows are
+    /// computed once.
+    pub(crate) fn midpoint_unknowns(&self, x: &[f64], out: &mut [[f64; NODE_DOF]]) {
         let rates = self.alpha.rate_coefficients(self.h);
-        let (mut a, mut b) = (PointRows::new(), PointRows::new());
-        self.node_rows(e, x, &rates, false, &mut a);
-        self.node_rows(e + 1, x, &rates, false, &mut b);
-        let zm = (a.z + b.z) * 0.5 + (a.g - b.g) * (self.ds / 8.0);
-        self.unknowns_from_z(&self.mid_point(e), &zm)
+        let mut slots = [PointRows::new(), PointRows::new()];
+        self.node_rows(0, x, &rates, false, &mut slots[0]);
+        for (e, m) in out.iter_mut().enumerate() {
+            let (first, second) = slots.split_at_mut(1);
+            let (a, b) = if e % 2 == 0 {
+                (&first[0], &mut second[0])
+            } else {
+                (&second[0], &mut first[0])
+            };
+            self.node_rows(e + 1, x, &rates, false, b);
+            let zm = (a.z + b.z) * 0.5 + (a.g - b.g) * (self.ds / 8.0);
+            m.copy_from_slice(self.unknowns_from_z(&self.mid_point(e), &zm).as_slice());
+        }
     }
 
     /// Residual (12 rows, unscaled) of interval `e` and, if asked, its two 12 × 12 blocks

@@ -1032,10 +1032,8 @@ impl RodSolver {
             }
             if self.constitutive_mid.is_some() {
                 let mut mid_new = std::mem::take(&mut self.mid_new);
-                let problem = self.problem(h, clamp);
-                for (e, m) in mid_new.iter_mut().enumerate() {
-                    m.copy_from_slice(problem.midpoint_unknowns(e, &work.x).as_slice());
-                }
+                self.problem(h, clamp)
+                    .midpoint_unknowns(&work.x, &mut mid_new);
                 self.mid_new = mid_new;
             }
             self.commit(h, &work.x);
