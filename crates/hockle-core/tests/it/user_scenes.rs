@@ -10,7 +10,8 @@
 //! slider matrix and reports it.
 //!
 //! `HOCKLE_USER_SCENES=fixed` runs the same grid with fixed steps and reports instead of
-//! asserting (for the comparison above).
+//! asserting (for the comparison above). `HOCKLE_USER_SPACE_ORDER=4` runs every scene of
+//! these tests with the fourth-order rows (docs/numerics.md §3.1).
 
 use hockle_core::scenario::Scene;
 use hockle_core::simulation::Simulation;
@@ -43,6 +44,9 @@ fn run(r: f64, rate: f64, k_c: f64, mode: DtMode) -> Result<(u64, u64, f64), Str
     scene.loading.d_end = 1.5;
     scene.loading.return_sweep = true;
     scene.numerics.dt_mode = mode;
+    if std::env::var("HOCKLE_USER_SPACE_ORDER").is_ok_and(|v| v == "4") {
+        scene.numerics.space_order = hockle_core::solver::SpaceOrder::Fourth;
+    }
     let mut sim = Simulation::new(&scene).map_err(|e| e.to_string())?;
     let mut d_max: f64 = 0.0;
     let mut worst_closure: f64 = 0.0;
