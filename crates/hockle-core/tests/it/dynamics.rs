@@ -39,15 +39,33 @@ fn mode_vibration_at(
     Simulation::released_in_first_mode(&scene, amplitude_m).expect("scene")
 }
 
-/// Total energy in the box scheme's own quadrature (what the scheme conserves).
+/// Total energy in the box scheme's own quadrature (what the scheme conserves), or at
+/// fourth order in Simpson's rule with the midpoints (the quadrature of its rows).
 fn total_energy(sim: &Simulation) -> f64 {
     let s = sim.solver();
-    observe::box_energy(s.state(), s.constitutive(), s.ds())
+    match s.midpoint_constitutive() {
+        Some(mid_law) => observe::simpson_energy(
+            s.state(),
+            s.midpoint_values(),
+            s.constitutive(),
+            mid_law,
+            s.ds(),
+        ),
+        None => observe::box_energy(s.state(), s.constitutive(), s.ds()),
+    }
 }
 
 /// Largest relative deviation of the total energy from its initial value over `t_end`.
 fn energy_drift(dt: f64, rho_inf: f64, t_end: f64) -> (f64, f64) {
-    let mut sim = free_vibration(0.02, 40, dt, rho_inf);
+    energy_drift_at(dt, rho_inf, t_end, SpaceOrder::Second)
+}
+
+/// [`energy_drift`] with the rows of space order `order`.
+fn energy_drift_at(dt: f64, rho_inf: f64, t_end: f64, order: SpaceOrder) -> (f64, f64) {
+    let mut scene = Scene::free_vibration(0.02, 40, dt, rho_inf);
+    scene.numerics.space_order = order;
+    let mut sim = Simulation::new(&scene).expect("scene");
+    sim.release().expect("release");
     let e0 = total_energy(&sim);
     let steps = (t_end / dt).round() as usize;
     let mut worst: f64 = 0.0;
@@ -71,6 +89,23 @@ fn energy_is_conserved_to_second_order_without_dissipation() {
     );
     assert!(drift_coarse < 1e-3, "drift {drift_coarse}");
     let order = r2.log2();
+    assert!(
+        (1.8..2.6).contains(&order),
+        "O(Δt²) drift expected, order {order}"
+    );
+}
+
+/// The same at fourth order in space, in Simpson's energy with the midpoints: the drift
+/// is the time integrator's, O(Δt²) as with the box scheme.
+#[test]
+fn energy_is_conserved_to_second_order_without_dissipation_at_fourth_order() {
+    let drifts: Vec<f64> = [0.02, 0.01, 0.005]
+        .iter()
+        .map(|&dt| energy_drift_at(dt, 1.0, 2.0, SpaceOrder::Fourth).0)
+        .collect();
+    let order = (drifts[1] / drifts[2]).log2();
+    println!("energy drift ρ∞=1, order 4: {drifts:?}, order {order:.2}");
+    assert!(drifts[0] < 1e-3, "drift {drifts:?}");
     assert!(
         (1.8..2.6).contains(&order),
         "O(Δt²) drift expected, order {order}"
