@@ -1353,8 +1353,8 @@ impl RodSolver {
     /// Applies a position-level correction `correct` to the node values of the current
     /// level (the closure projection of [`super::closure`]); the rates and the force
     /// history are kept, so the next step starts from the corrected state.
-    /// With fourth-order rows, each midpoint's curvature moves by the mean of its two
-    /// nodes' corrections.
+    /// With fourth-order rows, each midpoint's curvature moves by the cubic through four
+    /// neighbouring nodes' corrections ([`midpoint_stencil`]).
     pub fn correct_state<R>(&mut self, correct: impl FnOnce(&mut [NodeState]) -> R) -> R {
         if self.level.mid.is_empty() {
             return correct(&mut self.level.state.nodes);
@@ -1366,11 +1366,12 @@ impl RodSolver {
         }
         let result = correct(&mut self.level.state.nodes);
         let nodes = &self.level.state.nodes;
+        let intervals = self.level.mid.len();
         for (e, m) in self.level.mid.iter_mut().enumerate() {
-            for c in 0..3 {
-                let before = self.y0[e][6 + c] + self.y0[e + 1][6 + c];
-                let after = nodes[e].k[c] + nodes[e + 1].k[c];
-                m[6 + c] += 0.5 * (after - before);
+            for (j, w) in midpoint_stencil(intervals, e) {
+                for c in 0..3 {
+                    m[6 + c] += w * (nodes[j].k[c] - self.y0[j][6 + c]);
+                }
             }
         }
         result

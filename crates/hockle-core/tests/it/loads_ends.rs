@@ -411,14 +411,20 @@ fn adaptive_steps_close_what_each_end_condition_holds() {
     // (A rod pinned at both ends has a zero mode in statics, the turn of the whole rod
     // about its chord, which leaves the adaptive start's relaxation stalling at round-off;
     // the pinned moving end is tested against a fixed clamp here, the pinned–pinned rod in
-    // statics above.)
-    for (fixed, moving) in [
+    // statics above.) Both space orders: at order 4 the midpoints follow each projection
+    // (docs/numerics.md §3.1).
+    let cases = [
         (EndCondition::Clamp, EndCondition::Free),
         (EndCondition::Clamp, EndCondition::Pinned),
         (EndCondition::Pinned, EndCondition::Sliding),
         (EndCondition::Sliding, EndCondition::Clamp),
-    ] {
+    ];
+    for (order, (fixed, moving)) in [SpaceOrder::Second, SpaceOrder::Fourth]
+        .into_iter()
+        .flat_map(|o| cases.map(|c| (o, c)))
+    {
         let mut scene = Scene::free_vibration(0.05, 40, 0.05, 0.5);
+        scene.numerics.space_order = order;
         scene.ends = Ends { fixed, moving };
         scene.gravity = Vector3::new(0.05, 0.02, 0.0);
         scene.numerics.dt_mode = DtMode::Adaptive;
@@ -442,10 +448,10 @@ fn adaptive_steps_close_what_each_end_condition_holds() {
             }
         }
         println!(
-            "{fixed:?}–{moving:?}: d = {:.5}, worst closure {worst:.2e}",
+            "{order:?}, {fixed:?}–{moving:?}: d = {:.5}, worst closure {worst:.2e}",
             sim.end_shortening()
         );
-        assert!(worst < 1e-11, "{moving:?}: closure {worst}");
+        assert!(worst < 1e-11, "{order:?}, {moving:?}: closure {worst}");
     }
 }
 
