@@ -4,7 +4,6 @@
 
 use super::record::{Record, StudyError};
 use crate::analytic;
-use crate::observe;
 use crate::rod::DisturbanceKind;
 use crate::scenario::Scene;
 use crate::simulation::{SimError, Simulation};
@@ -237,20 +236,9 @@ fn mode_vibration(scene: &Scene) -> Result<Simulation, SimError> {
     Simulation::released_in_first_mode(scene, MODE_AMPLITUDE_M)
 }
 
-/// Total energy in the box scheme's own quadrature (J), [`observe::box_energy`], or at
-/// fourth order in Simpson's rule with the midpoints, [`observe::simpson_energy`].
+/// Total energy in the quadrature of the rows (J), [`crate::solver::RodSolver::scheme_energy`].
 pub fn box_energy(sim: &Simulation) -> f64 {
-    let s = sim.solver();
-    match s.midpoint_constitutive() {
-        Some(mid_law) => observe::simpson_energy(
-            s.state(),
-            s.midpoint_values(),
-            s.constitutive(),
-            mid_law,
-            s.ds(),
-        ),
-        None => observe::box_energy(s.state(), s.constitutive(), s.ds()),
-    }
+    sim.solver().scheme_energy()
 }
 
 /// Midspan position (m) of the mode vibration at t = 0.4 s, the steps and the wall time.

@@ -83,6 +83,23 @@ pub fn rotation_angle(r: &Matrix3<f64>) -> f64 {
     (0.5 * sin2).atan2((r.trace() - 1.0) * 0.5)
 }
 
+/// The cubic through four neighbouring nodes of a grid of `intervals` intervals, at
+/// `s_i + t Δs` (t ∈ [0, 1]) in interval `i`: the first of the four nodes (the stencil is
+/// one-sided at the ends) and their Lagrange weights. Needs at least three intervals.
+pub fn cubic_stencil(intervals: usize, i: usize, t: f64) -> (usize, [f64; 4]) {
+    let base = i.saturating_sub(1).min(intervals - 3);
+    let u = (i - base) as f64 + t;
+    (
+        base,
+        [
+            -(u - 1.0) * (u - 2.0) * (u - 3.0) / 6.0,
+            u * (u - 2.0) * (u - 3.0) / 2.0,
+            -u * (u - 1.0) * (u - 3.0) / 2.0,
+            u * (u - 1.0) * (u - 2.0) / 6.0,
+        ],
+    )
+}
+
 /// Frames and positions of the rod at its nodes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Centerline {
@@ -176,13 +193,8 @@ impl Centerline {
         if intervals < 3 {
             return k[i] * (1.0 - t) + k[i + 1] * t;
         }
-        let base = i.saturating_sub(1).min(intervals - 3);
-        let u = (i - base) as f64 + t;
-        let l0 = -(u - 1.0) * (u - 2.0) * (u - 3.0) / 6.0;
-        let l1 = u * (u - 2.0) * (u - 3.0) / 2.0;
-        let l2 = -u * (u - 1.0) * (u - 3.0) / 2.0;
-        let l3 = u * (u - 1.0) * (u - 2.0) / 6.0;
-        k[base] * l0 + k[base + 1] * l1 + k[base + 2] * l2 + k[base + 3] * l3
+        let (base, l) = cubic_stencil(intervals, i, t);
+        k[base] * l[0] + k[base + 1] * l[1] + k[base + 2] * l[2] + k[base + 3] * l[3]
     }
 
     /// The fourth-order Magnus rotation vector of ∂L/∂s = −κ̃L over `[s_i + t0 Δs,

@@ -73,7 +73,7 @@ impl Observables {
     }
 }
 
-use crate::geometry::Centerline;
+use crate::geometry::{Centerline, cubic_stencil};
 use crate::rod::{Constitutive, RodState};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -255,22 +255,11 @@ pub fn loop_angle_fourth_order(c: &Centerline) -> f64 {
     let Some(e) = interval else {
         return loop_angle(c);
     };
-    let base = e.saturating_sub(1).min(nodes - 4);
-    let weights = |t: f64| {
-        let u = (e - base) as f64 + t;
-        [
-            -(u - 1.0) * (u - 2.0) * (u - 3.0) / 6.0,
-            u * (u - 2.0) * (u - 3.0) / 2.0,
-            -u * (u - 1.0) * (u - 3.0) / 2.0,
-            u * (u - 1.0) * (u - 2.0) / 6.0,
-        ]
-    };
+    let (base, _) = cubic_stencil(nodes - 1, e, 0.0);
+    let h_nodes = [h(base), h(base + 1), h(base + 2), h(base + 3)];
     let h_at = |t: f64| -> f64 {
-        weights(t)
-            .iter()
-            .enumerate()
-            .map(|(k, w)| w * h(base + k))
-            .sum()
+        let (_, w) = cubic_stencil(nodes - 1, e, t);
+        w.iter().zip(&h_nodes).map(|(w, h)| w * h).sum()
     };
     // Bisection on [0, 1], where h changes sign (h(e) ≥ 0 ≥ h(e + 1)).
     let (mut lo, mut hi) = (0.0, 1.0);
@@ -283,7 +272,8 @@ pub fn loop_angle_fourth_order(c: &Centerline) -> f64 {
         }
     }
     let t = 0.5 * (lo + hi);
-    let tangent: Vector3<f64> = weights(t)
+    let (_, w) = cubic_stencil(nodes - 1, e, t);
+    let tangent: Vector3<f64> = w
         .iter()
         .enumerate()
         .map(|(k, w)| c.tangent(base + k) * *w)

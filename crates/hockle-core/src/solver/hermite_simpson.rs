@@ -334,19 +334,8 @@ impl StepProblem<'_> {
         );
     }
 
-    /// The midpoint of interval `e`; its flow and weight in body components are the cubic
-    /// through four neighbouring nodes' ([`midpoint_stencil`]; both are smooth in s).
+    /// The midpoint of interval `e`.
     fn mid_point(&self, e: usize) -> Point<'_> {
-        let stencil = midpoint_stencil(self.nodes() - 1, e);
-        let at_mid = |values: &[Vector3<f64>]| -> Vector3<f64> {
-            stencil.iter().map(|&(j, w)| values[j] * w).sum()
-        };
-        let flow = if self.flow_body_nodes.is_empty() {
-            Vector3::zeros()
-        } else {
-            at_mid(self.flow_body_nodes)
-        };
-        let weight = (!self.loads.weight_body.is_empty()).then(|| at_mid(&self.loads.weight_body));
         let mid = self
             .midpoints
             .as_ref()
@@ -356,8 +345,8 @@ impl StepProblem<'_> {
             i: e,
             y0: &mid.y0[e],
             ydot0: &mid.ydot0[e],
-            flow,
-            weight,
+            flow: mid.flow.get(e).copied().unwrap_or_default(),
+            weight: mid.weight.get(e).copied(),
         }
     }
 
@@ -450,6 +439,12 @@ pub struct Midpoints<'a> {
     pub y0: &'a [[f64; 9]],
     /// Old rates per midpoint (SI per s).
     pub ydot0: &'a [[f64; 9]],
+    /// Far-field flow in body components per midpoint, from the nodes' by the cubic
+    /// through four of them ([`midpoint_stencil`]; both are smooth in s) (m/s).
+    pub flow: &'a [Vector3<f64>],
+    /// Net weight per length in the old level's body frame per midpoint, interpolated the
+    /// same way (N/m); empty without gravity.
+    pub weight: &'a [Vector3<f64>],
 }
 
 /// The nodes and weights of the cubic through four neighbouring nodes evaluated at the

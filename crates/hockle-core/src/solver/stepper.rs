@@ -137,6 +137,11 @@ pub struct RodSolver {
     flow_body: Vec<Vector3<f64>>,
     /// The far-field flow in body components at each node (m/s), for the fourth-order rows.
     flow_body_nodes: Vec<Vector3<f64>>,
+    /// The flow and the net weight in body components at the interval midpoints (m/s,
+    /// N/m), interpolated from the nodes' once per step (fourth-order rows; the weight
+    /// empty without gravity).
+    flow_body_mid: Vec<Vector3<f64>>,
+    weight_body_mid: Vec<Vector3<f64>>,
     /// Self-contact of the steps (docs/numerics.md §13); `None`: off.
     contact: Option<RefCell<ContactStep>>,
     /// Floor contact of the steps (docs/numerics.md §13.2); `None`: no floor.
@@ -674,6 +679,8 @@ impl RodSolver {
             y0: vec![[0.0; 9]; nodes],
             flow_body: vec![Vector3::zeros(); nodes - 1],
             flow_body_nodes: vec![Vector3::zeros(); nodes],
+            flow_body_mid: vec![Vector3::zeros(); if fourth { rod.intervals } else { 0 }],
+            weight_body_mid: Vec::new(),
             contact: None,
             floor: None,
             thermal_strength: None,
@@ -725,6 +732,7 @@ impl RodSolver {
         if *g == Vector3::zeros() {
             self.weight.clear();
             self.loads.weight_body.clear();
+            self.weight_body_mid.clear();
             return;
         }
         let displaced = self
@@ -738,6 +746,29 @@ impl RodSolver {
             .map(|m| g * (m - displaced))
             .collect();
         self.loads.weight_body = self.weight.clone();
+        if self.constitutive_mid.is_some() {
+            self.weight_body_mid = vec![Vector3::zeros(); self.weight.len() - 1];
+        }
+        self.interpolate_to_midpoints();
+    }
+
+    /// Fourth-order rows: the flow and the weight in body components at the interval
+    /// midpoints, by the cubic through four neighbouring nodes ([`midpoint_stencil`]; both
+    /// are smooth in s), so that the step's residuals need not interpolate them each time.
+    fn interpolate_to_midpoints(&mut self) {
+        let intervals = self.flow_body_mid.len();
+        let at_mid = |values: &[Vector3<f64>], e: usize| -> Vector3<f64> {
+            midpoint_stencil(intervals, e)
+                .iter()
+                .map(|&(j, w)| values[j] * w)
+                .sum()
+        };
+        for e in 0..intervals {
+            self.flow_body_mid[e] = at_mid(&self.flow_body_nodes, e);
+        }
+        for e in 0..self.weight_body_mid.len() {
+            self.weight_body_mid[e] = at_mid(&self.loads.weight_body, e);
+        }
     }
 
     /// Gives the frames of the current level (from the reconstruction) to the loads that
@@ -752,6 +783,7 @@ impl RodSolver {
         {
             *b = frame * w;
         }
+        self.interpolate_to_midpoints();
     }
 
     /// Sets the end conditions of both ends (the fixed clamp at s = 0 and the moving end).
@@ -792,12 +824,14 @@ impl RodSolver {
             }
             prev = body;
         }
+        self.interpolate_to_midpoints();
     }
 
     /// Sets a zero far-field flow for the next step.
     pub fn clear_flow(&mut self) {
         self.flow_body.fill(Vector3::zeros());
         self.flow_body_nodes.fill(Vector3::zeros());
+        self.flow_body_mid.fill(Vector3::zeros());
     }
 
     /// Turns self-contact on with `model`, or off with `None`.
@@ -947,6 +981,8 @@ impl RodSolver {
                 constitutive: c,
                 y0: &self.level.mid,
                 ydot0: &self.level.mid_rates,
+                flow: &self.flow_body_mid,
+                weight: &self.weight_body_mid,
             }),
         }
     }
@@ -1387,15 +1423,20 @@ impl RodSolver {
         }
     }
 
-    /// Values of (v, ω, κ) at the interval midpoints of the current level (SI; empty unless
-    /// the rows are fourth order).
-    pub fn midpoint_values(&self) -> &[[f64; 9]] {
-        &self.level.mid
-    }
-
-    /// The material samples at the interval midpoints (fourth-order rows only).
-    pub fn midpoint_constitutive(&self) -> Option<&Constitutive> {
-        self.constitutive_mid.as_ref()
+    /// Total energy of the current level in the quadrature of the rows (J): the box
+    /// scheme's ([`crate::observe::box_energy`], which it conserves at ρ∞ = 1 without drag),
+    /// or at fourth order Simpson's rule with the midpoints ([`crate::observe::simpson_energy`]).
+    pub fn scheme_energy(&self) -> f64 {
+        match &self.constitutive_mid {
+            Some(mid_law) => crate::observe::simpson_energy(
+                &self.level.state,
+                &self.level.mid,
+                &self.constitutive,
+                mid_law,
+                self.ds,
+            ),
+            None => crate::observe::box_energy(&self.level.state, &self.constitutive, self.ds),
+        }
     }
 
     /// Work counters of the Newton iteration so far.

@@ -39,20 +39,9 @@ fn mode_vibration_at(
     Simulation::released_in_first_mode(&scene, amplitude_m).expect("scene")
 }
 
-/// Total energy in the box scheme's own quadrature (what the scheme conserves), or at
-/// fourth order in Simpson's rule with the midpoints (the quadrature of its rows).
+/// Total energy in the quadrature of the rows (what the box scheme conserves).
 fn total_energy(sim: &Simulation) -> f64 {
-    let s = sim.solver();
-    match s.midpoint_constitutive() {
-        Some(mid_law) => observe::simpson_energy(
-            s.state(),
-            s.midpoint_values(),
-            s.constitutive(),
-            mid_law,
-            s.ds(),
-        ),
-        None => observe::box_energy(s.state(), s.constitutive(), s.ds()),
-    }
+    sim.solver().scheme_energy()
 }
 
 /// Largest relative deviation of the total energy from its initial value over `t_end`.
