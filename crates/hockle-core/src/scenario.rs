@@ -275,6 +275,7 @@ impl Default for Scene {
 }
 
 mod file;
+pub mod travel;
 
 use std::path::Path;
 

@@ -14,6 +14,7 @@ use crate::geometry::{Centerline, exp_so3, log_so3};
 use crate::observe::{self, Normalization, Observables, Quadrature};
 use crate::rod::{DisturbanceKind, NodeState, RodState};
 use crate::scenario::Scene;
+use crate::scenario::travel::TravelLimits;
 use crate::snapshot::{Pose, RodSnapshot, SweepDirection};
 use crate::solver::closure::{ClosureProjection, closure_error};
 use crate::solver::step_control::{StepController, Verdict};
@@ -541,20 +542,38 @@ impl Simulation {
         if gap == 0.0 && self.clamp_speed == 0.0 {
             return (self.d, 0.0);
         }
-        let braking = (2.0 * accel * gap.abs()).sqrt();
-        // The first CLAMP_RAMP_S of travel: a smooth start (hybrid and adaptive steps), the
-        // speed rate·(3x² − 2x³) of x = elapsed/CLAMP_RAMP_S, whose acceleration starts at
-        // zero and peaks at 1.5 rate/CLAMP_RAMP_S (docs/numerics.md §11.1); fixed steps keep
-        // the paper-reproduction protocol's constant acceleration.
-        let moving_for = self.solver.time() + h - self.scene.loading.hold_s;
-        let smooth = self.scene.numerics.dt_mode != DtMode::Fixed && moving_for < CLAMP_RAMP_S;
-        let (cap, max_change) = if smooth {
-            let x = (moving_for / CLAMP_RAMP_S).clamp(0.0, 1.0);
-            (rate * x * x * (3.0 - 2.0 * x), 1.5 * accel * h)
+        let (desired, max_change) = if self.scene.numerics.dt_mode == DtMode::Fixed {
+            // The paper-reproduction protocol: constant acceleration from rest, and braking
+            // at the constant deceleration √(2·accel·gap) judged at the step's start (which
+            // lags by a step and can arrive with speed left).
+            let braking = (2.0 * accel * gap.abs()).sqrt();
+            (gap.signum() * rate.min(braking), accel * h)
         } else {
-            (rate, accel * h)
+            // The first CLAMP_RAMP_S of travel: a smooth start, the speed rate·(3x² − 2x³)
+            // of x = elapsed/CLAMP_RAMP_S, whose acceleration starts at zero and peaks at
+            // 1.5 rate/CLAMP_RAMP_S (docs/numerics.md §11.1). Braking: the speed at the
+            // step's end from which the clamp still stops in what the step leaves of the gap,
+            // its deceleration falling to zero at the target (scenario::travel, §9).
+            let moving_for = self.solver.time() + h - self.scene.loading.hold_s;
+            let (cap, speed_up) = if moving_for < CLAMP_RAMP_S {
+                let x = (moving_for / CLAMP_RAMP_S).clamp(0.0, 1.0);
+                (rate * x * x * (3.0 - 2.0 * x), 1.5 * accel * h)
+            } else {
+                (rate, accel * h)
+            };
+            let limits = TravelLimits::for_rate(rate, CLAMP_RAMP_S);
+            let toward = gap.signum() * self.clamp_speed;
+            let braking = limits.braking_speed(gap.abs(), toward, h);
+            let desired = gap.signum() * rate.min(braking).min(cap);
+            let slowing =
+                desired.abs() < self.clamp_speed.abs() || desired * self.clamp_speed < 0.0;
+            let max_change = if slowing {
+                limits.peak_deceleration() * h
+            } else {
+                speed_up
+            };
+            (desired, max_change)
         };
-        let desired = gap.signum() * rate.min(braking).min(cap);
         let speed1 = move_toward(self.clamp_speed, desired, max_change);
         let travel = 0.5 * (self.clamp_speed + speed1) * h;
         if travel.abs() >= gap.abs() || (gap.abs() < 1e-12 * l && speed1.abs() < accel * h) {

@@ -1107,8 +1107,9 @@ impl RodSolver {
     /// it is committed (docs/numerics.md §11). The raw estimate is the difference between
     /// the converged (v, ω, κ) and their quadratic extrapolation from the history: exactly
     /// γh²(a¹ − a⁰), a¹ and a⁰ the mean rate changes of this and the last step, scaled by
-    /// 2h/(h + h₋₁) to ≈ γh³ y‴. Without history (the first step) the extrapolation is
-    /// linear and the estimate O(h²): the controller starts cautiously. The raw estimate is
+    /// max(1, 2h/(h + h₋₁)) to ≈ γh³ y‴ (an upper estimate where h < h₋₁). Without
+    /// history (the first step) the extrapolation is linear and the estimate O(h²): the
+    /// controller starts cautiously. The raw estimate is
     /// then filtered by the Newton matrix J = (α_m/γh) M + K: ẽ = J⁻¹ (α_m/γh) M e, which
     /// leaves resolved components as they are, damps those the step does not resolve
     /// (stiff, |hλ| ≫ 1, and damped by ρ∞ < 1) and makes the estimate satisfy the
@@ -1118,8 +1119,11 @@ impl RodSolver {
         let ga = self.alpha;
         let h = problem.h;
         let lv = &self.level;
+        // Not below 1: a step cut far below the last accepted one would otherwise see its
+        // estimate fall as h³/h₋₁ whatever its error, which is right only where the last
+        // step's rate change belongs to a smooth solution (docs/numerics.md §11).
         let midpoint_scale = match lv.h_last {
-            Some(h_last) => 2.0 * h / (h + h_last),
+            Some(h_last) => (2.0 * h / (h + h_last)).max(1.0),
             None => 1.0,
         };
         for j in 0..lv.state.nodes.len() {

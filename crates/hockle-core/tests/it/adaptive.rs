@@ -370,3 +370,48 @@ fn hybrid_runs_start_the_clamp_at_half_a_metre_per_second() {
     }
     assert!((sim.end_shortening() - 1.0).abs() < 1e-12);
 }
+
+/// Hybrid runs brake the clamp so that it lands on its targets at rest, without a jump in
+/// speed (docs/numerics.md §9). The 0.2 m/s sweep to d = 1.5 and back with tension–torsion
+/// coupling used to fail at its stop: the clamp's braking lagged a step behind, it still moved
+/// at 0.098 m/s when its last step landed on d = 0.002 and stopped dead there, and the
+/// impulse on the inextensible rod, through κ3 = q3/C + C5 f3, kicked the twist so hard that
+/// no substep down to 1e-9 s was accepted.
+#[test]
+fn hybrid_runs_stop_the_clamp_without_a_jump() {
+    for k_c in [0.5, -0.5] {
+        let mut scene = Scene::default();
+        scene.loading.rate_m_per_s = 0.2;
+        scene.rod.coupling = k_c;
+        scene.loading.d_end = 1.5;
+        scene.loading.return_sweep = true;
+        let l = scene.rod.length_m;
+        let dt = scene.numerics.dt_s;
+        let accel = scene.loading.rate_m_per_s / hockle_core::simulation::CLAMP_RAMP_S;
+        let mut sim = Simulation::new(&scene).expect("scene");
+        let mut d = vec![sim.end_shortening()];
+        while !sim.protocol_done() {
+            sim.step().unwrap_or_else(|e| panic!("k_c = {k_c}: {e}"));
+            d.push(sim.end_shortening());
+        }
+        // Mean clamp speeds over each step (m/s) and their changes from step to step.
+        let speeds: Vec<f64> = d.windows(2).map(|w| (w[1] - w[0]) * l / dt).collect();
+        let last = speeds.last().expect("steps").abs();
+        assert!(
+            last < 0.01 * scene.loading.rate_m_per_s,
+            "k_c = {k_c}: the last step still travels at {last} m/s on average"
+        );
+        // The mean speeds of neighbouring steps differ by at most the largest acceleration
+        // times Δt: 1.5 accel in the smooth start, 1.33 accel in braking (at the reversal at
+        // d = 1.5 and at the stop).
+        let worst = speeds
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst <= 1.5 * accel * dt * (1.0 + 1e-9),
+            "k_c = {k_c}: the mean speed jumps by {worst} m/s between steps"
+        );
+        assert!((sim.end_shortening() - 2e-3).abs() < 1e-12);
+    }
+}

@@ -10,7 +10,8 @@
 //! slider matrix and reports it.
 //!
 //! `HOCKLE_USER_SCENES=fixed` runs the same grid with fixed steps and reports instead of
-//! asserting (for the comparison above). `HOCKLE_USER_SPACE_ORDER=4` runs every scene of
+//! asserting (for the comparison above); `HOCKLE_USER_CONTACT=on` runs the grid (and the
+//! matrix) with self-contact on and reports. `HOCKLE_USER_SPACE_ORDER=4` runs every scene of
 //! these tests with the fourth-order rows (docs/numerics.md §3.1).
 
 use hockle_core::scenario::Scene;
@@ -35,9 +36,27 @@ const GRID: &[(f64, f64, f64)] = &[
     (-1.0, 0.2, 0.5),
 ];
 
+/// Whether `HOCKLE_USER_CONTACT=on` asks for every scene of these tests with self-contact.
+fn contact_requested() -> bool {
+    std::env::var("HOCKLE_USER_CONTACT").is_ok_and(|v| v == "on")
+}
+
 /// Runs one scene of the grid to the end of its protocol; `Err` with the report.
 fn run(r: f64, rate: f64, k_c: f64, mode: DtMode) -> Result<(u64, u64, f64), String> {
+    run_scene(r, rate, k_c, mode, contact_requested())
+}
+
+/// [`run`] with self-contact on or off (on: as the viewer's switch and `--contact on` set it,
+/// the moving clamp offset by 1.5 D so that the tube can pass d = 1).
+fn run_scene(
+    r: f64,
+    rate: f64,
+    k_c: f64,
+    mode: DtMode,
+    contact: bool,
+) -> Result<(u64, u64, f64), String> {
     let mut scene = Scene::default();
+    scene.set_self_contact(contact);
     scene.loading.twist_turns = r;
     scene.loading.rate_m_per_s = rate;
     scene.rod.coupling = k_c;
@@ -51,9 +70,11 @@ fn run(r: f64, rate: f64, k_c: f64, mode: DtMode) -> Result<(u64, u64, f64), Str
     let mut d_max: f64 = 0.0;
     let mut worst_closure: f64 = 0.0;
     let limit = scene.expected_steps() + 100;
+    let mut touched = false;
     while !sim.protocol_done() {
         sim.step().map_err(|e| e.to_string())?;
         let obs = sim.observables();
+        touched |= obs.contacts > 0;
         if !(sim.solver().state().is_finite() && obs.strain_energy.is_finite()) {
             return Err(format!("non-finite state at t = {}", obs.t));
         }
@@ -85,6 +106,10 @@ fn run(r: f64, rate: f64, k_c: f64, mode: DtMode) -> Result<(u64, u64, f64), Str
     if worst_closure > closure_limit {
         return Err(format!("closure error {worst_closure:e}"));
     }
+    // With contact the tube's pieces met where the clamps pass each other (d ≈ 1).
+    if contact && !touched {
+        return Err("no contact over the whole run".into());
+    }
     Ok((sim.steps(), sim.rescued_steps(), worst_closure))
 }
 
@@ -110,13 +135,41 @@ fn every_scene_of_the_user_grid_completes_with_hybrid_steps() {
         }
     }
     println!(
-        "{} of {} complete ({mode:?})",
+        "{} of {} complete ({mode:?}, contact {})",
         GRID.len() - failures.len(),
-        GRID.len()
+        GRID.len(),
+        if contact_requested() { "on" } else { "off" }
     );
-    if !fixed_only {
+    if !fixed_only && !contact_requested() {
         assert!(failures.is_empty(), "{failures:#?}");
     }
+}
+
+/// The scenes of the grid that complete with self-contact on too (the tube of the Table-1
+/// rod, D = 1 mm, the moving clamp 1.5 D off the axis so that it passes the fixed one at
+/// d = 1): every scene without a pop-out but those with R·k_c < 0, whose loop touches itself
+/// near d ≈ 0.64. With contact on, the others end on the substep budget in the impact of a
+/// loop on itself (substeps of 3–4e-6 s; docs/numerics.md §13, "Through the step"): the
+/// R = ±3 pop-outs, and R = ±1 with R·k_c < 0 at 5e-3 and 0.2 m/s.
+const CONTACT_GRID: &[(f64, f64, f64)] = &[
+    (0.0, 0.2, 0.0),
+    (1.0, 0.2, 0.0),
+    (-1.0, 0.2, 0.0),
+    (0.0, 0.05, 0.5),
+    (0.0, 0.05, -0.5),
+    (1.0, 0.05, 0.5),
+    (-1.0, 0.05, -0.5),
+];
+
+#[test]
+fn scenes_without_a_pop_out_complete_with_self_contact() {
+    let mut failures = Vec::new();
+    for &(r, rate, k_c) in CONTACT_GRID {
+        if let Err(e) = run_scene(r, rate, k_c, DtMode::Hybrid, true) {
+            failures.push(format!("R = {r}, rate = {rate}, k_c = {k_c}: {e}"));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
 }
 
 /// The full slider matrix behind `HOCKLE_USER_MATRIX=1` (R ∈ {−5, −3, −1, 0, 1, 3, 5} ×
