@@ -59,7 +59,9 @@ pub fn teaching_text(name: &str) -> Option<&'static str> {
              a helix, then pops out a loop near d ≈ 0.27; the loop winds into a two-strand \
              ply, a plectoneme, held apart by 100+ contacts (the readouts): twist turns into \
              writhe and Tw + Wr stays 4. Untick self-contact and the loop passes through \
-             itself. The run stops at d = 0.9: the clamps would meet at d = 1."
+             itself. The moving clamp sits 1.5 D off the axis, so at d = 1 the clamps pass \
+             each other; their bodies (grey) keep the ply from slipping off over them, and \
+             the ply winds on to d = 1.5."
         }
         "dna" => {
             "300 nm of DNA in water at 300 K, overdamped, with thermal kicks: it never rests. \

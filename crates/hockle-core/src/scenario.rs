@@ -7,6 +7,7 @@
 //! values are refused with a [`SceneError`] that names the key path and the file.
 
 use crate::contact::ContactModel;
+use crate::contact::clamp_body::ClampBodies;
 use crate::contact::floor::FloorModel;
 use crate::rod::{Disturbance, DragModel, Fluid, InertiaModel, RodParams, Thermal};
 use crate::solver::{DtMode, EndCondition, Ends, Numerics, SpaceOrder};
@@ -68,6 +69,9 @@ pub struct ContactSpec {
     pub friction: f64,
     /// Slip velocity ε of that friction's regularization (m/s).
     pub slip_velocity: f64,
+    /// With self-contact on, whether clamps that hold the end's frame have bodies the tube
+    /// cannot pass through ([`crate::contact::clamp_body`]).
+    pub clamp_bodies: bool,
 }
 
 impl Default for ContactSpec {
@@ -78,6 +82,7 @@ impl Default for ContactSpec {
             stiffness: None,
             friction: 0.0,
             slip_velocity: 1e-4,
+            clamp_bodies: true,
         }
     }
 }
@@ -97,6 +102,27 @@ impl ContactSpec {
         model.friction = self.friction;
         model.slip_velocity = self.slip_velocity;
         Some(model)
+    }
+
+    /// The clamps' bodies for `rod` with both `ends` holding their frames, or `None` with
+    /// contact or the bodies off, an end that does not hold its angle (pinned, free), or a
+    /// grid coarser than the tube (Δs > D), on which the bodies' barrier, acting on nodes,
+    /// would not hold the segments between them (docs/numerics.md §13.4).
+    pub fn clamp_bodies(&self, rod: &RodParams, ends: &Ends) -> Option<ClampBodies> {
+        let d = self.diameter_m.unwrap_or(rod.diameter_m);
+        if !(self.self_contact
+            && self.clamp_bodies
+            && ends.fixed.holds_frame()
+            && ends.moving.holds_frame()
+            && rod.ds() <= d * (1.0 + 1e-9))
+        {
+            return None;
+        }
+        Some(ClampBodies::new(
+            d,
+            rod.reference_bending_stiffness(),
+            rod.ds(),
+        ))
     }
 
     fn validate(&self, rod: &RodParams) -> Result<(), InvalidField> {

@@ -345,6 +345,7 @@ impl Simulation {
         solver.set_gravity(&scene.gravity, rod.diameter_m);
         solver.set_frames(&centerline);
         solver.set_contact(scene.contact.model(rod));
+        solver.set_clamp_bodies(scene.contact.clamp_bodies(rod, &scene.ends));
         let tube = scene.contact.diameter_m.unwrap_or(rod.diameter_m);
         solver.set_floor(
             scene
@@ -1134,9 +1135,12 @@ impl Simulation {
     /// motion from the last shape to the trial that carries the tube through itself
     /// ([`crate::contact::sweep`]).
     fn check_contact(&mut self) -> Result<(), FailureCause> {
-        if let Some(floor) = self.solver.floor() {
-            let gap_m = floor.min_gap_at(&self.trial_centerline.positions);
-            if gap_m < -INTERPENETRATION_TOLERANCE * floor.model.diameter_m {
+        for obstacle in [self.solver.floor(), self.solver.clamp_bodies()]
+            .into_iter()
+            .flatten()
+        {
+            let gap_m = obstacle.min_gap_at(&self.trial_centerline.positions);
+            if gap_m < -INTERPENETRATION_TOLERANCE * obstacle.model.diameter_m {
                 return Err(FailureCause::Interpenetration { gap_m });
             }
         }
@@ -1543,6 +1547,10 @@ impl Simulation {
             direction: self.direction,
             contact_min_gap_m: self.solver.contact_min_gap(&self.centerline.positions),
             contact_points: self.contact_points(),
+            clamp_bodies_m: self.solver.clamp_bodies().and_then(|step| {
+                step.clamp_bodies()
+                    .map(|b| [b.radius_m, b.standoff_m - b.radius_m])
+            }),
         }
     }
 

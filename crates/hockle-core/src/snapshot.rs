@@ -55,6 +55,10 @@ pub struct RodSnapshot {
     /// Self-contact: one point per active contact pair, the midpoint of the two closest
     /// centerline points, inertial (m); empty with contact off or no contact.
     pub contact_points: Vec<[f64; 3]>,
+    /// The clamps' bodies ([`crate::contact::clamp_body`]): their radius and how far beyond
+    /// each clamp point they start along its outward axis (−a3 at s = 0, +a3 at s = L), in
+    /// m; `None` where the clamps have none.
+    pub clamp_bodies_m: Option<[f64; 2]>,
 }
 
 impl RodSnapshot {

@@ -116,6 +116,16 @@ pub fn build(snap: &RodSnapshot, opts: &MeshOptions) -> SceneMesh {
     if opts.clamps {
         clamp_block(&snap.fixed_clamp, -1.0, radius, &mut mesh);
         clamp_block(&snap.moving_clamp, 1.0, radius, &mut mesh);
+        if let Some([body_radius, start]) = snap.clamp_bodies_m {
+            // At least as thick as the drawn tube (which is drawn thicker than a thin rod).
+            let body = ClampBody {
+                radius: (body_radius as f32).max(radius),
+                start: start as f32,
+                length: CLAMP_BODY_LENGTH * snap.length_m as f32,
+            };
+            clamp_body(&snap.fixed_clamp, -1.0, &body, &mut mesh);
+            clamp_body(&snap.moving_clamp, 1.0, &body, &mut mesh);
+        }
     }
     for &p in &snap.contact_points {
         contact_marker(v3(p), CONTACT_MARKER_SIZE * radius, &mut mesh);
@@ -242,6 +252,78 @@ fn contact_marker(p: Vec3, size: f32, mesh: &mut SceneMesh) {
         } else {
             mesh.surface_indices
                 .extend_from_slice(&[base, base + 2, base + 1]);
+        }
+    }
+}
+
+/// Drawn length of a clamp body, as a fraction of the rod length.
+const CLAMP_BODY_LENGTH: f32 = 0.15;
+
+/// How a clamp body is drawn (m): its radius, where it starts beyond the clamp point along
+/// the outward axis, and its drawn length from there.
+struct ClampBody {
+    radius: f32,
+    start: f32,
+    length: f32,
+}
+
+/// A clamp's body ([`hockle_core::contact::clamp_body`]): a grey cylinder on the clamp's
+/// outward axis (`outward` = −1 at s = 0, +1 at s = L along a3), closed at both ends.
+fn clamp_body(pose: &Pose, outward: f32, body: &ClampBody, mesh: &mut SceneMesh) {
+    let p = v3(pose.position);
+    let [a1, a2, a3] = pose.axes.map(v3);
+    if !(p.is_finite() && a1.is_finite() && a2.is_finite() && a3.is_finite()) {
+        return;
+    }
+    // e1 × e2 = dir, as a1 × a2 = a3 for the tube, so that the tube's winding applies.
+    let dir = a3 * outward;
+    let (e1, e2) = (a1, a2 * outward);
+    let start = p + dir * body.start;
+    let ring = TUBE_SIDES + 1;
+    let base = mesh.surface_vertices.len() as u32;
+    for end in [start, start + dir * body.length] {
+        for j in 0..ring {
+            let (s, c) = (j as f32 / TUBE_SIDES as f32 * std::f32::consts::TAU).sin_cos();
+            let normal = (c * e1 + s * e2).normalize_or_zero();
+            mesh.surface_vertices.push(SurfaceVertex {
+                position: (end + body.radius * normal).into(),
+                normal: normal.into(),
+                color: CLAMP_GREY,
+                around: 0.0,
+                striped: 0.0,
+            });
+        }
+    }
+    for j in 0..TUBE_SIDES as u32 {
+        let a = base + j;
+        let b = a + ring as u32;
+        mesh.surface_indices
+            .extend_from_slice(&[a, a + 1, b, b, a + 1, b + 1]);
+    }
+    // The end faces: toward the clamp facing −dir, and the far one facing +dir.
+    for (at, sign) in [(start, -1.0f32), (start + dir * body.length, 1.0)] {
+        let center = mesh.surface_vertices.len() as u32;
+        let vert = |pos: Vec3| SurfaceVertex {
+            position: pos.into(),
+            normal: (dir * sign).into(),
+            color: CLAMP_GREY,
+            around: 0.0,
+            striped: 0.0,
+        };
+        mesh.surface_vertices.push(vert(at));
+        for j in 0..TUBE_SIDES {
+            let (s, c) = (j as f32 / TUBE_SIDES as f32 * std::f32::consts::TAU).sin_cos();
+            mesh.surface_vertices
+                .push(vert(at + body.radius * (c * e1 + s * e2)));
+        }
+        for j in 0..TUBE_SIDES as u32 {
+            let a = center + 1 + j;
+            let b = center + 1 + (j + 1) % TUBE_SIDES as u32;
+            if sign > 0.0 {
+                mesh.surface_indices.extend_from_slice(&[center, a, b]);
+            } else {
+                mesh.surface_indices.extend_from_slice(&[center, b, a]);
+            }
         }
     }
 }
@@ -408,6 +490,50 @@ mod tests {
         // Two boxes of 6 faces × 4 vertices besides the tube.
         let tube = 11 * (TUBE_SIDES + 1) + 2 * (TUBE_SIDES + 1);
         assert_eq!(m.surface_vertices.len(), tube + 2 * 24);
+    }
+
+    /// Clamp bodies are cylinders on each clamp's outward axis, beyond the clamp, their
+    /// faces wound counter-clockwise seen from outside.
+    #[test]
+    fn clamp_bodies_are_drawn_beyond_the_clamps() {
+        let mut snap = synthetic::straight(1.0, 10, 0.0);
+        let plain = build(&snap, &MeshOptions::default());
+        snap.clamp_bodies_m = Some([0.5e-3, 2e-3]);
+        let m = build(&snap, &MeshOptions::default());
+        let first = plain.surface_vertices.len();
+        let added = &m.surface_vertices[first..];
+        // Per body: two rings of the side and a fan for each end face.
+        assert_eq!(
+            added.len(),
+            2 * (2 * (TUBE_SIDES + 1) + 2 * (TUBE_SIDES + 1))
+        );
+        let fixed = v3(snap.fixed_clamp.position);
+        let moving = v3(snap.moving_clamp.position);
+        let axis = (moving - fixed).normalize();
+        let along: Vec<f32> = added
+            .iter()
+            .map(|v| (Vec3::from(v.position) - fixed).dot(axis))
+            .collect();
+        let length = (moving - fixed).length();
+        // Each vertex is beyond one clamp by at least the start, and at most start + 0.15 L.
+        for t in along {
+            let beyond = if t < 0.5 * length { -t } else { t - length };
+            assert!(
+                (2e-3 - 1e-6..=2e-3 + 0.15 + 1e-6).contains(&beyond),
+                "{beyond}"
+            );
+        }
+        for tri in m.surface_indices[plain.surface_indices.len()..].chunks_exact(3) {
+            let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| {
+                assert!(i as usize >= first);
+                Vec3::from(m.surface_vertices[i as usize].position)
+            });
+            let n = Vec3::from(m.surface_vertices[tri[0] as usize].normal);
+            let cross = (b - a).cross(c - a);
+            if cross.length() > 1e-12 {
+                assert!(cross.dot(n) > 0.0, "a face wound inward");
+            }
+        }
     }
 
     #[test]

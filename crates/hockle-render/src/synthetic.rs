@@ -156,5 +156,6 @@ pub fn from_centerline(
         direction: SweepDirection::Up,
         contact_min_gap_m: None,
         contact_points: Vec::new(),
+        clamp_bodies_m: None,
     }
 }

@@ -45,6 +45,8 @@ pub struct FloorModel {
 pub struct NodeLoad {
     /// Surface gap of the node (m).
     pub gap_m: f64,
+    /// The plane's unit normal the load was computed with (–, inertial).
+    pub normal: Vector3<f64>,
     /// Normal force λ (N, ≥ 0).
     pub normal_force: f64,
     /// Force on the node, inertial components (N).
@@ -120,6 +122,7 @@ impl FloorModel {
             (dr_dv.transpose() * n).transpose() * (-k * barrier::curvature(g, self.activation_m));
         let mut load = NodeLoad {
             gap_m: g,
+            normal: n,
             normal_force: lambda,
             force: n * lambda,
             moment: Vector3::zeros(),

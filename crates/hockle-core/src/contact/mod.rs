@@ -27,6 +27,7 @@
 //! (Li et al. 2020) in its barrier; docs/numerics.md §13 derives it.
 
 pub mod barrier;
+pub mod clamp_body;
 pub mod distance;
 pub mod floor;
 pub mod sweep;

@@ -73,6 +73,7 @@ struct ContactSection {
     stiffness: Option<f64>,
     friction: Option<f64>,
     slip_velocity: Option<f64>,
+    clamp_bodies: Option<bool>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -250,6 +251,9 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
     }
     if let Some(eps) = contact.slip_velocity {
         scene.contact.slip_velocity = eps;
+    }
+    if let Some(on) = contact.clamp_bodies {
+        scene.contact.clamp_bodies = on;
     }
     if table.contains_key("floor") {
         let floor: FloorSection = section(origin, &table, "floor")?;
@@ -769,6 +773,7 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     }
     contact.insert("friction".into(), scene.contact.friction.into());
     contact.insert("slip_velocity".into(), scene.contact.slip_velocity.into());
+    contact.insert("clamp_bodies".into(), scene.contact.clamp_bodies.into());
 
     let floor = scene.floor.map(|f| {
         let mut floor = Table::new();

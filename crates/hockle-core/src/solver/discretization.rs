@@ -196,6 +196,8 @@ pub struct StepProblem<'a> {
     pub contact: Option<&'a std::cell::RefCell<super::contact_step::ContactStep>>,
     /// Floor contact of the step (docs/numerics.md §13.2); `None`: no floor.
     pub floor: Option<&'a std::cell::RefCell<super::floor_step::FloorStep>>,
+    /// The clamps' bodies as obstacles (docs/numerics.md §13.4); `None`: none.
+    pub clamp_bodies: Option<&'a std::cell::RefCell<super::floor_step::FloorStep>>,
     /// The interval midpoints' history for the fourth-order rows
     /// ([`super::hermite_simpson`]); `None`: the box scheme.
     pub midpoints: Option<super::hermite_simpson::Midpoints<'a>>,
@@ -747,12 +749,12 @@ impl StepProblem<'_> {
                 self.alpha.gamma,
             );
         }
-        if let Some(floor) = self.floor {
+        for obstacle in [self.floor, self.clamp_bodies].into_iter().flatten() {
             // Local to each node: its Jacobian goes into the interval blocks.
-            let mut floor = floor.borrow_mut();
-            floor.add_to_residual(x, out, self.ds, &self.scales, self.h, self.alpha.gamma);
-            if let Some(j) = jac {
-                floor.add_to_jacobian(j, self.ds, &self.scales);
+            let mut obstacle = obstacle.borrow_mut();
+            obstacle.add_to_residual(x, out, self.ds, &self.scales, self.h, self.alpha.gamma);
+            if let Some(j) = jac.as_deref_mut() {
+                obstacle.add_to_jacobian(j, self.ds, &self.scales);
             }
         }
     }

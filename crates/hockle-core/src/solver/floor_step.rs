@@ -5,9 +5,13 @@
 //! ([`super::prediction::NodePrediction`]). Each node's load depends on its own v¹ and ω¹
 //! only, so its Jacobian lies inside the box scheme's interval blocks and is added to them:
 //! the block LU, the kept factors and the chord iterations see it as they see the drag.
+//!
+//! The clamps' bodies ([`crate::contact::clamp_body`]) are obstacles of the same kind: each
+//! node meets the plane tangent to the nearer body, so they take the same step.
 
 use super::discretization::{JacobianSink, NODE_DOF, Scales};
 use super::prediction::{ANGULAR_MOMENTUM_ROW, LINEAR_MOMENTUM_ROW, NodePrediction, interval_rows};
+use crate::contact::clamp_body::ClampBodies;
 use crate::contact::floor::{FloorModel, NodeLoad};
 use nalgebra::{Matrix3, Vector3};
 
@@ -15,8 +19,10 @@ use nalgebra::{Matrix3, Vector3};
 /// the last residual.
 #[derive(Clone, Debug)]
 pub struct FloorStep {
-    /// The floor.
+    /// The floor (for clamp bodies: their barrier, whose plane each node sets).
     pub model: FloorModel,
+    /// The clamps' bodies, if this step keeps the tube off them instead of a floor.
+    bodies: Option<ClampBodies>,
     pred: NodePrediction,
     /// Each node's load at the last residual; `None` out of reach.
     loads: Vec<Option<NodeLoad>>,
@@ -29,9 +35,48 @@ impl FloorStep {
     pub fn new(model: FloorModel, nodes: usize) -> Self {
         FloorStep {
             model,
+            bodies: None,
             pred: NodePrediction::new(nodes),
             loads: vec![None; nodes],
             in_reach: false,
+        }
+    }
+
+    /// The clamp `bodies` as the obstacles of a rod of `nodes` nodes.
+    pub fn for_clamp_bodies(bodies: ClampBodies, nodes: usize) -> Self {
+        FloorStep {
+            bodies: Some(bodies),
+            ..FloorStep::new(bodies.barrier, nodes)
+        }
+    }
+
+    /// The clamp bodies, if these are the obstacles.
+    pub fn clamp_bodies(&self) -> Option<&ClampBodies> {
+        self.bodies.as_ref()
+    }
+
+    /// Puts the body of the clamp at `end` (0: s = 0, 1: s = L) at `point` (m), pointing
+    /// `outward` (inertial); nothing without clamp bodies.
+    pub fn place_clamp_body(&mut self, end: usize, point: &Vector3<f64>, outward: &Vector3<f64>) {
+        if let Some(bodies) = self.bodies.as_mut() {
+            bodies.place(end, point, outward);
+        }
+    }
+
+    /// The barrier's plane for a node at `r` (m): the floor, or the plane tangent to the
+    /// nearer clamp body.
+    fn plane(&self, r: &Vector3<f64>) -> Option<FloorModel> {
+        match &self.bodies {
+            None => Some(self.model),
+            Some(bodies) => bodies.tangent_plane(r),
+        }
+    }
+
+    /// The surface gap (m) of a centerline point `r` (m) to the floor or the nearer body.
+    fn gap(&self, r: &Vector3<f64>) -> f64 {
+        match &self.bodies {
+            None => self.model.gap(r),
+            Some(bodies) => bodies.gap(r),
         }
     }
 
@@ -60,7 +105,7 @@ impl FloorStep {
     pub fn min_gap_at(&self, positions: &[Vector3<f64>]) -> f64 {
         positions
             .iter()
-            .map(|r| self.model.gap(r))
+            .map(|r| self.gap(r))
             .fold(f64::INFINITY, f64::min)
     }
 
@@ -73,7 +118,7 @@ impl FloorStep {
         for (i, load) in self.loads.iter().enumerate() {
             if let Some(l) = load {
                 let share = if i == 0 || i == last { 0.5 } else { 1.0 };
-                let n = self.model.normal;
+                let n = l.normal;
                 normal += share * l.normal_force;
                 friction += share * (l.force - n * l.force.dot(&n)).norm();
             }
@@ -115,15 +160,10 @@ impl FloorStep {
             let l_t = self.pred.frames_t[i];
             let v = Vector3::new(node[0], node[1], node[2]);
             let w = Vector3::new(node[3], node[4], node[5]);
-            let load = self.model.node_load(
-                &self.pred.positions[i],
-                &(l_t * v),
-                &(l_t * w),
-                &(l_t * rate),
-                &l_t,
-                &l_t,
-                ds,
-            );
+            let r = &self.pred.positions[i];
+            let load = self.plane(r).and_then(|plane| {
+                plane.node_load(r, &(l_t * v), &(l_t * w), &(l_t * rate), &l_t, &l_t, ds)
+            });
             self.loads[i] = load;
             let Some(load) = load else { continue };
             let moment = l_t.transpose() * load.moment * weight[0];
@@ -188,14 +228,14 @@ impl FloorStep {
         if !self.in_reach {
             return 1.0;
         }
-        let n = self.model.normal;
         let mut fraction = 1.0_f64;
         for (i, r) in self.pred.positions.iter().enumerate() {
-            let gap = self.model.gap(r);
+            let Some(plane) = self.plane(r) else { continue };
+            let gap = plane.gap(r);
             if gap <= 0.0 {
                 continue;
             }
-            let closing = -n.dot(&self.pred.moved(dx, i));
+            let closing = -plane.normal.dot(&self.pred.moved(dx, i));
             if closing > 0.8 * gap {
                 fraction = fraction.min(0.8 * gap / closing);
             }

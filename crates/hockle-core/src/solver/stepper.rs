@@ -12,6 +12,7 @@ use super::generalized_alpha::GeneralizedAlpha;
 use super::hermite_simpson::{Midpoints, midpoint_stencil};
 use super::numerics::{LinearSolver, Numerics, SpaceOrder};
 use crate::contact::ContactModel;
+use crate::contact::clamp_body::ClampBodies;
 use crate::contact::floor::FloorModel;
 use crate::geometry::{Centerline, exp_so3};
 use crate::rod::{
@@ -160,6 +161,8 @@ pub struct RodSolver {
     contact: Option<RefCell<ContactStep>>,
     /// Floor contact of the steps (docs/numerics.md §13.2); `None`: no floor.
     floor: Option<RefCell<FloorStep>>,
+    /// The clamps' bodies as obstacles to the tube (docs/numerics.md §13.4); `None`: none.
+    clamp_bodies: Option<RefCell<FloorStep>>,
     /// Standard deviations of the thermal force and moment per length on an interval over a
     /// step of 1 s, body components, √(2 k_B T ξ/Δs) (N s^½/m, N s^½; docs/numerics.md
     /// §14.2); `None`: no thermal forces.
@@ -508,8 +511,8 @@ fn full_newton(
         if let Some(contact) = problem.contact {
             lambda = lambda.min(contact.borrow().max_step_fraction(&w.dx));
         }
-        if let Some(floor) = problem.floor {
-            lambda = lambda.min(floor.borrow().max_step_fraction(&w.dx));
+        for obstacle in [problem.floor, problem.clamp_bodies].into_iter().flatten() {
+            lambda = lambda.min(obstacle.borrow().max_step_fraction(&w.dx));
         }
         loop {
             for ((t, x), d) in w.x_trial.iter_mut().zip(&w.x).zip(&w.dx) {
@@ -697,6 +700,7 @@ impl RodSolver {
             weight_body_mid: Vec::new(),
             contact: None,
             floor: None,
+            clamp_bodies: None,
             thermal_strength: None,
             work: NewtonWork {
                 x: vec![0.0; n],
@@ -861,6 +865,18 @@ impl RodSolver {
         self.floor.as_ref().map(RefCell::borrow)
     }
 
+    /// Gives the clamps `bodies` the tube cannot pass through, or takes them away with
+    /// `None`. Each step places them at the ends of the rod's shape (its clamps).
+    pub fn set_clamp_bodies(&mut self, bodies: Option<ClampBodies>) {
+        let nodes = self.level.state.nodes.len();
+        self.clamp_bodies = bodies.map(|b| RefCell::new(FloorStep::for_clamp_bodies(b, nodes)));
+    }
+
+    /// The clamp bodies' contact of the last step, if the clamps have bodies.
+    pub fn clamp_bodies(&self) -> Option<std::cell::Ref<'_, FloorStep>> {
+        self.clamp_bodies.as_ref().map(RefCell::borrow)
+    }
+
     /// Turns thermal (Langevin) forces on at `kt` = k_B T (J), or off with 0: each step's
     /// force and moment per length on each interval are then drawn by
     /// [`RodSolver::draw_thermal`]. Needs the Stokes drag (their strength is set by it,
@@ -938,8 +954,20 @@ impl RodSolver {
     /// reach. Does nothing with contact off and no floor.
     pub fn begin_contact_step(&mut self, centerline: &Centerline, h: f64) {
         let nodes = &self.level.state.nodes;
-        if let Some(floor) = self.floor.as_mut() {
-            floor.get_mut().begin_step(
+        if let Some(bodies) = self.clamp_bodies.as_mut() {
+            // The ends are held by their clamps: each body leaves its clamp along the end
+            // tangent, away from the rod (the tangent is the third row of L).
+            let bodies = bodies.get_mut();
+            let last = centerline.positions.len() - 1;
+            let tangent = |i: usize| centerline.frames[i].row(2).transpose();
+            bodies.place_clamp_body(0, &centerline.positions[0], &-tangent(0));
+            bodies.place_clamp_body(1, &centerline.positions[last], &tangent(last));
+        }
+        for obstacle in [self.floor.as_mut(), self.clamp_bodies.as_mut()]
+            .into_iter()
+            .flatten()
+        {
+            obstacle.get_mut().begin_step(
                 &centerline.positions,
                 &centerline.frames,
                 |i| (nodes[i].v, nodes[i].w),
@@ -970,6 +998,7 @@ impl RodSolver {
             flow_body_nodes: &self.flow_body_nodes,
             contact: self.contact.as_ref(),
             floor: self.floor.as_ref(),
+            clamp_bodies: self.clamp_bodies.as_ref(),
             y0: &self.y0,
             ydot0: &self.level.rates,
             alpha: self.alpha,
@@ -1107,9 +1136,8 @@ impl RodSolver {
     /// it is committed (docs/numerics.md §11). The raw estimate is the difference between
     /// the converged (v, ω, κ) and their quadratic extrapolation from the history: exactly
     /// γh²(a¹ − a⁰), a¹ and a⁰ the mean rate changes of this and the last step, scaled by
-    /// max(1, 2h/(h + h₋₁)) to ≈ γh³ y‴ (an upper estimate where h < h₋₁). Without
-    /// history (the first step) the extrapolation is linear and the estimate O(h²): the
-    /// controller starts cautiously. The raw estimate is
+    /// 2h/(h + h₋₁) to ≈ γh³ y‴. Without history (the first step) the extrapolation is
+    /// linear and the estimate O(h²): the controller starts cautiously. The raw estimate is
     /// then filtered by the Newton matrix J = (α_m/γh) M + K: ẽ = J⁻¹ (α_m/γh) M e, which
     /// leaves resolved components as they are, damps those the step does not resolve
     /// (stiff, |hλ| ≫ 1, and damped by ρ∞ < 1) and makes the estimate satisfy the
@@ -1119,11 +1147,11 @@ impl RodSolver {
         let ga = self.alpha;
         let h = problem.h;
         let lv = &self.level;
-        // Not below 1: a step cut far below the last accepted one would otherwise see its
-        // estimate fall as h³/h₋₁ whatever its error, which is right only where the last
-        // step's rate change belongs to a smooth solution (docs/numerics.md §11).
+        // For a step cut far below the last accepted one this falls as h³/h₋₁, which is
+        // right only where the last step's rate change belongs to a smooth solution
+        // (docs/numerics.md §11: flooring it at 1 cost more than it gained).
         let midpoint_scale = match lv.h_last {
-            Some(h_last) => (2.0 * h / (h + h_last)).max(1.0),
+            Some(h_last) => 2.0 * h / (h + h_last),
             None => 1.0,
         };
         for j in 0..lv.state.nodes.len() {

@@ -22,6 +22,40 @@ fn contact_keys_parse_and_bad_values_name_the_key() {
     let model = scene.contact.model(&scene.rod).expect("contact on");
     assert_eq!((model.diameter_m, model.stiffness), (0.02, 5.0));
     assert_eq!(scene.loading.clamp_offset_m, [0.03, 0.0]);
+    // Clamp bodies: on by default with contact, for ends that hold their angle.
+    assert!(scene.contact.clamp_bodies);
+    assert!(
+        scene
+            .contact
+            .clamp_bodies(&scene.rod, &scene.ends)
+            .is_some()
+    );
+    let off = Scene::from_toml_str(
+        "[contact]\nself = true\ndiameter = 0.02\nclamp_bodies = false\n[loading]\nd_end = 0.5\n",
+        "test.toml",
+    )
+    .expect("clamp_bodies");
+    assert!(off.contact.clamp_bodies(&off.rod, &off.ends).is_none());
+    let pinned = Scene::from_toml_str(
+        "[contact]\nself = true\ndiameter = 0.02\n[ends]\nmoving = \"pinned\"\n[loading]\nd_end = 0.5\n",
+        "t",
+    )
+    .expect("pinned end");
+    assert!(
+        pinned
+            .contact
+            .clamp_bodies(&pinned.rod, &pinned.ends)
+            .is_none()
+    );
+    // Not on a grid coarser than the tube (the Table-1 rod: D = 1 mm on Δs = 10 mm).
+    let mut coarse = Scene::default();
+    coarse.set_self_contact(true);
+    assert!(
+        coarse
+            .contact
+            .clamp_bodies(&coarse.rod, &coarse.ends)
+            .is_none()
+    );
     assert!(
         Scene::default()
             .contact
@@ -30,6 +64,7 @@ fn contact_keys_parse_and_bad_values_name_the_key() {
     );
     for (text, key) in [
         ("self = 1", "contact.self"),
+        ("clamp_bodies = 2", "contact.clamp_bodies"),
         ("diameter = -0.01", "contact.diameter"),
         ("diameter = 2.0", "contact.diameter"),
         ("stiffness = 0.0", "contact.stiffness"),
@@ -256,5 +291,68 @@ fn a_thin_tube_does_not_pass_through_itself_in_its_pop_out() {
     assert!(
         largest_jump < 0.5,
         "a pass-through changes the writhe by 2: {largest_jump}"
+    );
+}
+
+/// The `plectoneme` preset: through its pop-out and past d = 1, where its clamps (1.5 D
+/// apart across the axis) pass each other, to d = 1.5. 23 min here, so on request
+/// (`--ignored`). Measured: the tube's pieces more than 2D apart along it keep 1.243 D, up
+/// to 338 pairs in contact, max |Tw + Wr_Gauss − R| = 6.5e-4. Without clamp bodies the ply
+/// slipped off over the point clamps between d = 0.98 and 1.08 (Tw + Wr_Gauss 4 → 0).
+#[test]
+#[ignore = "23 min: the plectoneme preset to d = 1.5"]
+fn the_plectoneme_keeps_its_link_to_d_one_and_a_half() {
+    let scene = Scene::preset("plectoneme").expect("preset");
+    assert_eq!(scene.loading.d_end, 1.5);
+    assert!(
+        scene
+            .contact
+            .clamp_bodies(&scene.rod, &scene.ends)
+            .is_some()
+    );
+    let d = scene.rod.diameter_m;
+    let t = std::time::Instant::now();
+    let (closest, link_error, contacts, finished) = run(&scene, 5);
+    println!(
+        "plectoneme to d = 1.5: finished {finished}, closest {:.3} D, {contacts} pairs at \
+         most, max |Tw + Wr_Gauss − R| {link_error:.2e}, {:.0} s",
+        closest / d,
+        t.elapsed().as_secs_f64()
+    );
+    assert!(finished);
+    assert!(closest >= 0.99 * d, "closest {closest} against D = {d}");
+    assert!(link_error <= 1e-3, "|Tw + Wr − R| up to {link_error:.2e}");
+}
+
+/// A ply driven past d = 1 (R = 4, D = L/50 on Δs = D, 0.1 m/s to d = 1.3, the moving clamp
+/// 1.5 D off the axis) keeps its link with the clamps' bodies: measured
+/// max |Tw + Wr_Gauss − R| = 7.7e-3, the O((κΔs)²) error of the polyline on this coarse grid
+/// (a crossing would be 2). With point clamps the ply slips off over them as they pass: it
+/// loses all four turns (4.002), though the tube never comes closer to itself than 1.3 D.
+#[test]
+fn clamp_bodies_keep_a_ply_linked_as_the_clamps_pass() {
+    let scene = |bodies: bool| {
+        let mut scene = thick_twisted(true, 50, 1.3);
+        scene.loading.rate_m_per_s = 0.1;
+        scene.loading.clamp_offset_m = [1.5 * scene.rod.diameter_m, 0.0];
+        scene.contact.clamp_bodies = bodies;
+        scene
+    };
+    let with = scene(true);
+    let d = with.rod.diameter_m;
+    let (closest, link_error, contacts, finished) = run(&with, 1);
+    println!(
+        "with bodies: closest {:.3} D, {contacts} pairs, max |Tw + Wr_Gauss − R| {link_error:.2e}",
+        closest / d
+    );
+    assert!(finished && contacts > 10);
+    assert!(closest >= 0.99 * d, "closest {closest} against D = {d}");
+    assert!(link_error < 0.05, "|Tw + Wr − R| up to {link_error:.3e}");
+    let (_, link_error, _, finished) = run(&scene(false), 1);
+    println!("point clamps: max |Tw + Wr_Gauss − R| {link_error:.3}");
+    assert!(finished);
+    assert!(
+        (link_error - 4.0).abs() < 0.05,
+        "point clamps: {link_error}"
     );
 }

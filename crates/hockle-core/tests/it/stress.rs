@@ -22,7 +22,8 @@
 //! every failing configuration. `HOCKLE_STRESS_CASES=N` runs N cases instead of the CI
 //! count; `HOCKLE_STRESS_SEED=S` changes the seed; `HOCKLE_STRESS_BUDGET=B` the work budget
 //! per case in node-steps; `HOCKLE_STRESS_ONLY=K` runs case K alone and prints it as a
-//! scene file, to reproduce a finding with `hockle sim`.
+//! scene file, to reproduce a finding with `hockle sim`; `HOCKLE_STRESS_CONTACT=on` runs the
+//! same cases with self-contact on (the moving clamp offset by 1.5 D, as `--contact on`).
 
 use hockle_core::rod::{DisturbanceKind, Fluid};
 use hockle_core::scenario::Scene;
@@ -132,6 +133,10 @@ fn random_scene(rng: &mut SplitMix, case: usize) -> Scene {
     scene.disturbance.amplitude = edge(rng, 0.0, 1e-2, amp);
     scene.disturbance.seed = rng.next_u64();
     scene.numerics.dt_mode = dt_mode();
+    // After every draw, so that the cases are the same with contact on or off.
+    if std::env::var("HOCKLE_STRESS_CONTACT").is_ok_and(|v| v == "on") {
+        scene.set_self_contact(true);
+    }
     scene
 }
 
