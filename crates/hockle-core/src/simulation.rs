@@ -1144,6 +1144,22 @@ impl Simulation {
                 return Err(FailureCause::Interpenetration { gap_m });
             }
         }
+        if let Some(bodies) = self.solver.clamp_bodies()
+            && let Some(bodies) = bodies.clamp_bodies()
+        {
+            // Each node's straight path through the step, as the self-contact's sweep.
+            let reach = 4.0 * self.scene.rod.length_m;
+            let paths = self
+                .centerline
+                .positions
+                .iter()
+                .zip(&self.trial_centerline.positions);
+            for (node, (from, to)) in paths.enumerate() {
+                if bodies.path_crosses(from, to, reach) {
+                    return Err(FailureCause::ThroughClampBody { node });
+                }
+            }
+        }
         let Some(gap_m) = self
             .solver
             .contact_min_gap(&self.trial_centerline.positions)

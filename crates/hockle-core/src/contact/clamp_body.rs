@@ -21,6 +21,7 @@
 //! the clamp point and the body comes within D of the rod's end, where the self-contact
 //! stops it.
 
+use super::distance::closest_points;
 use super::floor::FloorModel;
 use nalgebra::Vector3;
 
@@ -112,6 +113,18 @@ impl ClampBodies {
         self.nearest(r).0
     }
 
+    /// Whether the straight path of a centerline point from `from` to `to` (m) passes
+    /// through a body: within r_b = D/2 of its axis, where the tube would already be half
+    /// inside it, as [`super::sweep`] counts a crossing of two pieces of the tube. The ray is
+    /// followed for `reach_m` (m) from its origin: take more than any node can be from the
+    /// clamps.
+    pub fn path_crosses(&self, from: &Vector3<f64>, to: &Vector3<f64>, reach_m: f64) -> bool {
+        self.rays.iter().any(|ray| {
+            let far = ray.origin + ray.direction * reach_m;
+            closest_points(from, to, &ray.origin, &far).distance_m < self.radius_m
+        })
+    }
+
     /// The barrier on the plane tangent to the nearer body where the tube at `r` faces it,
     /// its normal toward `r`; `None` when `r` lies on a body's axis (no direction to push).
     pub fn tangent_plane(&self, r: &Vector3<f64>) -> Option<FloorModel> {
@@ -158,6 +171,28 @@ mod tests {
         // Before the cap of the fixed clamp's body, on its axis: the distance to its origin.
         let r = Vector3::new(0.0, 0.0, -0.01);
         assert!((b.gap(&r) - (0.03 - 0.02)).abs() < 1e-15);
+    }
+
+    /// A point that jumps across a body in one step crosses it; one that passes beside it,
+    /// or only grazes its barrier, does not.
+    #[test]
+    fn a_path_across_a_body_crosses_it() {
+        let b = bodies();
+        // Across the moving clamp's body, 0.2 m out, from one side to the other.
+        let (from, to) = (Vector3::new(0.06, 0.0, 0.2), Vector3::new(0.0, 0.0, 0.2));
+        assert!(b.path_crosses(&from, &to, 10.0));
+        // Beside it, 0.015 m from its axis at the closest: in the barrier, not through.
+        let (from, to) = (
+            Vector3::new(0.045, -0.05, 0.2),
+            Vector3::new(0.045, 0.05, 0.2),
+        );
+        assert!(!b.path_crosses(&from, &to, 10.0));
+        // Before the start of the fixed clamp's body (its origin 0.04 m below the clamp).
+        let (from, to) = (
+            Vector3::new(-0.05, 0.0, -0.005),
+            Vector3::new(0.05, 0.0, -0.005),
+        );
+        assert!(!b.path_crosses(&from, &to, 10.0));
     }
 
     /// The rod's own end at its clamp is half a tube diameter out of the barrier's reach.

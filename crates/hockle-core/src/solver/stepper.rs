@@ -97,6 +97,13 @@ pub enum FailureCause {
         /// Where in the step they meet, as a fraction of its motion.
         fraction: f64,
     },
+    /// The step's motion carries a node through a clamp's body
+    /// ([`crate::contact::clamp_body`]).
+    #[error("the step would carry node {node} through the body of a clamp")]
+    ThroughClampBody {
+        /// The node whose straight path crosses the body.
+        node: usize,
+    },
 }
 
 /// Prescribed motion of the moving clamp over one step, body components of its frame.
