@@ -173,33 +173,10 @@ fn tube(snap: &RodSnapshot, n: usize, radius: f32, scale: &ColorScale, mesh: &mu
     }
     // End caps, facing −a3 at the start and +a3 at the end.
     for (i, sign) in [(0, -1.0f32), (n - 1, 1.0)] {
-        let p = v3(snap.centerline[i]);
         let [a1, a2, a3] = snap.frames[i].map(v3);
-        let normal = (sign * a3).normalize_or_zero();
         let color = scale.color(scale.mode.value(snap, i));
-        let center = mesh.surface_vertices.len() as u32;
-        let vert = |pos: Vec3| SurfaceVertex {
-            position: pos.into(),
-            normal: normal.into(),
-            color,
-            around: 0.0,
-            striped: 0.0,
-        };
-        mesh.surface_vertices.push(vert(p));
-        for j in 0..TUBE_SIDES {
-            let (s, c) = (j as f32 / TUBE_SIDES as f32 * std::f32::consts::TAU).sin_cos();
-            mesh.surface_vertices
-                .push(vert(p + radius * (c * a1 + s * a2)));
-        }
-        for j in 0..TUBE_SIDES as u32 {
-            let a = center + 1 + j;
-            let b = center + 1 + (j + 1) % TUBE_SIDES as u32;
-            if sign > 0.0 {
-                mesh.surface_indices.extend_from_slice(&[center, a, b]);
-            } else {
-                mesh.surface_indices.extend_from_slice(&[center, b, a]);
-            }
-        }
+        let plane = (a1, a2, a3);
+        disk(v3(snap.centerline[i]), plane, radius, sign, color, mesh);
     }
 }
 
@@ -302,28 +279,43 @@ fn clamp_body(pose: &Pose, outward: f32, body: &ClampBody, mesh: &mut SceneMesh)
     }
     // The end faces: toward the clamp facing −dir, and the far one facing +dir.
     for (at, sign) in [(start, -1.0f32), (start + dir * body.length, 1.0)] {
-        let center = mesh.surface_vertices.len() as u32;
-        let vert = |pos: Vec3| SurfaceVertex {
-            position: pos.into(),
-            normal: (dir * sign).into(),
-            color: CLAMP_GREY,
-            around: 0.0,
-            striped: 0.0,
-        };
-        mesh.surface_vertices.push(vert(at));
-        for j in 0..TUBE_SIDES {
-            let (s, c) = (j as f32 / TUBE_SIDES as f32 * std::f32::consts::TAU).sin_cos();
-            mesh.surface_vertices
-                .push(vert(at + body.radius * (c * e1 + s * e2)));
-        }
-        for j in 0..TUBE_SIDES as u32 {
-            let a = center + 1 + j;
-            let b = center + 1 + (j + 1) % TUBE_SIDES as u32;
-            if sign > 0.0 {
-                mesh.surface_indices.extend_from_slice(&[center, a, b]);
-            } else {
-                mesh.surface_indices.extend_from_slice(&[center, b, a]);
-            }
+        disk(at, (e1, e2, dir), body.radius, sign, CLAMP_GREY, mesh);
+    }
+}
+
+/// A flat disk of `radius` (m) about `center` in the plane of `(e1, e2)`, facing `sign` × e3
+/// (with e1 × e2 = e3), wound counter-clockwise seen from that side: the end caps of the
+/// tube and of the clamp bodies.
+fn disk(
+    center: Vec3,
+    (e1, e2, e3): (Vec3, Vec3, Vec3),
+    radius: f32,
+    sign: f32,
+    color: [f32; 3],
+    mesh: &mut SceneMesh,
+) {
+    let normal = (sign * e3).normalize_or_zero();
+    let first = mesh.surface_vertices.len() as u32;
+    let vert = |pos: Vec3| SurfaceVertex {
+        position: pos.into(),
+        normal: normal.into(),
+        color,
+        around: 0.0,
+        striped: 0.0,
+    };
+    mesh.surface_vertices.push(vert(center));
+    for j in 0..TUBE_SIDES {
+        let (s, c) = (j as f32 / TUBE_SIDES as f32 * std::f32::consts::TAU).sin_cos();
+        mesh.surface_vertices
+            .push(vert(center + radius * (c * e1 + s * e2)));
+    }
+    for j in 0..TUBE_SIDES as u32 {
+        let a = first + 1 + j;
+        let b = first + 1 + (j + 1) % TUBE_SIDES as u32;
+        if sign > 0.0 {
+            mesh.surface_indices.extend_from_slice(&[first, a, b]);
+        } else {
+            mesh.surface_indices.extend_from_slice(&[first, b, a]);
         }
     }
 }
