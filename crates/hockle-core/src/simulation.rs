@@ -1147,15 +1147,19 @@ impl Simulation {
         if let Some(bodies) = self.solver.clamp_bodies()
             && let Some(bodies) = bodies.clamp_bodies()
         {
-            // Each node's straight path through the step, as the self-contact's sweep.
+            // Each node's straight path through the step, as the self-contact's sweep. A node
+            // that started outside the bodies (at least r_b + D/2 − 0.005 D from an axis, the
+            // check above) must move 0.495 D to come within r_b = D/2 of it: shorter paths
+            // are not followed.
             let reach = 4.0 * self.scene.rod.length_m;
+            let least = 0.49 * bodies.barrier.diameter_m;
             let paths = self
                 .centerline
                 .positions
                 .iter()
                 .zip(&self.trial_centerline.positions);
             for (node, (from, to)) in paths.enumerate() {
-                if bodies.path_crosses(from, to, reach) {
+                if (to - from).norm() >= least && bodies.path_crosses(from, to, reach) {
                     return Err(FailureCause::ThroughClampBody { node });
                 }
             }
