@@ -8,7 +8,7 @@
 //! t need not be differentiated): with n = (P(s) − Q(t))/d,
 //! ∂d/∂P0 = (1 − s) n, ∂d/∂P1 = s n, ∂d/∂Q0 = −(1 − t) n, ∂d/∂Q1 = −t n.
 
-use nalgebra::Vector3;
+use nalgebra::{SMatrix, Vector3};
 
 /// The closest points of two segments.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -107,6 +107,47 @@ fn any_normal(u: &Vector3<f64>) -> Vector3<f64> {
     } else {
         Vector3::x()
     }
+}
+
+/// The gradient of the distance with respect to the four end points, stacked
+/// (P0, P1, Q0, Q1; dimensionless).
+fn distance_gradient(points: &[Vector3<f64>; 4]) -> [f64; 12] {
+    let c = closest_points(&points[0], &points[1], &points[2], &points[3]);
+    let shares = [1.0 - c.s, c.s, -(1.0 - c.t), -c.t];
+    let mut g = [0.0; 12];
+    for (k, share) in shares.iter().enumerate() {
+        for r in 0..3 {
+            g[3 * k + r] = share * c.normal[r];
+        }
+    }
+    g
+}
+
+/// The Hessian of the distance of segments [p0, p1] and [q0, q1] with respect to their
+/// four end points (P0, P1, Q0, Q1 stacked; 1/m), by central differences of the analytic
+/// gradient with a step of 1e-6 of the distance (the turn of the normal and the slide of
+/// the closest points as the end points move), symmetrized.
+pub fn distance_hessian(
+    p0: &Vector3<f64>,
+    p1: &Vector3<f64>,
+    q0: &Vector3<f64>,
+    q1: &Vector3<f64>,
+) -> SMatrix<f64, 12, 12> {
+    let points = [*p0, *p1, *q0, *q1];
+    let d = closest_points(p0, p1, q0, q1).distance_m;
+    let step = 1e-6 * d.max(f64::MIN_POSITIVE.sqrt());
+    let mut hessian = SMatrix::<f64, 12, 12>::zeros();
+    for col in 0..12 {
+        let mut plus = points;
+        let mut minus = points;
+        plus[col / 3][col % 3] += step;
+        minus[col / 3][col % 3] -= step;
+        let (gp, gm) = (distance_gradient(&plus), distance_gradient(&minus));
+        for row in 0..12 {
+            hessian[(row, col)] = (gp[row] - gm[row]) / (2.0 * step);
+        }
+    }
+    (hessian + hessian.transpose()) * 0.5
 }
 
 #[cfg(test)]

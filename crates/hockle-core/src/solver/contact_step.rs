@@ -21,6 +21,7 @@
 use super::discretization::{NODE_DOF, Scales};
 use super::prediction::{LINEAR_MOMENTUM_ROW, NodePrediction, interval_rows};
 use crate::contact::floor::regularized_direction;
+use crate::contact::sweep::Sweep;
 use crate::contact::{ContactModel, ContactSet, barrier};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
@@ -28,6 +29,14 @@ use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 fn momentum_rows(i: usize, last: usize) -> impl Iterator<Item = usize> {
     interval_rows(i, last).map(|row| row + LINEAR_MOMENTUM_ROW)
 }
+
+/// Share of the motion to a crossing that a pulled-back predictor or a cut Newton update
+/// keeps ([`ContactStep::make_path_safe`]).
+const PATH_SHARE: f64 = 0.8;
+/// Cuts tried before a path is given up as not made safe (each at least ×0.8 shorter).
+const PATH_CUTS: usize = 8;
+/// Halvings of a pulled-back predictor's motion tried until every pair is apart.
+const FEASIBLE_CUTS: usize = 30;
 
 /// One pair's rank-one Jacobian term B S Cᵀ: the column B (scaled rows, sparse), the
 /// stiffness S (N/m) and the row C (scaled unknowns, sparse).
@@ -51,6 +60,10 @@ pub struct ContactStep {
     broad_positions: Vec<Vector3<f64>>,
     /// Motion margin of the last broad phase (m); negative: none yet.
     broad_margin_m: f64,
+    /// The continuous check of the iterates' paths ([`ContactStep::safe_fraction`]).
+    sweep: Sweep,
+    /// Node positions at the end of a trial update (m), the sweep's scratch.
+    trial_positions: Vec<Vector3<f64>>,
 }
 
 impl ContactStep {
@@ -64,6 +77,8 @@ impl ContactStep {
             friction: Vec::new(),
             broad_positions: vec![Vector3::zeros(); nodes],
             broad_margin_m: -1.0,
+            sweep: Sweep::new(),
+            trial_positions: vec![Vector3::zeros(); nodes],
         }
     }
 
@@ -205,6 +220,106 @@ impl ContactStep {
         }
     }
 
+    /// Pulls the predictor `x` (SI, 12 per node) of a step `h` (s) with weight `gamma` back
+    /// so that the straight motion of the nodes from the step's start to the positions it
+    /// predicts does not carry the tube through itself ([`crate::contact::sweep`]): a thin
+    /// tube moving farther than its diameter in one step would otherwise start Newton on the
+    /// far side of another piece, where the barrier holds it. The pulled-back predictor
+    /// moves every node along the same straight line by the fraction λ of the predicted
+    /// motion (0.8 of the first crossing, repeated until none is left): its velocities
+    /// become u¹ = (λ(r¹ − r⁰)/h − (1 − γ)u⁰)/γ, the rest of `x` is kept. Returns λ (1: the
+    /// predictor was already safe). Does nothing without candidates.
+    pub fn make_path_safe(&mut self, x: &mut [f64], h: f64, gamma: f64) -> f64 {
+        if !self.has_candidates() {
+            return 1.0;
+        }
+        self.pred.update(x, h, gamma);
+        let mut lambda = 1.0;
+        self.trial_positions.copy_from_slice(&self.pred.positions);
+        for _ in 0..PATH_CUTS {
+            let Some(c) = self
+                .sweep
+                .crossing(&self.model, &self.pred.start, &self.trial_positions)
+            else {
+                break;
+            };
+            lambda *= PATH_SHARE * c.fraction;
+            for ((t, r1), r0) in self
+                .trial_positions
+                .iter_mut()
+                .zip(&self.pred.positions)
+                .zip(&self.pred.start)
+            {
+                *t = r0 + (r1 - r0) * lambda;
+            }
+        }
+        // Newton must also start where the barrier is finite: every candidate pair apart.
+        for _ in 0..FEASIBLE_CUTS {
+            if self.min_gap_at(&self.trial_positions) > 0.0 {
+                break;
+            }
+            lambda *= 0.5;
+            for ((t, r1), r0) in self
+                .trial_positions
+                .iter_mut()
+                .zip(&self.pred.positions)
+                .zip(&self.pred.start)
+            {
+                *t = r0 + (r1 - r0) * lambda;
+            }
+        }
+        if lambda == 1.0 {
+            return 1.0;
+        }
+        for (i, node) in x.chunks_exact_mut(NODE_DOF).enumerate() {
+            let (r0, u0) = (self.pred.start[i], self.pred.start_velocity[i]);
+            let u1 = ((self.trial_positions[i] - r0) / h - u0 * (1.0 - gamma)) / gamma;
+            let v1 = self.pred.frames_t[i].transpose() * u1;
+            node[0..3].copy_from_slice(v1.as_slice());
+        }
+        self.pred.update(x, h, gamma);
+        lambda
+    }
+
+    /// The largest fraction (≤ `lambda`) of the Newton update `dx` (SI, per node) that
+    /// moves the nodes from the last residual's positions without carrying the tube through
+    /// itself on the way (the iterates' counterpart of [`ContactStep::make_path_safe`]):
+    /// `lambda` itself if that motion is free, else 0.8 of its first crossing, repeated.
+    pub fn safe_fraction(&mut self, dx: &[f64], lambda: f64) -> f64 {
+        if !self.has_candidates() {
+            return lambda;
+        }
+        let mut lambda = lambda;
+        for _ in 0..PATH_CUTS {
+            for (i, t) in self.trial_positions.iter_mut().enumerate() {
+                *t = self.pred.positions[i] + self.pred.moved(dx, i) * lambda;
+            }
+            let Some(c) =
+                self.sweep
+                    .crossing(&self.model, &self.pred.positions, &self.trial_positions)
+            else {
+                return lambda;
+            };
+            lambda *= PATH_SHARE * c.fraction;
+        }
+        lambda
+    }
+
+    /// Whether the full update `dx` (scaled; its velocities in units of `velocity_scale`,
+    /// m/s) of a chord iteration carries the tube through itself on its way from the last
+    /// residual's positions; such an update is not taken.
+    pub fn update_crosses(&mut self, dx: &[f64], velocity_scale: f64) -> bool {
+        if !self.has_candidates() {
+            return false;
+        }
+        for (i, t) in self.trial_positions.iter_mut().enumerate() {
+            *t = self.pred.positions[i] + self.pred.moved(dx, i) * velocity_scale;
+        }
+        self.sweep
+            .crossing(&self.model, &self.pred.positions, &self.trial_positions)
+            .is_some()
+    }
+
     /// The largest fraction (≤ 1) of the Newton update `dx` (SI, per node: v, ω, κ, f)
     /// that closes no candidate pair's surface gap, linearized, by more than 80 % of what
     /// is left of it at the last residual's positions: a line search started there never
@@ -232,7 +347,9 @@ impl ContactStep {
 
     /// The low-rank Jacobian of the contact loads at the last residual, pair by pair: the
     /// column B_p (scaled rows), the stiffness S_p (N/m) and the row C_p (scaled unknowns) as
-    /// sparse (index, value) lists, for a grid of `nodes` nodes, spacing `ds` (m).
+    /// sparse (index, value) lists, for a grid of `nodes` nodes, spacing `ds` (m). In this
+    /// order: the normal terms (one per active pair), friction's, and the normals' turn
+    /// ([`ContactStep::geometric_terms`]).
     fn low_rank(&self, ds: f64, scales: &Scales) -> Vec<RankOne> {
         let last = self.forces.len() - 1;
         let weight = 1.0 / (2.0 * ds * scales.row[3]);
@@ -310,6 +427,59 @@ impl ContactStep {
                 terms.push((rows_along(p, &e), mu_lambda * *value, c));
             }
         }
+        terms.extend(self.geometric_terms(ds, scales));
+        terms
+    }
+
+    /// The low-rank terms of the turn of each active pair's normal and the slide of its
+    /// closest points along the segments: the pair's force λ∇g changes by λ ∇²g δr (λ its
+    /// magnitude, ∇²g the gap's Hessian, [`crate::contact::distance::distance_hessian`]),
+    /// one rank-one term per eigenpair (μ_k, e_k) of ∇²g with stiffness −λμ_k (negative
+    /// where a motion turns the normal: the force turns with it). Without them Newton
+    /// converges only linearly (by about 0.3 per iteration) while a pair is pressed.
+    fn geometric_terms(&self, ds: f64, scales: &Scales) -> Vec<RankOne> {
+        let last = self.forces.len() - 1;
+        let weight = 1.0 / (2.0 * ds * scales.row[3]);
+        let half = self.pred.position_rate() * scales.unknown[0];
+        let m = &self.model;
+        let mut terms = Vec::new();
+        for p in self.set.active() {
+            let lambda = -m.stiffness * p.weight_m2 * barrier::slope(p.gap_m, m.activation_m);
+            let nodes = [p.a, p.a + 1, p.b, p.b + 1];
+            let r = &self.pred.positions;
+            let hessian = crate::contact::distance::distance_hessian(
+                &r[nodes[0]],
+                &r[nodes[1]],
+                &r[nodes[2]],
+                &r[nodes[3]],
+            );
+            let eigen = nalgebra::SymmetricEigen::new(hessian);
+            let largest = eigen.eigenvalues.amax();
+            for (value, e) in eigen
+                .eigenvalues
+                .iter()
+                .zip(eigen.eigenvectors.column_iter())
+            {
+                if !value.is_finite() || value.abs() <= 1e-9 * largest {
+                    continue;
+                }
+                let mut b = Vec::with_capacity(24);
+                let mut c = Vec::with_capacity(12);
+                for (j, &i) in nodes.iter().enumerate() {
+                    let along = Vector3::new(e[3 * j], e[3 * j + 1], e[3 * j + 2]);
+                    let body = self.pred.frames_t[i].transpose() * along;
+                    for row in momentum_rows(i, last) {
+                        for q in 0..3 {
+                            b.push((row + q, body[q] * weight));
+                        }
+                    }
+                    for q in 0..3 {
+                        c.push((NODE_DOF * i + q, body[q] * half));
+                    }
+                }
+                terms.push((b, -lambda * value, c));
+            }
+        }
         terms
     }
 
@@ -343,7 +513,8 @@ impl ContactStep {
             for q in 0..k {
                 m[(p, q)] = dot(c, &z[q * n..(q + 1) * n]);
             }
-            m[(p, p)] += 1.0 / s.max(f64::MIN_POSITIVE);
+            // S may be negative (the normal's turn, friction's change with the gap).
+            m[(p, p)] += if *s == 0.0 { f64::MAX } else { 1.0 / s };
             rhs[p] = dot(c, dx);
         }
         let Some(w) = m.lu().solve(&rhs) else {
@@ -367,10 +538,16 @@ mod tests {
     /// Two straight strands of 11 nodes crossing at right angles, `gap` apart between their
     /// surfaces (D = 1 cm), as one rod of 22 nodes, at rest, identity frames.
     fn crossing(gap: f64) -> (ContactStep, Vec<f64>, Scales) {
+        crossing_off_the_nodes(gap, 0.0)
+    }
+
+    /// [`crossing`] with the upper strand moved by `shift` (m) along x and y, so that for a
+    /// shift that is not a multiple of Δs the strands cross between nodes.
+    fn crossing_off_the_nodes(gap: f64, shift: f64) -> (ContactStep, Vec<f64>, Scales) {
         let mut pts: Vec<Vector3<f64>> = (0..=10)
             .map(|i| Vector3::new(DS * i as f64 - 0.05, 0.0, 0.0))
             .collect();
-        pts.extend((0..=10).map(|i| Vector3::new(0.0, 0.05 - DS * i as f64, 0.01 + gap)));
+        pts.extend((0..=10).map(|i| Vector3::new(shift, 0.05 - DS * i as f64 + shift, 0.01 + gap)));
         let model = ContactModel::for_rod(0.01, 1.0, DS);
         let mut c = ContactStep::new(model, pts.len());
         let frames = vec![Matrix3::identity(); pts.len()];
@@ -426,6 +603,51 @@ mod tests {
                 predicted[i]
             );
         }
+    }
+
+    #[test]
+    fn the_turn_of_the_normal_completes_the_jacobian_of_a_sliding_pressed_pair() {
+        // The upper strand moved along the lower one and across it (x and y): the normal
+        // turns and the closest points slide, which only the geometric terms predict (the
+        // strands crossing between nodes, where the closest points move smoothly).
+        let (mut c, x, scales) = crossing_off_the_nodes(0.002, 0.37 * DS);
+        let n = x.len() + 6;
+        let mut r0 = vec![0.0; n];
+        c.add_to_residual(&x, &mut r0, DS, &scales, 1e-2, 0.5);
+        let all = c.low_rank(DS, &scales);
+        let geometric = c.geometric_terms(DS, &scales).len();
+        assert!(geometric > 0);
+        let delta = 1e-9;
+        let mut dx = vec![0.0; x.len()];
+        for i in 11..22 {
+            dx[NODE_DOF * i] = delta;
+            dx[NODE_DOF * i + 1] = 0.7 * delta;
+            dx[NODE_DOF * i + 2] = 0.2 * delta;
+        }
+        let mut x1 = x.clone();
+        for (a, d) in x1.iter_mut().zip(&dx) {
+            *a += d * scales.unknown[0];
+        }
+        let mut r1 = vec![0.0; n];
+        c.add_to_residual(&x1, &mut r1, DS, &scales, 1e-2, 0.5);
+        let mismatch = |terms: &[RankOne]| {
+            let mut predicted = vec![0.0; n];
+            for (b, s, cc) in terms {
+                let g: f64 = cc.iter().map(|&(i, a)| a * dx[i]).sum();
+                for &(i, v) in b {
+                    predicted[i] += v * s * g;
+                }
+            }
+            let change = (0..n).map(|i| (r1[i] - r0[i]).abs()).fold(0.0, f64::max);
+            (0..n)
+                .map(|i| (r1[i] - r0[i] - predicted[i]).abs())
+                .fold(0.0, f64::max)
+                / change
+        };
+        let (with, without) = (mismatch(&all), mismatch(&all[..all.len() - geometric]));
+        println!("mismatch with the normal's turn {with:.2e}, without {without:.2e}");
+        assert!(with < 1e-5, "{with:e}");
+        assert!(without > 1e-2, "{without:e}");
     }
 
     /// The crossing strands with friction μ = 0.4, the upper strand (nodes 11..) sliding
@@ -496,7 +718,8 @@ mod tests {
             let r0 = friction_residual(&mut c, &x, &scales);
             c.add_to_residual(&x, &mut vec![0.0; x.len() + 6], DS, &scales, 1e-2, 0.5);
             let normal_terms = c.set().active().len();
-            let terms = c.low_rank(DS, &scales);
+            let mut terms = c.low_rank(DS, &scales);
+            terms.truncate(terms.len() - c.geometric_terms(DS, &scales).len());
             // A tangential change of the upper strand's velocity (x and y).
             let delta = 1e-8;
             let mut dx = vec![0.0; x.len()];

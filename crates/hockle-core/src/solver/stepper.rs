@@ -386,6 +386,15 @@ fn chord(
         {
             return None;
         }
+        // An undamped update that would carry the tube through itself is left to damped
+        // Newton, whose line search cuts it (docs/numerics.md §13).
+        if let Some(contact) = problem.contact
+            && contact
+                .borrow_mut()
+                .update_crosses(&w.dx, problem.scales.unknown[0])
+        {
+            return None;
+        }
         add_scaled(&mut w.x, &w.dx, &problem.scales);
         *iterations += 1;
         // Error estimate of a linearly converging iteration: θ/(1−θ)·|δ|.
@@ -516,7 +525,9 @@ fn full_newton(
         // MAX_UPDATE in the scaled max-norm (a guard against wild first iterates).
         let mut lambda = (MAX_UPDATE / step_norm).min(1.0);
         if let Some(contact) = problem.contact {
-            lambda = lambda.min(contact.borrow().max_step_fraction(&w.dx));
+            let mut contact = contact.borrow_mut();
+            lambda = lambda.min(contact.max_step_fraction(&w.dx));
+            lambda = contact.safe_fraction(&w.dx, lambda);
         }
         for obstacle in [problem.floor, problem.clamp_bodies].into_iter().flatten() {
             lambda = lambda.min(obstacle.borrow().max_step_fraction(&w.dx));
@@ -1097,6 +1108,11 @@ impl RodSolver {
         let mut result = Err(FailureCause::NonFinite);
         for &quadratic in predictors {
             self.predict(h, quadratic, &mut work.x);
+            if let Some(contact) = &self.contact {
+                contact
+                    .borrow_mut()
+                    .make_path_safe(&mut work.x, h, self.alpha.gamma);
+            }
             result = newton(
                 &self.problem(h, clamp),
                 &mut work,
@@ -1176,7 +1192,7 @@ impl RodSolver {
             return f64::NAN;
         };
         problem.inertial_times(&w.dx, &mut w.res);
-        jac.solve(&mut w.res);
+        solve_with_contact(jac, problem, &mut w.res);
         kinematic_norm(&w.res)
     }
 
