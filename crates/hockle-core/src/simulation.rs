@@ -809,7 +809,10 @@ impl Simulation {
                     &self.trial_base.0,
                     &self.trial_base.1,
                 );
-                if let Err(cause) = self.check_contact() {
+                // Projected steps are checked for contact after the projection, which moves
+                // the shape by up to numerics.max_closure.
+                let projected = hybrid || thermal;
+                if !projected && let Err(cause) = self.check_contact() {
                     self.solver.restore_level();
                     return Err(cause);
                 }
@@ -828,7 +831,13 @@ impl Simulation {
                     // forces the grid-scale kinks that the noise flips every step make the
                     // velocity-level closure drift by O(1) in a few steps, §14.4.)
                     return match self.project_closure(d1, r1) {
-                        Ok(()) => Ok(it),
+                        Ok(()) => match self.check_contact() {
+                            Ok(()) => Ok(it),
+                            Err(cause) => {
+                                self.solver.restore_level();
+                                Err(cause)
+                            }
+                        },
                         Err(closure) => {
                             self.solver.restore_level();
                             Err(FailureCause::ProjectionFailed { closure })

@@ -34,6 +34,16 @@ pub mod sweep;
 
 use nalgebra::Vector3;
 
+/// Surface gap, as a fraction of the contact diameter, below which a reconstructed shape
+/// counts as passing through itself (–): the barrier acts on positions predicted from the
+/// step's velocities, which the shape reconstructed from the curvature follows to O(h²).
+pub const INTERPENETRATION_TOLERANCE: f64 = 5e-3;
+
+/// Where the barrier is singular, as a fraction of the diameter inside the tube's surface
+/// (–): twice [`INTERPENETRATION_TOLERANCE`], so that every accepted shape, even one within
+/// that tolerance of overlap, is one where the barrier is finite and the next step can start.
+pub const BARRIER_SLACK: f64 = 2.0 * INTERPENETRATION_TOLERANCE;
+
 /// How the tube meets itself: its diameter, the barrier's reach and stiffness, and which
 /// pairs of segments are too close along the rod to count.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -70,7 +80,9 @@ impl ContactModel {
         let ell = diameter_m.max(ds_m);
         let g = 0.5 * activation_m;
         let reach = 2.0 * (2.0 * 5.0 * ell * activation_m).sqrt();
-        let per_stiffness = barrier::slope(g, activation_m).abs() * reach;
+        // (The barrier's own argument and reach, [`ContactModel::barrier_gap`].)
+        let slack = BARRIER_SLACK * diameter_m;
+        let per_stiffness = barrier::slope(g + slack, activation_m + slack).abs() * reach;
         let stiffness = bending_stiffness / ell.powi(3) / per_stiffness;
         ContactModel {
             diameter_m,
@@ -86,6 +98,33 @@ impl ContactModel {
     /// The largest distance between centerlines at which a pair interacts (m): D + ĝ.
     pub fn reach_m(&self) -> f64 {
         self.diameter_m + self.activation_m
+    }
+
+    /// The barrier's argument for a surface gap `gap_m` (m): the gap measured from
+    /// [`BARRIER_SLACK`] × D inside the surface (m).
+    pub fn barrier_gap(&self, gap_m: f64) -> f64 {
+        gap_m + BARRIER_SLACK * self.diameter_m
+    }
+
+    /// The barrier's activation distance in its own argument ([`ContactModel::barrier_gap`]):
+    /// ĝ + [`BARRIER_SLACK`] × D, so that pairs still start to repel at a surface gap ĝ (m).
+    pub fn barrier_activation_m(&self) -> f64 {
+        self.activation_m + BARRIER_SLACK * self.diameter_m
+    }
+
+    /// The barrier b at a surface gap `gap_m` (m; m², [`barrier::energy`]).
+    pub fn barrier_energy(&self, gap_m: f64) -> f64 {
+        barrier::energy(self.barrier_gap(gap_m), self.barrier_activation_m())
+    }
+
+    /// b′ at a surface gap `gap_m` (m; m, [`barrier::slope`]).
+    pub fn barrier_slope(&self, gap_m: f64) -> f64 {
+        barrier::slope(self.barrier_gap(gap_m), self.barrier_activation_m())
+    }
+
+    /// b″ at a surface gap `gap_m` (m; –, [`barrier::curvature`]).
+    pub fn barrier_curvature(&self, gap_m: f64) -> f64 {
+        barrier::curvature(self.barrier_gap(gap_m), self.barrier_activation_m())
     }
 }
 
@@ -279,15 +318,14 @@ impl ContactSet {
     pub fn energy(&self, model: &ContactModel) -> f64 {
         self.active
             .iter()
-            .map(|p| model.stiffness * p.weight_m2 * barrier::energy(p.gap_m, model.activation_m))
+            .map(|p| model.stiffness * p.weight_m2 * model.barrier_energy(p.gap_m))
             .sum()
     }
 
     /// Adds the contact forces of the active pairs to `forces` (one per node, inertial, N).
     pub fn add_forces(&self, model: &ContactModel, forces: &mut [Vector3<f64>]) {
         for p in &self.active {
-            let magnitude =
-                -model.stiffness * p.weight_m2 * barrier::slope(p.gap_m, model.activation_m);
+            let magnitude = -model.stiffness * p.weight_m2 * model.barrier_slope(p.gap_m);
             for (node, grad) in p.gap_gradient() {
                 forces[node] += grad * magnitude;
             }
@@ -298,7 +336,7 @@ impl ContactSet {
     pub fn total_force(&self, model: &ContactModel) -> f64 {
         self.active
             .iter()
-            .map(|p| -model.stiffness * p.weight_m2 * barrier::slope(p.gap_m, model.activation_m))
+            .map(|p| -model.stiffness * p.weight_m2 * model.barrier_slope(p.gap_m))
             .sum()
     }
 }

@@ -22,7 +22,7 @@ use super::discretization::{NODE_DOF, Scales};
 use super::prediction::{LINEAR_MOMENTUM_ROW, NodePrediction, interval_rows};
 use crate::contact::floor::regularized_direction;
 use crate::contact::sweep::Sweep;
-use crate::contact::{ContactModel, ContactSet, barrier};
+use crate::contact::{ContactModel, ContactSet};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// The first linear-momentum row of each interval node `i` bounds ([`interval_rows`]).
@@ -35,6 +35,11 @@ fn momentum_rows(i: usize, last: usize) -> impl Iterator<Item = usize> {
 const PATH_SHARE: f64 = 0.8;
 /// Cuts tried before a path is given up as not made safe (each at least ×0.8 shorter).
 const PATH_CUTS: usize = 8;
+/// Eigenvalues of a pair's gap Hessian below this fraction of its largest are left out of
+/// the geometric terms: the Hessian has rank ≤ 4 where the closest points are inside both
+/// segments, and its differences carry round-off of ~1e-6 relative in the other directions,
+/// each of which would cost a solve ([`ContactStep::geometric_terms`]).
+const GEOMETRIC_CUTOFF: f64 = 1e-4;
 /// Halvings of a pulled-back predictor's motion tried until every pair is apart.
 const FEASIBLE_CUTS: usize = 30;
 
@@ -204,7 +209,7 @@ impl ContactStep {
             self.pred.frames_t[i] * Vector3::new(v[0], v[1], v[2])
         };
         for p in self.set.active() {
-            let lambda = -m.stiffness * p.weight_m2 * barrier::slope(p.gap_m, m.activation_m);
+            let lambda = -m.stiffness * p.weight_m2 * m.barrier_slope(p.gap_m);
             let u = (velocity(p.a) * (1.0 - p.s) + velocity(p.a + 1) * p.s)
                 - (velocity(p.b) * (1.0 - p.t) + velocity(p.b + 1) * p.t);
             let n = p.normal;
@@ -255,7 +260,11 @@ impl ContactStep {
         }
         // Newton must also start where the barrier is finite: every candidate pair apart.
         for _ in 0..FEASIBLE_CUTS {
-            if self.min_gap_at(&self.trial_positions) > 0.0 {
+            if self
+                .model
+                .barrier_gap(self.min_gap_at(&self.trial_positions))
+                > 0.0
+            {
                 break;
             }
             lambda *= 0.5;
@@ -331,7 +340,7 @@ impl ContactStep {
             let (a, b) = (a as usize, b as usize);
             let p = &self.pred.positions;
             let c = crate::contact::distance::closest_points(&p[a], &p[a + 1], &p[b], &p[b + 1]);
-            let gap = c.distance_m - self.model.diameter_m;
+            let gap = self.model.barrier_gap(c.distance_m - self.model.diameter_m);
             if gap <= 0.0 {
                 continue;
             }
@@ -373,7 +382,7 @@ impl ContactStep {
                         c.push((NODE_DOF * i + k, body[k] * half));
                     }
                 }
-                let s = m.stiffness * p.weight_m2 * barrier::curvature(p.gap_m, m.activation_m);
+                let s = m.stiffness * p.weight_m2 * m.barrier_curvature(p.gap_m);
                 (b, s, c)
             })
             .collect();
@@ -444,7 +453,7 @@ impl ContactStep {
         let m = &self.model;
         let mut terms = Vec::new();
         for p in self.set.active() {
-            let lambda = -m.stiffness * p.weight_m2 * barrier::slope(p.gap_m, m.activation_m);
+            let lambda = -m.stiffness * p.weight_m2 * m.barrier_slope(p.gap_m);
             let nodes = [p.a, p.a + 1, p.b, p.b + 1];
             let r = &self.pred.positions;
             let hessian = crate::contact::distance::distance_hessian(
@@ -460,7 +469,7 @@ impl ContactStep {
                 .iter()
                 .zip(eigen.eigenvectors.column_iter())
             {
-                if !value.is_finite() || value.abs() <= 1e-9 * largest {
+                if !value.is_finite() || value.abs() <= GEOMETRIC_CUTOFF * largest {
                     continue;
                 }
                 let mut b = Vec::with_capacity(24);
