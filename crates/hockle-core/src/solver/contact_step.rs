@@ -69,6 +69,9 @@ pub struct ContactStep {
     sweep: Sweep,
     /// Node positions at the end of a trial update (m), the sweep's scratch.
     trial_positions: Vec<Vector3<f64>>,
+    /// The Woodbury correction kept over chord iterations
+    /// ([`ContactStep::correct_solution_frozen`]); `Some(None)`: no terms.
+    frozen: Option<Option<Woodbury>>,
 }
 
 impl ContactStep {
@@ -84,6 +87,7 @@ impl ContactStep {
             broad_margin_m: -1.0,
             sweep: Sweep::new(),
             trial_positions: vec![Vector3::zeros(); nodes],
+            frozen: None,
         }
     }
 
@@ -501,12 +505,53 @@ impl ContactStep {
         ds: f64,
         scales: &Scales,
     ) {
-        let terms = self.low_rank(ds, scales);
+        if let Some(w) = Woodbury::new(self.low_rank(ds, scales), solve, dx.len()) {
+            w.apply(dx);
+        }
+    }
+
+    /// [`ContactStep::correct_solution`] for chord iterations: the low-rank terms, their
+    /// columns J⁰⁻¹B and the k × k system are formed at the first iteration (`first`) and kept
+    /// for the next ones, as the chord keeps J⁰'s factors, so that a later iteration costs one
+    /// solve and k dot products instead of k + 1 solves. The chord's contraction test judges
+    /// the frozen terms as it judges the kept factors.
+    pub fn correct_solution_frozen(
+        &mut self,
+        solve: impl Fn(&mut [f64]),
+        dx: &mut [f64],
+        ds: f64,
+        scales: &Scales,
+        first: bool,
+    ) {
+        if first || self.frozen.is_none() {
+            self.frozen = Some(Woodbury::new(self.low_rank(ds, scales), solve, dx.len()));
+        }
+        if let Some(Some(w)) = &self.frozen {
+            w.apply(dx);
+        }
+    }
+}
+
+/// The Woodbury correction (J⁰ + B S Cᵀ)⁻¹ = J⁰⁻¹ − Z (S⁻¹ + CᵀZ)⁻¹ Cᵀ J⁰⁻¹ of a set of
+/// rank-one terms, with Z = J⁰⁻¹B formed.
+#[derive(Clone, Debug)]
+struct Woodbury {
+    /// The rows C of the terms (scaled unknowns).
+    rows: Vec<Vec<(usize, f64)>>,
+    /// The columns Z = J⁰⁻¹B, one after the other.
+    z: Vec<f64>,
+    /// LU factors of S⁻¹ + CᵀZ.
+    lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+}
+
+impl Woodbury {
+    /// The correction for `terms` with `solve` applying J⁰⁻¹ to vectors of length `n`;
+    /// `None` without terms or with a singular small system.
+    fn new(terms: Vec<RankOne>, solve: impl Fn(&mut [f64]), n: usize) -> Option<Self> {
         let k = terms.len();
         if k == 0 {
-            return;
+            return None;
         }
-        let n = dx.len();
         let mut z = vec![0.0; k * n];
         for (p, (b, _, _)) in terms.iter().enumerate() {
             let col = &mut z[p * n..(p + 1) * n];
@@ -515,27 +560,44 @@ impl ContactStep {
             }
             solve(col);
         }
-        let dot = |c: &[(usize, f64)], v: &[f64]| c.iter().map(|&(i, a)| a * v[i]).sum::<f64>();
         let mut m = DMatrix::<f64>::zeros(k, k);
-        let mut rhs = DVector::<f64>::zeros(k);
         for (p, (_, s, c)) in terms.iter().enumerate() {
             for q in 0..k {
                 m[(p, q)] = dot(c, &z[q * n..(q + 1) * n]);
             }
             // S may be negative (the normal's turn, friction's change with the gap).
             m[(p, p)] += if *s == 0.0 { f64::MAX } else { 1.0 / s };
-            rhs[p] = dot(c, dx);
         }
-        let Some(w) = m.lu().solve(&rhs) else {
+        let lu = m.lu();
+        if !lu.is_invertible() {
+            return None;
+        }
+        Some(Woodbury {
+            rows: terms.into_iter().map(|(_, _, c)| c).collect(),
+            z,
+            lu,
+        })
+    }
+
+    /// Turns `dx = J⁰⁻¹ r` into `(J⁰ + B S Cᵀ)⁻¹ r`.
+    fn apply(&self, dx: &mut [f64]) {
+        let n = dx.len();
+        let rhs = DVector::from_iterator(self.rows.len(), self.rows.iter().map(|c| dot(c, dx)));
+        let Some(w) = self.lu.solve(&rhs) else {
             return;
         };
-        for q in 0..k {
-            let col = &z[q * n..(q + 1) * n];
+        for (q, wq) in w.iter().enumerate() {
+            let col = &self.z[q * n..(q + 1) * n];
             for (d, zq) in dx.iter_mut().zip(col) {
-                *d -= w[q] * zq;
+                *d -= wq * zq;
             }
         }
     }
+}
+
+/// Σ a·v[i] over a sparse row of (i, a).
+fn dot(c: &[(usize, f64)], v: &[f64]) -> f64 {
+    c.iter().map(|&(i, a)| a * v[i]).sum()
 }
 
 #[cfg(test)]

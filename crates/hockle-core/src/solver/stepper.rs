@@ -373,12 +373,21 @@ fn chord(
 ) -> Option<u32> {
     let jac = w.jac.as_ref()?;
     let mut previous = f64::INFINITY;
-    for _ in 0..CHORD_ITERATIONS {
+    for k in 0..CHORD_ITERATIONS {
         problem.residual(&w.x, &mut w.res);
         for (d, r) in w.dx.iter_mut().zip(&w.res) {
             *d = -r;
         }
-        solve_with_contact(jac, problem, &mut w.dx);
+        jac.solve(&mut w.dx);
+        if let Some(contact) = problem.contact {
+            contact.borrow_mut().correct_solution_frozen(
+                |b| jac.solve(b),
+                &mut w.dx,
+                problem.ds,
+                &problem.scales,
+                k == 0,
+            );
+        }
         let step_norm = inf_norm(&w.dx);
         if !step_norm.is_finite()
             || step_norm > CHORD_CONTRACTION * previous

@@ -356,3 +356,34 @@ fn clamp_bodies_keep_a_ply_linked_as_the_clamps_pass() {
         "point clamps: {link_error}"
     );
 }
+
+/// The Table-1 rod (D = 1 mm on Δs = 10 mm) twisted by `r` turns, with self-contact on (the
+/// moving clamp 1.5 D off the axis), at 5e-3 m/s to d = 1.5.
+fn table1_with_contact(r: f64) -> Scene {
+    let mut scene = Scene::default();
+    scene.loading.twist_turns = r;
+    scene.loading.d_end = 1.5;
+    scene.set_self_contact(true);
+    scene
+}
+
+/// The Table-1 rod at R = −3 with contact pops out at d ≈ 0.35 and runs to d = 1.5 in contact
+/// with itself, the tube never closer to itself than 0.99 D (measured: 1.19 D, up to 4 pairs,
+/// ~30 s). Before session 12 its pop-out ended on the substep budget at t = 69.83 s. Its link
+/// is not kept: with point clamps (no bodies on a grid with Δs = 10 D > D) the loop slips over
+/// the clamps' closing rays, and Tw + Wr_Gauss moves by 4 without a crossing
+/// (docs/numerics.md §13).
+#[test]
+fn the_table1_rod_at_minus_three_pops_out_in_contact_to_d_one_and_a_half() {
+    let scene = table1_with_contact(-3.0);
+    let d = scene.rod.diameter_m;
+    let (closest, link_error, contacts, finished) = run(&scene, 1);
+    println!(
+        "R = −3: closest {:.3} D, {contacts} pairs at most, max |Tw + Wr_Gauss − R| \
+         {link_error:.2e}",
+        closest / d
+    );
+    assert!(finished, "the run reaches d = 1.5");
+    assert!(contacts > 0, "the loop touches itself");
+    assert!(closest >= 0.99 * d, "closest {closest} m against D = {d}");
+}
