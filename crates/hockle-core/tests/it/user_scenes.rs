@@ -145,14 +145,16 @@ fn every_scene_of_the_user_grid_completes_with_hybrid_steps() {
     }
 }
 
-/// The scenes of the grid that complete with self-contact on too (the tube of the Table-1
-/// rod, D = 1 mm, the moving clamp 1.5 D off the axis so that it passes the fixed one at
-/// d = 1): every scene without a pop-out but those with R·k_c < 0, whose loop touches itself
-/// near d ≈ 0.64. With contact on, the others end on the substep budget in the impact of a
-/// loop on itself (substeps of 3–4e-6 s; docs/numerics.md §13, "Through the step"): the
-/// R = ±3 pop-outs, and R = ±1 with R·k_c < 0 at 5e-3 and 0.2 m/s.
+/// Scenes of the grid that complete with self-contact on too (the tube of the Table-1 rod,
+/// D = 1 mm, the moving clamp 1.5 D off the axis so that it passes the fixed one at d = 1):
+/// every scene without a pop-out but those with R·k_c < 0, whose loop touches itself near
+/// d ≈ 0.64, and the R = −3 pop-out at 0.2 m/s (43 s). With `HOCKLE_USER_CONTACT=on` the
+/// grid gives 10 of 14: the R = 3 pop-out at 5e-3 m/s and R = −3 at 0.05 m/s complete too
+/// (under 150 s and 138 s, too slow for CI), and R = ±1 with R·k_c < 0 at 5e-3 and 0.2 m/s
+/// end on the substep budget (docs/numerics.md §13, "Through the step").
 const CONTACT_GRID: &[(f64, f64, f64)] = &[
     (0.0, 0.2, 0.0),
+    (-3.0, 0.2, 0.0),
     (1.0, 0.2, 0.0),
     (-1.0, 0.2, 0.0),
     (0.0, 0.05, 0.5),
@@ -162,7 +164,7 @@ const CONTACT_GRID: &[(f64, f64, f64)] = &[
 ];
 
 #[test]
-fn scenes_without_a_pop_out_complete_with_self_contact() {
+fn scenes_of_the_grid_complete_with_self_contact() {
     let mut failures = Vec::new();
     for &(r, rate, k_c) in CONTACT_GRID {
         if let Err(e) = run_scene(r, rate, k_c, DtMode::Hybrid, true) {
