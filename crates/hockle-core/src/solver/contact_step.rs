@@ -43,9 +43,12 @@ const GEOMETRIC_CUTOFF: f64 = 1e-4;
 /// Halvings of a pulled-back predictor's motion tried until every pair is apart.
 const FEASIBLE_CUTS: usize = 30;
 
+/// A sparse vector as (index, value) pairs.
+type SparseRow = Vec<(usize, f64)>;
+
 /// One pair's rank-one Jacobian term B S Cᵀ: the column B (scaled rows, sparse), the
 /// stiffness S (N/m) and the row C (scaled unknowns, sparse).
-type RankOne = (Vec<(usize, f64)>, f64, Vec<(usize, f64)>);
+type RankOne = (SparseRow, f64, SparseRow);
 
 /// The contact state of one step: where the rod started, how its nodes move with the
 /// unknowns, the candidate pairs, and the active pairs at the last residual.
@@ -373,19 +376,7 @@ impl ContactStep {
             .active()
             .iter()
             .map(|p| {
-                let mut b = Vec::with_capacity(24);
-                let mut c = Vec::with_capacity(12);
-                for (i, grad) in p.gap_gradient() {
-                    let body = self.pred.frames_t[i].transpose() * grad;
-                    for row in momentum_rows(i, last) {
-                        for k in 0..3 {
-                            b.push((row + k, body[k] * weight));
-                        }
-                    }
-                    for k in 0..3 {
-                        c.push((NODE_DOF * i + k, body[k] * half));
-                    }
-                }
+                let (b, c) = self.force_rows_and_motion(&p.gap_gradient(), weight, half);
                 let s = m.stiffness * p.weight_m2 * m.barrier_curvature(p.gap_m);
                 (b, s, c)
             })
@@ -444,6 +435,32 @@ impl ContactStep {
         terms
     }
 
+    /// The column B (scaled momentum rows, `weight` per unit force) and the row C (scaled
+    /// unknowns, `half` per unit velocity) of a rank-one term whose force on node i, and whose
+    /// motion of it, lie along the inertial vector given for it in `along`.
+    fn force_rows_and_motion(
+        &self,
+        along: &[(usize, Vector3<f64>)],
+        weight: f64,
+        half: f64,
+    ) -> (SparseRow, SparseRow) {
+        let last = self.forces.len() - 1;
+        let mut b = Vec::with_capacity(6 * along.len());
+        let mut c = Vec::with_capacity(3 * along.len());
+        for &(i, v) in along {
+            let body = self.pred.frames_t[i].transpose() * v;
+            for row in momentum_rows(i, last) {
+                for k in 0..3 {
+                    b.push((row + k, body[k] * weight));
+                }
+            }
+            for k in 0..3 {
+                c.push((NODE_DOF * i + k, body[k] * half));
+            }
+        }
+        (b, c)
+    }
+
     /// The low-rank terms of the turn of each active pair's normal and the slide of its
     /// closest points along the segments: the pair's force λ∇g changes by λ ∇²g δr (λ its
     /// magnitude, ∇²g the gap's Hessian, [`crate::contact::distance::distance_hessian`]),
@@ -451,7 +468,6 @@ impl ContactStep {
     /// where a motion turns the normal: the force turns with it). Without them Newton
     /// converges only linearly (by about 0.3 per iteration) while a pair is pressed.
     fn geometric_terms(&self, ds: f64, scales: &Scales) -> Vec<RankOne> {
-        let last = self.forces.len() - 1;
         let weight = 1.0 / (2.0 * ds * scales.row[3]);
         let half = self.pred.position_rate() * scales.unknown[0];
         let m = &self.model;
@@ -476,20 +492,10 @@ impl ContactStep {
                 if !value.is_finite() || value.abs() <= GEOMETRIC_CUTOFF * largest {
                     continue;
                 }
-                let mut b = Vec::with_capacity(24);
-                let mut c = Vec::with_capacity(12);
-                for (j, &i) in nodes.iter().enumerate() {
-                    let along = Vector3::new(e[3 * j], e[3 * j + 1], e[3 * j + 2]);
-                    let body = self.pred.frames_t[i].transpose() * along;
-                    for row in momentum_rows(i, last) {
-                        for q in 0..3 {
-                            b.push((row + q, body[q] * weight));
-                        }
-                    }
-                    for q in 0..3 {
-                        c.push((NODE_DOF * i + q, body[q] * half));
-                    }
-                }
+                let along: [(usize, Vector3<f64>); 4] = std::array::from_fn(|j| {
+                    (nodes[j], Vector3::new(e[3 * j], e[3 * j + 1], e[3 * j + 2]))
+                });
+                let (b, c) = self.force_rows_and_motion(&along, weight, half);
                 terms.push((b, -lambda * value, c));
             }
         }
