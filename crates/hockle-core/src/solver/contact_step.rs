@@ -256,14 +256,7 @@ impl ContactStep {
                 break;
             };
             lambda *= PATH_SHARE * c.fraction;
-            for ((t, r1), r0) in self
-                .trial_positions
-                .iter_mut()
-                .zip(&self.pred.positions)
-                .zip(&self.pred.start)
-            {
-                *t = r0 + (r1 - r0) * lambda;
-            }
+            self.trial_along_prediction(lambda);
         }
         // Newton must also start where the barrier is finite: every candidate pair apart.
         for _ in 0..FEASIBLE_CUTS {
@@ -275,14 +268,7 @@ impl ContactStep {
                 break;
             }
             lambda *= 0.5;
-            for ((t, r1), r0) in self
-                .trial_positions
-                .iter_mut()
-                .zip(&self.pred.positions)
-                .zip(&self.pred.start)
-            {
-                *t = r0 + (r1 - r0) * lambda;
-            }
+            self.trial_along_prediction(lambda);
         }
         if lambda == 1.0 {
             return 1.0;
@@ -295,6 +281,19 @@ impl ContactStep {
         }
         self.pred.update(x, h, gamma);
         lambda
+    }
+
+    /// Sets the trial positions to the fraction `lambda` of the way from the step's start to
+    /// the predicted positions.
+    fn trial_along_prediction(&mut self, lambda: f64) {
+        for ((t, r1), r0) in self
+            .trial_positions
+            .iter_mut()
+            .zip(&self.pred.positions)
+            .zip(&self.pred.start)
+        {
+            *t = r0 + (r1 - r0) * lambda;
+        }
     }
 
     /// The largest fraction (≤ `lambda`) of the Newton update `dx` (SI, per node) that
