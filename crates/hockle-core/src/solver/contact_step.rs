@@ -73,8 +73,8 @@ pub struct ContactStep {
     /// Node positions at the end of a trial update (m), the sweep's scratch.
     trial_positions: Vec<Vector3<f64>>,
     /// The Woodbury correction kept over chord iterations
-    /// ([`ContactStep::correct_solution_frozen`]); `Some(None)`: no terms.
-    frozen: Option<Option<Woodbury>>,
+    /// ([`ContactStep::correct_solution_frozen`]); `None`: no terms.
+    frozen: Option<Woodbury>,
 }
 
 impl ContactStep {
@@ -366,7 +366,6 @@ impl ContactStep {
     /// order: the normal terms (one per active pair), friction's, and the normals' turn
     /// ([`ContactStep::geometric_terms`]).
     fn low_rank(&self, ds: f64, scales: &Scales) -> Vec<RankOne> {
-        let last = self.forces.len() - 1;
         let weight = 1.0 / (2.0 * ds * scales.row[3]);
         let half = self.pred.position_rate() * scales.unknown[0];
         let m = &self.model;
@@ -384,18 +383,11 @@ impl ContactStep {
         // term per eigenpair (μλ e_k, e_k) of it, e_k along the relative velocity; and the
         // change of λ with the gap, −μ κ_c Δs² b″ along φ (the normal term's row C).
         let velocity_scale = scales.unknown[0];
-        // Force rows (B) along `e` of a force on P and its opposite on Q.
-        let rows_along = |p: &crate::contact::ContactPair, e: &Vector3<f64>| {
-            let mut b = Vec::with_capacity(24);
-            for (i, share) in p.shares() {
-                let along = self.pred.frames_t[i].transpose() * e * share;
-                for row in momentum_rows(i, last) {
-                    for r in 0..3 {
-                        b.push((row + r, along[r] * weight));
-                    }
-                }
-            }
-            b
+        // A force along `e` on P and its opposite on Q, and the relative velocity along `e`:
+        // the rows B and C of a friction term.
+        let along_pair = |p: &crate::contact::ContactPair, e: &Vector3<f64>| {
+            let along = p.shares().map(|(i, share)| (i, e * share));
+            self.force_rows_and_motion(&along, weight, velocity_scale)
         };
         for (k, (p, &(mu_lambda, phi, dphi))) in
             self.set.active().iter().zip(&self.friction).enumerate()
@@ -404,7 +396,7 @@ impl ContactStep {
             let (normal_stiffness, normal_row) = (terms[k].1, terms[k].2.clone());
             if normal_stiffness > 0.0 {
                 terms.push((
-                    rows_along(p, &phi),
+                    along_pair(p, &phi).0,
                     -m.friction * normal_stiffness,
                     normal_row,
                 ));
@@ -419,15 +411,8 @@ impl ContactStep {
                 if value.is_nan() || *value <= 1e-12 * largest {
                     continue;
                 }
-                let e = e.into_owned();
-                let mut c = Vec::with_capacity(12);
-                for (i, share) in p.shares() {
-                    let body = self.pred.frames_t[i].transpose() * e * share;
-                    for r in 0..3 {
-                        c.push((NODE_DOF * i + r, body[r] * velocity_scale));
-                    }
-                }
-                terms.push((rows_along(p, &e), mu_lambda * *value, c));
+                let (b, c) = along_pair(p, &e.into_owned());
+                terms.push((b, mu_lambda * *value, c));
             }
         }
         terms.extend(self.geometric_terms(ds, scales));
@@ -528,10 +513,10 @@ impl ContactStep {
         scales: &Scales,
         first: bool,
     ) {
-        if first || self.frozen.is_none() {
-            self.frozen = Some(Woodbury::new(self.low_rank(ds, scales), solve, dx.len()));
+        if first {
+            self.frozen = Woodbury::new(self.low_rank(ds, scales), solve, dx.len());
         }
-        if let Some(Some(w)) = &self.frozen {
+        if let Some(w) = &self.frozen {
             w.apply(dx);
         }
     }
