@@ -70,8 +70,15 @@ pub struct ContactSpec {
     /// Slip velocity ε of that friction's regularization (m/s).
     pub slip_velocity: f64,
     /// With self-contact on, whether clamps that hold the end's frame have bodies the tube
-    /// cannot pass through ([`crate::contact::clamp_body`]).
+    /// cannot pass through ([`crate::contact::clamp_body`]), on grids no coarser than the
+    /// tube (Δs ≤ D).
     pub clamp_bodies: bool,
+    /// Whether they have them also on coarser grids (Δs > D), as pieces of tube of radius
+    /// D/4 in the self-contact (docs/numerics.md §13.4); off by default: there a rod's ends
+    /// run beside the other clamp's body once the clamps have passed, and with
+    /// tension–torsion coupling that pressed pair sets off torsional waves the error-controlled
+    /// substeps resolve at ~5e-8 s.
+    pub coarse_clamp_bodies: bool,
 }
 
 impl Default for ContactSpec {
@@ -83,6 +90,7 @@ impl Default for ContactSpec {
             friction: 0.0,
             slip_velocity: 1e-4,
             clamp_bodies: true,
+            coarse_clamp_bodies: false,
         }
     }
 }
@@ -106,15 +114,15 @@ impl ContactSpec {
 
     /// The clamps' bodies for `rod` with both `ends` holding their frames, or `None` with
     /// contact or the bodies off, an end that does not hold its angle (pinned, free), or a
-    /// grid coarser than the tube (Δs > D), on which the bodies' barrier, acting on nodes,
-    /// would not hold the segments between them (docs/numerics.md §13.4).
+    /// grid coarser than the tube (Δs > D) without `coarse_clamp_bodies`
+    /// (docs/numerics.md §13.4).
     pub fn clamp_bodies(&self, rod: &RodParams, ends: &Ends) -> Option<ClampBodies> {
         let d = self.diameter_m.unwrap_or(rod.diameter_m);
         if !(self.self_contact
             && self.clamp_bodies
             && ends.fixed.holds_frame()
             && ends.moving.holds_frame()
-            && rod.ds() <= d * (1.0 + 1e-9))
+            && (rod.ds() <= d * (1.0 + 1e-9) || self.coarse_clamp_bodies))
         {
             return None;
         }

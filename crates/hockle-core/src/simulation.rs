@@ -123,8 +123,6 @@ pub struct Simulation {
     centerline: Centerline,
     /// Reconstruction of a converged substep, checked before it is accepted.
     trial_centerline: Centerline,
-    /// Storage of the check that a step does not carry the tube through itself.
-    sweep: crate::contact::sweep::Sweep,
     loading: Loading,
     norm: Normalization,
     /// Moving clamp: initial position and frame, and the axis it travels along.
@@ -201,6 +199,9 @@ const RELAXATION_SPAN_BENDING_TIMES: f64 = 1e3;
 /// The first adaptive step as a fraction of the output interval Δt (–): the controller
 /// grows it within a few steps where the motion allows.
 const FIRST_STEP_FRACTION: f64 = 0.1;
+/// What is left of an output interval below this fraction of it is not stepped (–): the
+/// substeps' times are sums of thousands of substeps, each rounded to the time's precision.
+const SLIVER: f64 = 1e-9;
 
 /// Closure error the projection of adaptive steps leaves at most (–).
 pub const PROJECTION_TOL: f64 = 1e-12;
@@ -383,7 +384,6 @@ impl Simulation {
             scene: scene.clone(),
             solver,
             trial_centerline: centerline.clone(),
-            sweep: crate::contact::sweep::Sweep::new(),
             centerline,
             loading,
             norm,
@@ -792,7 +792,7 @@ impl Simulation {
         let mut failed = false;
         let mut iters = 0;
         let mut substeps = 0;
-        while remaining > 1e-12 * dt {
+        while remaining > SLIVER * dt {
             h = h.min(remaining);
             let (d1, speed1, r1, motion) = self.plan_clamp(h);
             self.draw_flow(h);
@@ -1019,7 +1019,9 @@ impl Simulation {
         let mut substeps = 0;
         let budget = self.scene.numerics.max_substeps;
         let mut last_cause = None;
-        while target_s - self.solver.time() > 1e-12 * self.scene.numerics.dt_s {
+        // What is left of the interval below SLIVER × Δt is the round-off of the substeps'
+        // times, not a step to take (a substep of 2e-13 s makes Newton's matrix singular).
+        while target_s - self.solver.time() > SLIVER * self.scene.numerics.dt_s {
             if substeps >= budget {
                 self.last_iters = iters;
                 return Err(SimError::Solver(StepFailure {
@@ -1185,11 +1187,10 @@ impl Simulation {
         if gap_m < -INTERPENETRATION_TOLERANCE * model.diameter_m {
             return Err(FailureCause::Interpenetration { gap_m });
         }
-        match self.sweep.crossing(
-            &model,
-            &self.centerline.positions,
-            &self.trial_centerline.positions,
-        ) {
+        match self
+            .solver
+            .contact_crossing(&self.centerline.positions, &self.trial_centerline.positions)
+        {
             Some(c) => Err(FailureCause::PassThrough {
                 a: c.a,
                 b: c.b,
@@ -1576,10 +1577,10 @@ impl Simulation {
             direction: self.direction,
             contact_min_gap_m: self.solver.contact_min_gap(&self.centerline.positions),
             contact_points: self.contact_points(),
-            clamp_bodies_m: self.solver.clamp_bodies().and_then(|step| {
-                step.clamp_bodies()
-                    .map(|b| [b.radius_m, b.standoff_m - b.radius_m])
-            }),
+            clamp_bodies_m: self
+                .solver
+                .clamp_body_geometry()
+                .map(|b| [b.radius_m, b.standoff_m - b.radius_m]),
         }
     }
 
@@ -1590,17 +1591,25 @@ impl Simulation {
             return Vec::new();
         };
         let r = &self.centerline.positions;
-        let on = |seg: usize, frac: f64| match (r.get(seg), r.get(seg + 1)) {
-            (Some(p), Some(q)) => Some(p + (q - p) * frac),
-            _ => None,
+        // A clamp body's segments (past the rod's nodes) are where the step put them.
+        let on = |seg: usize, frac: f64| {
+            let (p, q) = (contact.point(r, seg), contact.point(r, seg + 1));
+            p + (q - p) * frac
         };
         contact
             .set()
             .active()
             .iter()
-            .filter_map(|pair| {
-                let m = (on(pair.a, pair.s)? + on(pair.b, pair.t)?) * 0.5;
-                Some([m.x, m.y, m.z])
+            .map(|pair| {
+                let (p, q) = (on(pair.a, pair.s), on(pair.b, pair.t));
+                let m = if pair.b + 1 < r.len() {
+                    // Between the two touching surfaces of the tube.
+                    (p + q) * 0.5
+                } else {
+                    // On the tube's surface, facing the clamp body (thinner than the tube).
+                    p + (q - p).normalize() * (0.5 * contact.model.diameter_m)
+                };
+                [m.x, m.y, m.z]
             })
             .collect()
     }

@@ -14,9 +14,13 @@
 //! open, through the floor's barrier ([`super::floor`]) on the plane tangent to the body at
 //! c_i (frictionless). r_b = D/2: the body is as thick as the tube, so that clamps offset by
 //! 1.5 D (as switching contact on sets them) pass each other with the barrier's reach between
-//! a body and the other end. The barrier acts on nodes, so it holds a segment only where
+//! a body and the other end. This barrier acts on nodes, so it holds a segment only where
 //! Δs ≲ D, as on the resolved tubes of the contact presets: on a coarser grid a segment can
-//! straddle the body with both nodes outside it. s₀ = r_b + 1.5 D: the rod's own end node sits half
+//! straddle the body with both nodes outside it. There the bodies join the self-contact
+//! instead: each body's axis is a fixed chain of segments of the grid's spacing, a piece of
+//! tube of diameter D = 2 r_b that the rod's segments meet by their segment–segment distance
+//! as they meet each other (`solver::contact_step::ContactStep::with_clamp_bodies`), with its
+//! continuous check along each step's motion. s₀ = r_b + 1.5 D: the rod's own end node sits half
 //! a tube diameter out of the barrier's reach, and a strand that crosses the axis between
 //! the clamp point and the body comes within D of the rod's end, where the self-contact
 //! stops it.
@@ -80,6 +84,16 @@ impl ClampBodies {
             radius_m,
             standoff_m: radius_m + 1.5 * diameter_m,
             barrier,
+        }
+    }
+
+    /// The same bodies with radius `radius_m` (m), starting `radius_m` + 1.5 D beyond their
+    /// clamps.
+    pub fn with_radius(self, radius_m: f64) -> Self {
+        ClampBodies {
+            radius_m,
+            standoff_m: radius_m + 1.5 * self.barrier.diameter_m,
+            ..self
         }
     }
 

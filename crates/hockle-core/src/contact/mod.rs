@@ -63,6 +63,101 @@ pub struct ContactModel {
     /// Slip velocity ε of the regularized friction (m/s), as the floor's
     /// ([`floor::regularized_direction`]).
     pub slip_velocity: f64,
+    /// Fixed pieces of tube after the rod's nodes in every position list (the clamps'
+    /// bodies on grids coarser than the tube, [`clamp_body`]); none by default.
+    pub obstacles: Obstacles,
+}
+
+/// Fixed straight pieces of tube of the contact's diameter that the rod's tube meets as it
+/// meets itself: `chains` chains of `nodes` nodes each, whose positions follow the rod's
+/// nodes in every position list the contact is given. They are moved by nothing but the
+/// caller, carry no unknowns and never pair with each other. A rod segment pairs with every
+/// obstacle segment, except that with `at_ends` chain 0 is held at the rod's s = 0 end and
+/// chain 1 at its s = L end (the clamps' bodies): the rod's segments within the exclusion
+/// arc length of that end do not pair with it, as they do not pair with each other.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Obstacles {
+    /// Number of chains.
+    pub chains: usize,
+    /// Nodes of each chain (segments: one fewer).
+    pub nodes: usize,
+    /// Whether chains 0 and 1 are held at the rod's ends s = 0 and s = L.
+    pub at_ends: bool,
+    /// Radius of the obstacles' tube (m): a rod segment touches an obstacle's at the
+    /// centerline distance D/2 + this.
+    pub radius_m: f64,
+}
+
+impl Obstacles {
+    /// Positions the obstacles add to a list (–).
+    pub fn count(&self) -> usize {
+        self.chains * self.nodes
+    }
+}
+
+/// Where the rod's nodes end and which consecutive nodes of a position list of `total`
+/// nodes form segments, for a model's [`Obstacles`].
+#[derive(Clone, Copy, Debug)]
+pub struct Layout {
+    /// The rod's nodes, first in the list.
+    pub rod_nodes: usize,
+    /// Nodes of each obstacle chain after them.
+    chain_nodes: usize,
+    /// All nodes of the list.
+    total: usize,
+    /// Rod segments a < b pair only if b − a ≥ this.
+    exclusion: usize,
+    /// Whether the first two chains are held at the rod's ends ([`Obstacles::at_ends`]).
+    at_ends: bool,
+    /// Centerline distance at which the rod's tube touches itself, D (m).
+    diameter_m: f64,
+    /// Centerline distance at which it touches an obstacle, D/2 + r (m).
+    obstacle_contact_m: f64,
+}
+
+impl Layout {
+    /// The chain of node `i`: 0 for the rod, k ≥ 1 for the k-th obstacle.
+    fn chain(&self, i: usize) -> usize {
+        if i < self.rod_nodes {
+            0
+        } else {
+            1 + (i - self.rod_nodes) / self.chain_nodes.max(1)
+        }
+    }
+
+    /// Whether nodes `i` and `i + 1` are the ends of a segment (of the rod or of one
+    /// obstacle, not the gap between two chains).
+    pub fn is_segment(&self, i: usize) -> bool {
+        i + 1 < self.total && self.chain(i) == self.chain(i + 1)
+    }
+
+    /// Whether segments `a` < `b` are a pair: two of the rod's at least the exclusion
+    /// apart, or one of the rod's with one of an obstacle's.
+    pub fn is_pair(&self, a: usize, b: usize) -> bool {
+        let rod_segments = self.rod_nodes.saturating_sub(1);
+        match (self.chain(a), self.chain(b)) {
+            (0, 0) => b - a >= self.exclusion,
+            (0, 1) if self.at_ends => a >= self.exclusion,
+            (0, 2) if self.at_ends => a + self.exclusion < rod_segments,
+            (0, _) => true,
+            _ => false,
+        }
+    }
+
+    /// Whether node `i` belongs to an obstacle (no unknowns).
+    pub fn is_obstacle(&self, i: usize) -> bool {
+        i >= self.rod_nodes
+    }
+
+    /// The centerline distance (m) at which the surfaces of a pair whose second segment is
+    /// `b` touch: D for the rod's own pairs, D/2 + r with an obstacle's.
+    pub fn contact_distance(&self, b: usize) -> f64 {
+        if self.is_obstacle(b) {
+            self.obstacle_contact_m
+        } else {
+            self.diameter_m
+        }
+    }
 }
 
 impl ContactModel {
@@ -92,6 +187,20 @@ impl ContactModel {
             segment_m: ds_m,
             friction: 0.0,
             slip_velocity: 1e-4,
+            obstacles: Obstacles::default(),
+        }
+    }
+
+    /// The layout of a position list of `total` nodes: the rod's, then the obstacles'.
+    pub fn layout(&self, total: usize) -> Layout {
+        Layout {
+            rod_nodes: total.saturating_sub(self.obstacles.count()),
+            chain_nodes: self.obstacles.nodes,
+            total,
+            exclusion: self.exclusion_segments,
+            at_ends: self.obstacles.at_ends,
+            diameter_m: self.diameter_m,
+            obstacle_contact_m: 0.5 * self.diameter_m + self.obstacles.radius_m,
         }
     }
 
@@ -168,16 +277,37 @@ impl ContactPair {
     }
 }
 
+/// The two parts of the candidate pairs ([`ContactSet::broad_phase_of`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    /// Pairs of the rod's own segments.
+    Rod,
+    /// Pairs of a rod segment with an obstacle's ([`Obstacles`]).
+    Obstacles,
+}
+
+/// The broad phase's storage, reused from one call to the next.
+#[derive(Clone, Debug, Default)]
+struct BroadScratch {
+    /// (cell key, segment) entries, sorted by key.
+    cells: Vec<(u64, u32)>,
+    /// The grown bounding box of every segment (m).
+    boxes: Vec<(Vector3<f64>, Vector3<f64>)>,
+}
+
 /// The contacts of one centerline: candidate pairs from the broad phase, active pairs from
 /// the narrow phase, and the storage both reuse.
 #[derive(Clone, Debug, Default)]
 pub struct ContactSet {
-    /// (cell key, segment) entries of the broad phase, sorted by key.
-    cells: Vec<(u64, u32)>,
-    /// The grown bounding box of every segment (m).
-    boxes: Vec<(Vector3<f64>, Vector3<f64>)>,
-    /// Candidate pairs (a < b), sorted and without duplicates.
+    /// The broad phase's storage.
+    scratch: BroadScratch,
+    /// Candidate pairs (a < b): the rod's own, then the rod's with obstacles, each part
+    /// sorted and without duplicates.
     candidates: Vec<(u32, u32)>,
+    /// The rod's own candidate pairs of its last broad phase.
+    rod_candidates: Vec<(u32, u32)>,
+    /// The rod's candidate pairs with obstacles of their last broad phase.
+    obstacle_candidates: Vec<(u32, u32)>,
     /// Pairs within the activation distance at the last narrow phase.
     active: Vec<ContactPair>,
     /// Smallest gap seen by the last narrow phase (m); infinite without candidates.
@@ -195,83 +325,57 @@ impl ContactSet {
 
     /// Candidate pairs for `positions` (the nodes, m): segments whose boxes, grown by the
     /// model's reach and `margin_m` (motion expected before the next broad phase), share a
-    /// cell of the grid.
+    /// cell of the grid. Both parts ([`Part`]).
     pub fn broad_phase(&mut self, model: &ContactModel, positions: &[Vector3<f64>], margin_m: f64) {
-        self.cells.clear();
-        self.boxes.clear();
-        self.candidates.clear();
-        let segments = positions.len().saturating_sub(1);
-        if segments <= model.exclusion_segments {
-            return;
-        }
-        let grow = 0.5 * (model.reach_m() + margin_m);
-        let longest = positions
-            .windows(2)
-            .map(|w| (w[1] - w[0]).amax())
-            .fold(0.0_f64, f64::max);
-        let cell = (longest + 2.0 * grow).max(f64::MIN_POSITIVE);
-        let key = |c: [i64; 3]| -> u64 {
-            // 21 bits per axis, offset so that negative cells map to distinct keys.
-            let m = (1_i64 << 21) - 1;
-            let f = |x: i64| ((x + (1 << 20)) & m) as u64;
-            (f(c[0]) << 42) | (f(c[1]) << 21) | f(c[2])
+        self.broad_phase_of(Part::Rod, model, positions, margin_m);
+        self.broad_phase_of(Part::Obstacles, model, positions, margin_m);
+    }
+
+    /// [`ContactSet::broad_phase`] for one `part` of the candidates only, the other kept:
+    /// the rod's own pairs and its pairs with obstacles move at different rates (a clamp's
+    /// body slides with the clamp), so each is renewed when its own motion asks for it.
+    pub fn broad_phase_of(
+        &mut self,
+        part: Part,
+        model: &ContactModel,
+        positions: &[Vector3<f64>],
+        margin_m: f64,
+    ) {
+        let layout = model.layout(positions.len());
+        let found = match part {
+            Part::Rod => &mut self.rod_candidates,
+            Part::Obstacles => &mut self.obstacle_candidates,
         };
-        for (i, w) in positions.windows(2).enumerate() {
-            let lo = w[0].inf(&w[1]).add_scalar(-grow);
-            let hi = w[0].sup(&w[1]).add_scalar(grow);
-            self.boxes.push((lo, hi));
-            let c0 = lo.map(|x| (x / cell).floor() as i64);
-            // The cell is at least the grown box: it spans at most two cells per axis.
-            let c1 = hi.map(|x| (x / cell).floor() as i64);
-            for x in c0.x..=c1.x {
-                for y in c0.y..=c1.y {
-                    for z in c0.z..=c1.z {
-                        self.cells.push((key([x, y, z]), i as u32));
-                    }
-                }
-            }
+        found.clear();
+        if part == Part::Obstacles && layout.rod_nodes == positions.len() {
+            // No obstacles.
+        } else if positions.len().saturating_sub(1) > model.exclusion_segments {
+            // The rod's own pairs hash the rod's segments alone, as without obstacles.
+            let hashed = |i: usize| {
+                layout.is_segment(i) && (part == Part::Obstacles || !layout.is_obstacle(i + 1))
+            };
+            let wanted = |a: usize, b: usize| {
+                layout.is_pair(a, b) && (part == Part::Rod) != layout.is_obstacle(b)
+            };
+            find_pairs(
+                &mut self.scratch,
+                found,
+                model,
+                positions,
+                margin_m,
+                hashed,
+                wanted,
+            );
         }
-        self.cells.sort_unstable();
-        let mut start = 0;
-        while start < self.cells.len() {
-            let k = self.cells[start].0;
-            let mut end = start + 1;
-            while end < self.cells.len() && self.cells[end].0 == k {
-                end += 1;
-            }
-            for i in start..end {
-                for j in i + 1..end {
-                    let (a, b) = (self.cells[i].1, self.cells[j].1);
-                    let (a, b) = if a < b { (a, b) } else { (b, a) };
-                    let (ba, bb) = (&self.boxes[a as usize], &self.boxes[b as usize]);
-                    let overlap = (0..3).all(|k| ba.0[k] <= bb.1[k] && bb.0[k] <= ba.1[k]);
-                    if (b - a) as usize >= model.exclusion_segments && overlap {
-                        self.candidates.push((a, b));
-                    }
-                }
-            }
-            start = end;
-        }
-        self.candidates.sort_unstable();
-        self.candidates.dedup();
-        // Boxes are a coarse test: keep the pairs whose segments are within reach + margin.
-        let limit = model.reach_m() + margin_m;
-        self.candidates.retain(|&(a, b)| {
-            let (a, b) = (a as usize, b as usize);
-            distance::closest_points(
-                &positions[a],
-                &positions[a + 1],
-                &positions[b],
-                &positions[b + 1],
-            )
-            .distance_m
-                < limit
-        });
+        self.candidates.clear();
+        self.candidates.extend_from_slice(&self.rod_candidates);
+        self.candidates.extend_from_slice(&self.obstacle_candidates);
     }
 
     /// Keeps the candidate pairs whose gap is below the activation distance at `positions`,
     /// and records the smallest gap of all candidates.
     pub fn narrow_phase(&mut self, model: &ContactModel, positions: &[Vector3<f64>]) {
+        let layout = model.layout(positions.len());
         self.active.clear();
         self.min_gap_m = f64::INFINITY;
         for &(a, b) in &self.candidates {
@@ -282,7 +386,7 @@ impl ContactSet {
                 &positions[b],
                 &positions[b + 1],
             );
-            let gap_m = c.distance_m - model.diameter_m;
+            let gap_m = c.distance_m - layout.contact_distance(b);
             self.min_gap_m = self.min_gap_m.min(gap_m);
             if gap_m < model.activation_m {
                 self.active.push(ContactPair {
@@ -339,6 +443,91 @@ impl ContactSet {
             .map(|p| -model.stiffness * p.weight_m2 * model.barrier_slope(p.gap_m))
             .sum()
     }
+}
+
+/// The pairs (a < b) of segments `hashed` lets in whose boxes, grown by the model's reach and
+/// `margin_m`, share a cell of a uniform grid, that `wanted` accepts and whose distance is
+/// below reach + margin, sorted, into `found`.
+fn find_pairs(
+    scratch: &mut BroadScratch,
+    found: &mut Vec<(u32, u32)>,
+    model: &ContactModel,
+    positions: &[Vector3<f64>],
+    margin_m: f64,
+    hashed: impl Fn(usize) -> bool,
+    wanted: impl Fn(usize, usize) -> bool,
+) {
+    let BroadScratch { cells, boxes } = scratch;
+    cells.clear();
+    boxes.clear();
+    let grow = 0.5 * (model.reach_m() + margin_m);
+    let longest = positions
+        .windows(2)
+        .enumerate()
+        .filter(|&(i, _)| hashed(i))
+        .map(|(_, w)| (w[1] - w[0]).amax())
+        .fold(0.0_f64, f64::max);
+    let cell = (longest + 2.0 * grow).max(f64::MIN_POSITIVE);
+    let key = |c: [i64; 3]| -> u64 {
+        // 21 bits per axis, offset so that negative cells map to distinct keys.
+        let m = (1_i64 << 21) - 1;
+        let f = |x: i64| ((x + (1 << 20)) & m) as u64;
+        (f(c[0]) << 42) | (f(c[1]) << 21) | f(c[2])
+    };
+    for (i, w) in positions.windows(2).enumerate() {
+        let lo = w[0].inf(&w[1]).add_scalar(-grow);
+        let hi = w[0].sup(&w[1]).add_scalar(grow);
+        boxes.push((lo, hi));
+        if !hashed(i) {
+            continue;
+        }
+        let c0 = lo.map(|x| (x / cell).floor() as i64);
+        // The cell is at least the grown box: it spans at most two cells per axis.
+        let c1 = hi.map(|x| (x / cell).floor() as i64);
+        for x in c0.x..=c1.x {
+            for y in c0.y..=c1.y {
+                for z in c0.z..=c1.z {
+                    cells.push((key([x, y, z]), i as u32));
+                }
+            }
+        }
+    }
+    cells.sort_unstable();
+    let mut start = 0;
+    while start < cells.len() {
+        let k = cells[start].0;
+        let mut end = start + 1;
+        while end < cells.len() && cells[end].0 == k {
+            end += 1;
+        }
+        for i in start..end {
+            for j in i + 1..end {
+                let (a, b) = (cells[i].1, cells[j].1);
+                let (a, b) = if a < b { (a, b) } else { (b, a) };
+                let (ba, bb) = (&boxes[a as usize], &boxes[b as usize]);
+                let overlap = (0..3).all(|k| ba.0[k] <= bb.1[k] && bb.0[k] <= ba.1[k]);
+                if overlap && wanted(a as usize, b as usize) {
+                    found.push((a, b));
+                }
+            }
+        }
+        start = end;
+    }
+    found.sort_unstable();
+    found.dedup();
+    // Boxes are a coarse test: keep the pairs whose segments are within reach + margin.
+    let limit = model.reach_m() + margin_m;
+    found.retain(|&(a, b)| {
+        let (a, b) = (a as usize, b as usize);
+        distance::closest_points(
+            &positions[a],
+            &positions[a + 1],
+            &positions[b],
+            &positions[b + 1],
+        )
+        .distance_m
+            < limit
+    });
 }
 
 #[cfg(test)]
@@ -405,6 +594,49 @@ mod tests {
             "{}",
             set.candidates().len()
         );
+    }
+
+    #[test]
+    fn obstacle_chains_pair_with_the_rod_only() {
+        let mut model = ContactModel::for_rod(0.01, 1.0, 0.01);
+        model.obstacles = Obstacles {
+            chains: 2,
+            nodes: 5,
+            at_ends: false,
+            radius_m: 0.0025,
+        };
+        // 11 rod nodes, then two chains of 5.
+        let layout = model.layout(21);
+        assert_eq!(layout.rod_nodes, 11);
+        assert!(layout.is_segment(9) && !layout.is_segment(10));
+        assert!(layout.is_segment(11) && !layout.is_segment(15) && layout.is_segment(16));
+        assert!(!layout.is_segment(20));
+        let e = model.exclusion_segments;
+        assert!(layout.is_pair(0, e) && !layout.is_pair(0, e - 1));
+        assert!(layout.is_pair(9, 11) && layout.is_pair(0, 19));
+        assert!(!layout.is_pair(11, 16), "two obstacles never pair");
+        assert!(layout.is_obstacle(11) && !layout.is_obstacle(10));
+        assert_eq!(layout.contact_distance(12), 0.0075);
+        assert_eq!(layout.contact_distance(9), 0.01);
+        // Held at the ends: the rod's end segments do not pair with their own end's chain.
+        model.obstacles.at_ends = true;
+        let held = model.layout(21);
+        assert!(!held.is_pair(e - 1, 11) && held.is_pair(e, 11) && held.is_pair(0, 16));
+        assert!(!held.is_pair(10 - e, 16) && held.is_pair(9 - e, 16) && held.is_pair(9, 11));
+        // A rod beside a chain: the candidates are rod–chain pairs, none across the gap
+        // between the chains or between the rod's end and the first chain.
+        let mut pts: Vec<Vector3<f64>> = (0..=10)
+            .map(|i| Vector3::new(0.01 * i as f64, 0.0, 0.0))
+            .collect();
+        pts.extend((0..5).map(|i| Vector3::new(0.01 * i as f64, 0.012, 0.0)));
+        pts.extend((0..5).map(|i| Vector3::new(0.01 * i as f64, 0.012, 0.012)));
+        let mut set = ContactSet::new();
+        set.broad_phase(&model, &pts, 0.0);
+        assert!(!set.candidates().is_empty());
+        for &(a, b) in set.candidates() {
+            assert!(layout.is_segment(a as usize) && layout.is_segment(b as usize));
+            assert!(layout.is_pair(a as usize, b as usize), "{a}, {b}");
+        }
     }
 
     #[test]

@@ -87,8 +87,14 @@ impl Sweep {
         if largest_motion < SKIP_BELOW * model.diameter_m {
             return None;
         }
+        let layout = model.layout(segments + 1);
         self.boxes.clear();
         self.boxes.extend((0..segments).map(|i| {
+            if !layout.is_segment(i) {
+                // The gap between two chains: a box that overlaps nothing.
+                let inf = Vector3::repeat(f64::INFINITY);
+                return (inf, -inf);
+            }
             let lo = from[i].inf(&from[i + 1]).inf(&to[i]).inf(&to[i + 1]);
             let hi = from[i].sup(&from[i + 1]).sup(&to[i]).sup(&to[i + 1]);
             (lo, hi)
@@ -119,7 +125,7 @@ impl Sweep {
                     break;
                 }
                 let (a, b) = if i < j { (i, j) } else { (j, i) };
-                if b - a < model.exclusion_segments {
+                if !layout.is_pair(a, b) {
                     continue;
                 }
                 let (ba, bb) = (&boxes[a], &boxes[b]);
@@ -155,7 +161,8 @@ fn pair_crossing(
         let [p0, p1, q0, q1] = points(tau);
         (p1 - p0).cross(&(q0 - p0)).dot(&(q1 - p0))
     };
-    let limit = 0.5 * model.diameter_m;
+    // Half the distance at which the pair's surfaces touch (D, or D/2 + r with an obstacle).
+    let limit = 0.5 * model.layout(from.len()).contact_distance(b);
     // Relative motion of the two segments' nodes over the step, which sets the sampling.
     let relative = [a, a + 1]
         .iter()

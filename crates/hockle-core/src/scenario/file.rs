@@ -74,6 +74,7 @@ struct ContactSection {
     friction: Option<f64>,
     slip_velocity: Option<f64>,
     clamp_bodies: Option<bool>,
+    coarse_clamp_bodies: Option<bool>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -254,6 +255,9 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
     }
     if let Some(on) = contact.clamp_bodies {
         scene.contact.clamp_bodies = on;
+    }
+    if let Some(on) = contact.coarse_clamp_bodies {
+        scene.contact.coarse_clamp_bodies = on;
     }
     if table.contains_key("floor") {
         let floor: FloorSection = section(origin, &table, "floor")?;
@@ -774,6 +778,10 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     contact.insert("friction".into(), scene.contact.friction.into());
     contact.insert("slip_velocity".into(), scene.contact.slip_velocity.into());
     contact.insert("clamp_bodies".into(), scene.contact.clamp_bodies.into());
+    contact.insert(
+        "coarse_clamp_bodies".into(),
+        scene.contact.coarse_clamp_bodies.into(),
+    );
 
     let floor = scene.floor.map(|f| {
         let mut floor = Table::new();

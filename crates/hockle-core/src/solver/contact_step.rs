@@ -20,9 +20,10 @@
 
 use super::discretization::{NODE_DOF, Scales};
 use super::prediction::{LINEAR_MOMENTUM_ROW, NodePrediction, interval_rows};
+use crate::contact::clamp_body::ClampBodies;
 use crate::contact::floor::regularized_direction;
-use crate::contact::sweep::Sweep;
-use crate::contact::{ContactModel, ContactSet};
+use crate::contact::sweep::{Crossing, Sweep};
+use crate::contact::{ContactModel, ContactSet, Obstacles, Part};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// The first linear-momentum row of each interval node `i` bounds ([`interval_rows`]).
@@ -64,10 +65,13 @@ pub struct ContactStep {
     /// Per active pair with friction: μλ (N), the direction φ and ∂φ/∂u of its slip at the
     /// last residual (the friction's part of the low-rank Jacobian).
     friction: Vec<(f64, Vector3<f64>, Matrix3<f64>)>,
-    /// Node positions at the last broad phase (m).
+    /// Node positions at the last broad phase of the rod's own pairs (m).
     broad_positions: Vec<Vector3<f64>>,
-    /// Motion margin of the last broad phase (m); negative: none yet.
+    /// Motion margin of that broad phase (m); negative: none yet.
     broad_margin_m: f64,
+    /// Node positions (rod and obstacles, m) and the motion margin (m; negative: none yet)
+    /// of the last broad phase of the rod's pairs with obstacles.
+    obstacle_broad: (Vec<Vector3<f64>>, f64),
     /// The continuous check of the iterates' paths ([`ContactStep::safe_fraction`]).
     sweep: Sweep,
     /// Node positions at the end of a trial update (m), the sweep's scratch.
@@ -75,23 +79,111 @@ pub struct ContactStep {
     /// The Woodbury correction kept over chord iterations
     /// ([`ContactStep::correct_solution_frozen`]); `None`: no terms.
     frozen: Option<Woodbury>,
+    /// The rod's nodes; any after them in the position lists are the obstacles'.
+    rod_nodes: usize,
+    /// The clamps' bodies as obstacle chains ([`ContactStep::with_clamp_bodies`]).
+    bodies: Option<ClampBodies>,
+    /// The bodies' nodes (m), the scratch of [`ContactStep::place_clamp_bodies`].
+    body_points: Vec<Vector3<f64>>,
+    /// Node positions at the start and end of a path the caller checks (m), rod and
+    /// obstacles ([`ContactStep::path_crossing`]).
+    path: (Vec<Vector3<f64>>, Vec<Vector3<f64>>),
 }
 
 impl ContactStep {
     /// Contact of the tube `model` for a rod of `nodes` nodes.
     pub fn new(model: ContactModel, nodes: usize) -> Self {
+        let all = nodes + model.obstacles.count();
+        let mut pred = NodePrediction::new(nodes);
+        pred.set_obstacles(&vec![Vector3::zeros(); all - nodes]);
         ContactStep {
             model,
             set: ContactSet::new(),
-            pred: NodePrediction::new(nodes),
-            forces: vec![Vector3::zeros(); nodes],
+            pred,
+            forces: vec![Vector3::zeros(); all],
             friction: Vec::new(),
-            broad_positions: vec![Vector3::zeros(); nodes],
+            broad_positions: vec![Vector3::zeros(); all],
             broad_margin_m: -1.0,
+            obstacle_broad: (vec![Vector3::zeros(); all], -1.0),
             sweep: Sweep::new(),
-            trial_positions: vec![Vector3::zeros(); nodes],
+            trial_positions: vec![Vector3::zeros(); all],
             frozen: None,
+            rod_nodes: nodes,
+            bodies: None,
+            body_points: Vec::new(),
+            path: (Vec::new(), Vec::new()),
         }
+    }
+
+    /// Contact of the tube `model` for a rod of `nodes` nodes whose clamps have `bodies`
+    /// (docs/numerics.md §13.4): each body's axis becomes a fixed chain of segments of the
+    /// grid's spacing, from where the body starts out to the rod's length beyond it (no
+    /// point of the rod can reach farther), a tube of the rod's own diameter about it
+    /// (r_b = D/2), which the rod's segments meet as they meet each other. Unlike the
+    /// nodes' barrier of [`super::floor_step::FloorStep`] this holds a segment that
+    /// straddles the body with both nodes outside it, so it serves grids coarser than the
+    /// tube. The body is frictionless. [`ContactStep::place_clamp_bodies`] puts the chains
+    /// at each step's clamps.
+    pub fn with_clamp_bodies(model: ContactModel, nodes: usize, bodies: ClampBodies) -> Self {
+        let model = ContactModel {
+            obstacles: Obstacles {
+                chains: 2,
+                nodes,
+                at_ends: true,
+                radius_m: bodies.radius_m,
+            },
+            ..model
+        };
+        let mut step = ContactStep::new(model, nodes);
+        step.bodies = Some(bodies);
+        step
+    }
+
+    /// The clamps' bodies, if they are obstacle chains of this contact.
+    pub fn clamp_bodies(&self) -> Option<&ClampBodies> {
+        self.bodies.as_ref()
+    }
+
+    /// Puts the body of the clamp at s = 0 at `points[0]`, leaving it along `outward[0]`
+    /// (away from the rod), and that of the clamp at s = L at `points[1]` along
+    /// `outward[1]` (m, inertial), for the next step; nothing without clamp bodies.
+    pub fn place_clamp_bodies(&mut self, points: [&Vector3<f64>; 2], outward: [&Vector3<f64>; 2]) {
+        let Some(bodies) = self.bodies.as_mut() else {
+            return;
+        };
+        let ds = self.model.segment_m;
+        self.body_points.clear();
+        for end in 0..2 {
+            bodies.place(end, points[end], outward[end]);
+            let ray = bodies.rays[end];
+            self.body_points
+                .extend((0..self.rod_nodes).map(|k| ray.origin + ray.direction * (ds * k as f64)));
+        }
+        self.pred.set_obstacles(&self.body_points);
+    }
+
+    /// Node `i` of a position list that holds the rod's nodes, or the rod's and then the
+    /// obstacles': the obstacles' nodes are this step's where the list stops.
+    pub fn point<'a>(&'a self, positions: &'a [Vector3<f64>], i: usize) -> &'a Vector3<f64> {
+        positions.get(i).unwrap_or(&self.pred.positions[i])
+    }
+
+    /// The first pair of pieces of the tube, or of the tube and an obstacle, that pass
+    /// through each other on the straight motion of the rod's nodes from `from` to `to` (m;
+    /// the rod's nodes only), the obstacles staying where this step has them
+    /// ([`crate::contact::sweep`]).
+    pub fn path_crossing(
+        &mut self,
+        from: &[Vector3<f64>],
+        to: &[Vector3<f64>],
+    ) -> Option<Crossing> {
+        let obstacles = &self.pred.positions[self.rod_nodes..];
+        for (path, rod) in [(&mut self.path.0, from), (&mut self.path.1, to)] {
+            path.clear();
+            path.extend_from_slice(rod);
+            path.extend_from_slice(obstacles);
+        }
+        self.sweep.crossing(&self.model, &self.path.0, &self.path.1)
     }
 
     /// Prepares a step of length `h` (s) from the rod's positions (m), `body_from_inertial`
@@ -103,7 +195,10 @@ impl ContactStep {
     /// every pair within reach + margin M at its positions, and since then no node has moved
     /// more than δ, so a pair it left out is still at least reach + M − 2δ apart; the step
     /// adds at most 4h max|u| (both pieces). It is redone, with M = max(D, 8 h max|u|)
-    /// (two steps of motion), when 2δ + 4h max|u| exceeds M.
+    /// (two steps of motion), when 2δ + 4h max|u| exceeds M. The rod's pairs with obstacles
+    /// have a broad phase of their own, redone when δ_rod + δ_obstacle + 2h max|u| exceeds
+    /// its margin, so that a clamp's body sliding with its clamp does not renew the rod's
+    /// own pairs (nor change them: far from the bodies a step is the same as without).
     pub fn begin_step(
         &mut self,
         positions: &[Vector3<f64>],
@@ -112,22 +207,36 @@ impl ContactStep {
         h: f64,
     ) {
         let fastest = self.pred.begin(positions, frames, &node, h);
-        let moved = positions
-            .iter()
-            .zip(&self.broad_positions)
-            .fold(0.0_f64, |m, (p, b)| m.max((p - b).norm_squared()));
+        // The rod's nodes and then the obstacles' (which may have moved with a clamp).
+        let all = &self.pred.positions;
+        let rod = self.rod_nodes;
         let step_motion = 4.0 * fastest * h;
-        if self.broad_margin_m < 0.0 || 2.0 * moved.sqrt() + step_motion > self.broad_margin_m {
-            let margin = (2.0 * step_motion).max(self.model.diameter_m);
-            self.set.broad_phase(&self.model, positions, margin);
-            self.broad_positions.copy_from_slice(positions);
+        let margin = (2.0 * step_motion).max(self.model.diameter_m);
+        // The rod's own pairs: both pieces move (as without obstacles).
+        let moved = largest_motion(&all[..rod], &self.broad_positions[..rod]);
+        if self.broad_margin_m < 0.0 || 2.0 * moved + step_motion > self.broad_margin_m {
+            self.set.broad_phase_of(Part::Rod, &self.model, all, margin);
+            self.broad_positions[..rod].copy_from_slice(&all[..rod]);
             self.broad_margin_m = margin;
+        }
+        // Its pairs with obstacles: one piece each of the rod and of an obstacle moves, and
+        // only the rod at up to max|u| within the step.
+        if rod < all.len() {
+            let (since, at) = &self.obstacle_broad;
+            let moved = largest_motion(&all[..rod], &since[..rod])
+                + largest_motion(&all[rod..], &since[rod..]);
+            if *at < 0.0 || moved + 0.5 * step_motion > *at {
+                self.set
+                    .broad_phase_of(Part::Obstacles, &self.model, all, margin);
+                self.obstacle_broad.0.copy_from_slice(all);
+                self.obstacle_broad.1 = margin;
+            }
         }
         if self.set.candidates().is_empty() {
             return;
         }
         self.pred.predict_frames(frames, &node);
-        self.set.narrow_phase(&self.model, positions);
+        self.set.narrow_phase(&self.model, &self.pred.positions);
     }
 
     /// Whether the broad phase found any pair that might touch during the step.
@@ -136,21 +245,19 @@ impl ContactStep {
     }
 
     /// The smallest surface gap (m) among this step's candidate pairs for the node
-    /// `positions` (m); infinite without candidates.
+    /// `positions` (m; the rod's nodes, and optionally the obstacles', [`ContactStep::point`]);
+    /// infinite without candidates.
     pub fn min_gap_at(&self, positions: &[Vector3<f64>]) -> f64 {
+        let layout = self.model.layout(self.pred.positions.len());
         self.set
             .candidates()
             .iter()
             .map(|&(a, b)| {
                 let (a, b) = (a as usize, b as usize);
-                crate::contact::distance::closest_points(
-                    &positions[a],
-                    &positions[a + 1],
-                    &positions[b],
-                    &positions[b + 1],
-                )
-                .distance_m
-                    - self.model.diameter_m
+                let at = |i: usize| self.point(positions, i);
+                crate::contact::distance::closest_points(at(a), at(a + 1), at(b), at(b + 1))
+                    .distance_m
+                    - layout.contact_distance(b)
             })
             .fold(f64::INFINITY, f64::min)
     }
@@ -185,8 +292,8 @@ impl ContactStep {
         self.set.add_forces(&self.model, &mut self.forces);
         self.add_friction(x);
         let weight = 1.0 / (2.0 * ds * scales.row[3]);
-        let last = self.forces.len() - 1;
-        for (i, f) in self.forces.iter().enumerate() {
+        let last = self.rod_nodes - 1;
+        for (i, f) in self.forces.iter().enumerate().take(self.rod_nodes) {
             if *f == Vector3::zeros() {
                 continue;
             }
@@ -212,6 +319,10 @@ impl ContactStep {
             return;
         }
         let velocity = |i: usize| {
+            if i >= self.rod_nodes {
+                // An obstacle's node: at rest.
+                return Vector3::zeros();
+            }
             let v = &x[NODE_DOF * i..NODE_DOF * i + 3];
             self.pred.frames_t[i] * Vector3::new(v[0], v[1], v[2])
         };
@@ -341,12 +452,15 @@ impl ContactStep {
     /// steps over the barrier into interpenetration (a filtered line search as in IPC).
     pub fn max_step_fraction(&self, dx: &[f64]) -> f64 {
         let moved = |i: usize| self.pred.moved(dx, i);
+        let layout = self.model.layout(self.pred.positions.len());
         let mut fraction = 1.0_f64;
         for &(a, b) in self.set.candidates() {
             let (a, b) = (a as usize, b as usize);
             let p = &self.pred.positions;
             let c = crate::contact::distance::closest_points(&p[a], &p[a + 1], &p[b], &p[b + 1]);
-            let gap = self.model.barrier_gap(c.distance_m - self.model.diameter_m);
+            let gap = self
+                .model
+                .barrier_gap(c.distance_m - layout.contact_distance(b));
             if gap <= 0.0 {
                 continue;
             }
@@ -428,10 +542,14 @@ impl ContactStep {
         weight: f64,
         half: f64,
     ) -> (SparseRow, SparseRow) {
-        let last = self.forces.len() - 1;
+        let last = self.rod_nodes - 1;
         let mut b = Vec::with_capacity(6 * along.len());
         let mut c = Vec::with_capacity(3 * along.len());
         for &(i, v) in along {
+            if i >= self.rod_nodes {
+                // An obstacle's node carries no unknowns and no rows.
+                continue;
+            }
             let body = self.pred.frames_t[i].transpose() * v;
             for row in momentum_rows(i, last) {
                 for k in 0..3 {
@@ -460,12 +578,19 @@ impl ContactStep {
             let lambda = -m.stiffness * p.weight_m2 * m.barrier_slope(p.gap_m);
             let nodes = [p.a, p.a + 1, p.b, p.b + 1];
             let r = &self.pred.positions;
-            let hessian = crate::contact::distance::distance_hessian(
+            let mut hessian = crate::contact::distance::distance_hessian(
                 &r[nodes[0]],
                 &r[nodes[1]],
                 &r[nodes[2]],
                 &r[nodes[3]],
             );
+            // An obstacle's nodes do not move: the Hessian over the rod's nodes alone.
+            for (j, &node) in nodes.iter().enumerate() {
+                if node >= self.rod_nodes {
+                    hessian.rows_mut(3 * j, 3).fill(0.0);
+                    hessian.columns_mut(3 * j, 3).fill(0.0);
+                }
+            }
             let eigen = nalgebra::SymmetricEigen::new(hessian);
             let largest = eigen.eigenvalues.amax();
             for (value, e) in eigen
@@ -583,6 +708,14 @@ impl Woodbury {
             }
         }
     }
+}
+
+/// The largest distance (m) between corresponding points of `a` and `b`.
+fn largest_motion(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {
+    a.iter()
+        .zip(b)
+        .fold(0.0_f64, |m, (p, q)| m.max((p - q).norm_squared()))
+        .sqrt()
 }
 
 /// Σ a·v[i] over a sparse row of (i, a).
@@ -810,6 +943,99 @@ mod tests {
             assert!(worst < tolerance, "speed {speed}: mismatch {worst:.2e}");
         }
     }
+    /// A straight rod of 11 nodes along x (Δs = 1 cm) beside the body of a clamp at s = 0
+    /// for a tube of D = 2 mm (Δs = 5 D): the body's axis runs along z through x = 5 mm,
+    /// between two nodes, at `y` (m) from the rod; the other clamp's body is far away.
+    fn beside_a_body(y: f64) -> (ContactStep, Vec<f64>, Scales) {
+        let d = 0.002;
+        let pts: Vec<Vector3<f64>> = (0..=10)
+            .map(|i| Vector3::new(DS * i as f64 - 0.05, 0.0, 0.0))
+            .collect();
+        let model = ContactModel::for_rod(d, 1.0, DS);
+        let bodies = ClampBodies::new(d, 1.0, DS);
+        let mut c = ContactStep::with_clamp_bodies(model, pts.len(), bodies);
+        let (near, far) = (Vector3::new(0.005, y, -0.05), Vector3::new(5.0, 5.0, 5.0));
+        c.place_clamp_bodies([&near, &far], [&Vector3::z(), &Vector3::z()]);
+        let frames = vec![Matrix3::identity(); pts.len()];
+        c.begin_step(
+            &pts,
+            &frames,
+            |_| (Vector3::zeros(), Vector3::zeros()),
+            1e-2,
+        );
+        let x = vec![0.0; NODE_DOF * pts.len()];
+        (c, x, Scales::new(1.0, 1.0, 1.0))
+    }
+
+    #[test]
+    fn a_clamp_body_between_two_nodes_pushes_the_segment_that_straddles_it() {
+        // Surface gap 0.5 mm < ĝ = 1 mm, while both nodes are 3.6 mm from the body's surface:
+        // the nodes' barrier (FloorStep's) would not see this body at all.
+        let y = 0.0025;
+        let (mut c, x, scales) = beside_a_body(y);
+        let bodies = *c.clamp_bodies().expect("bodies");
+        assert!(bodies.gap(&Vector3::zeros()) > bodies.barrier.activation_m);
+        let n = x.len() + 6;
+        let mut r0 = vec![0.0; n];
+        c.add_to_residual(&x, &mut r0, DS, &scales, 1e-2, 0.5);
+        let active = c.set().active();
+        assert!(!active.is_empty());
+        assert!(active.iter().all(|p| p.a == 5 && p.b >= 11), "{active:?}");
+        assert!((c.set().min_gap_m() - (y - 0.002)).abs() < 1e-12);
+        // The residual carries −load: the rod's segment is pushed away from the body (−y),
+        // and nothing acts on rows the rod does not have.
+        let pushed: f64 = (0..10).map(|e| r0[6 + NODE_DOF * e + 10]).sum();
+        assert!(pushed > 0.0, "{pushed}");
+        // The Jacobian (normal and geometric terms) against differences: the rod moved
+        // toward the body and along it.
+        let terms = c.low_rank(DS, &scales);
+        assert!(terms.iter().all(|(b, _, cc)| {
+            b.iter().all(|&(i, _)| i < n) && cc.iter().all(|&(i, _)| i < x.len())
+        }));
+        let delta = 1e-9;
+        let mut dx = vec![0.0; x.len()];
+        for i in 0..11 {
+            dx[NODE_DOF * i] = 0.3 * delta;
+            dx[NODE_DOF * i + 1] = delta;
+        }
+        let mut x1 = x.clone();
+        for (a, d) in x1.iter_mut().zip(&dx) {
+            *a += d * scales.unknown[0];
+        }
+        let mut r1 = vec![0.0; n];
+        c.add_to_residual(&x1, &mut r1, DS, &scales, 1e-2, 0.5);
+        let mut predicted = vec![0.0; n];
+        for (b, s, cc) in &terms {
+            let g: f64 = cc.iter().map(|&(i, a)| a * dx[i]).sum();
+            for &(i, v) in b {
+                predicted[i] += v * s * g;
+            }
+        }
+        let change = (0..n).map(|i| (r1[i] - r0[i]).abs()).fold(0.0, f64::max);
+        assert!(change > 0.0);
+        let worst = (0..n)
+            .map(|i| (r1[i] - r0[i] - predicted[i]).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-5 * change, "{worst:e} of {change:e}");
+    }
+
+    #[test]
+    fn a_segment_that_jumps_across_a_clamp_body_crosses_it() {
+        let (mut c, _, _) = beside_a_body(0.0);
+        let from: Vec<Vector3<f64>> = (0..=10)
+            .map(|i| Vector3::new(DS * i as f64 - 0.05, -0.004, 0.0))
+            .collect();
+        let across: Vec<Vector3<f64>> = from.iter().map(|p| p + Vector3::y() * 0.008).collect();
+        let hit = c.path_crossing(&from, &across).expect("through the body");
+        assert_eq!(hit.a, 5);
+        assert!(hit.b >= 11, "{hit:?}");
+        // Moving past the body's start (below its cap) is no crossing.
+        let below: Vec<Vector3<f64>> = from.iter().map(|p| p - Vector3::z() * 0.05).collect();
+        let below_across: Vec<Vector3<f64>> =
+            across.iter().map(|p| p - Vector3::z() * 0.05).collect();
+        assert_eq!(c.path_crossing(&below, &below_across), None);
+    }
+
     #[test]
     fn the_woodbury_solve_equals_the_dense_solve_of_the_updated_matrix() {
         let (mut c, x, scales) = crossing(0.001);

@@ -31,13 +31,14 @@ pub fn interval_rows(i: usize, last: usize) -> impl Iterator<Item = usize> {
 /// unknowns put it.
 #[derive(Clone, Debug)]
 pub struct NodePrediction {
-    /// Node positions at the step start r⁰ (m).
+    /// Node positions at the step start r⁰ (m), then any obstacles' nodes
+    /// ([`NodePrediction::set_obstacles`]).
     pub start: Vec<Vector3<f64>>,
     /// Inertial node velocities at the step start u⁰ (m/s).
     pub start_velocity: Vec<Vector3<f64>>,
     /// Predicted `inertial_from_body` frames at the new level, L¹ᵀ.
     pub frames_t: Vec<Matrix3<f64>>,
-    /// Node positions at the new level for the last unknowns (m).
+    /// Node positions at the new level for the last unknowns (m), then any obstacles'.
     pub positions: Vec<Vector3<f64>>,
     /// Step length (s) of the last update.
     pub h: f64,
@@ -75,8 +76,19 @@ impl NodePrediction {
             self.start_velocity[i] = frames[i].transpose() * node(i).0;
             fastest = fastest.max(self.start_velocity[i].norm_squared());
         }
-        self.positions.copy_from_slice(positions);
+        self.positions[..positions.len()].copy_from_slice(positions);
         fastest.sqrt()
+    }
+
+    /// Puts fixed `points` (m, the nodes of [`crate::contact::Obstacles`]) after the rod's
+    /// nodes in [`NodePrediction::start`] and [`NodePrediction::positions`]: they do not
+    /// move with the unknowns, and the step starts and ends with them there.
+    pub fn set_obstacles(&mut self, points: &[Vector3<f64>]) {
+        let rod = self.frames_t.len();
+        for list in [&mut self.start, &mut self.positions] {
+            list.truncate(rod);
+            list.extend_from_slice(points);
+        }
     }
 
     /// Predicts the frames at the new level from the step start's `frames` and angular
@@ -110,6 +122,10 @@ impl NodePrediction {
 
     /// The motion of node `i` (m) for the Newton update `dx` (SI, 12 per node).
     pub fn moved(&self, dx: &[f64], i: usize) -> Vector3<f64> {
+        if i >= self.frames_t.len() {
+            // An obstacle's node.
+            return Vector3::zeros();
+        }
         let d = &dx[NODE_DOF * i..NODE_DOF * i + 3];
         self.frames_t[i] * Vector3::new(d[0], d[1], d[2]) * self.position_rate()
     }

@@ -605,6 +605,11 @@ const RELAXATION_ITERATIONS: u32 = 200;
 /// `newton_tol` has converged: the residual is at round-off (–).
 const STALL_RESIDUAL: f64 = 100.0;
 
+/// Radius of the clamps' bodies where they join the self-contact as segments (Δs > D), in
+/// tube diameters (–): 1.5 D between offset clamps then leaves a rod's end 0.75 D from the
+/// other body's axis, a gap of D/2 + … beyond the barrier's reach (docs/numerics.md §13.4).
+const SEGMENT_BODY_RADIUS: f64 = 0.25;
+
 /// Largest Newton update taken at once, in scaled units (see [`Scales`]).
 const MAX_UPDATE: f64 = 1e3;
 
@@ -893,10 +898,61 @@ impl RodSolver {
     }
 
     /// Gives the clamps `bodies` the tube cannot pass through, or takes them away with
-    /// `None`. Each step places them at the ends of the rod's shape (its clamps).
+    /// `None`. Each step places them at the ends of the rod's shape (its clamps). On a grid
+    /// no coarser than the tube (Δs ≤ D) each node keeps off them through its own barrier
+    /// ([`FloorStep::for_clamp_bodies`]); on a coarser one, where a segment can straddle a
+    /// body with both nodes outside it, the bodies join the self-contact as fixed chains of
+    /// segments ([`ContactStep::with_clamp_bodies`]). Call after [`RodSolver::set_contact`].
     pub fn set_clamp_bodies(&mut self, bodies: Option<ClampBodies>) {
         let nodes = self.level.state.nodes.len();
-        self.clamp_bodies = bodies.map(|b| RefCell::new(FloorStep::for_clamp_bodies(b, nodes)));
+        self.clamp_bodies = None;
+        let Some(b) = bodies else {
+            if let Some(contact) = self.contact.as_mut() {
+                let model = ContactModel {
+                    obstacles: Default::default(),
+                    ..contact.get_mut().model
+                };
+                *contact = RefCell::new(ContactStep::new(model, nodes));
+            }
+            return;
+        };
+        let on_nodes = self.ds <= b.barrier.diameter_m * (1.0 + 1e-9);
+        match self.contact.as_mut() {
+            Some(contact) if !on_nodes => {
+                // Thinner than on nodes (D/4, not D/2): between clamps offset by 1.5 D a
+                // rod's end segments run parallel to the other clamp's body, and at D/2 they
+                // would sit at the barrier's reach, pressed for the rest of the run.
+                let model = contact.get_mut().model;
+                let b = b.with_radius(SEGMENT_BODY_RADIUS * b.barrier.diameter_m);
+                *contact = RefCell::new(ContactStep::with_clamp_bodies(model, nodes, b));
+            }
+            _ => {
+                self.clamp_bodies = Some(RefCell::new(FloorStep::for_clamp_bodies(b, nodes)));
+            }
+        }
+    }
+
+    /// The clamps' bodies, whichever step keeps the tube off them; `None` without bodies.
+    pub fn clamp_body_geometry(&self) -> Option<ClampBodies> {
+        if let Some(step) = &self.clamp_bodies {
+            return step.borrow().clamp_bodies().copied();
+        }
+        self.contact
+            .as_ref()
+            .and_then(|c| c.borrow().clamp_bodies().copied())
+    }
+
+    /// The first pair of pieces of the tube (or of the tube and a clamp body) that pass
+    /// through each other on the straight motion of the nodes from `from` to `to` (m);
+    /// `None` with contact off ([`ContactStep::path_crossing`]).
+    pub fn contact_crossing(
+        &self,
+        from: &[Vector3<f64>],
+        to: &[Vector3<f64>],
+    ) -> Option<crate::contact::sweep::Crossing> {
+        self.contact
+            .as_ref()
+            .and_then(|c| c.borrow_mut().path_crossing(from, to))
     }
 
     /// The clamp bodies' contact of the last step, if the clamps have bodies.
@@ -981,14 +1037,21 @@ impl RodSolver {
     /// reach. Does nothing with contact off and no floor.
     pub fn begin_contact_step(&mut self, centerline: &Centerline, h: f64) {
         let nodes = &self.level.state.nodes;
+        // The ends are held by their clamps: each body leaves its clamp along the end
+        // tangent, away from the rod (the tangent is the third row of L).
+        let last = centerline.positions.len() - 1;
+        let tangent = |i: usize| centerline.frames[i].row(2).transpose();
+        let (outward0, outward1) = (-tangent(0), tangent(last));
+        let ends = [&centerline.positions[0], &centerline.positions[last]];
         if let Some(bodies) = self.clamp_bodies.as_mut() {
-            // The ends are held by their clamps: each body leaves its clamp along the end
-            // tangent, away from the rod (the tangent is the third row of L).
             let bodies = bodies.get_mut();
-            let last = centerline.positions.len() - 1;
-            let tangent = |i: usize| centerline.frames[i].row(2).transpose();
-            bodies.place_clamp_body(0, &centerline.positions[0], &-tangent(0));
-            bodies.place_clamp_body(1, &centerline.positions[last], &tangent(last));
+            bodies.place_clamp_body(0, ends[0], &outward0);
+            bodies.place_clamp_body(1, ends[1], &outward1);
+        }
+        if let Some(contact) = self.contact.as_mut() {
+            contact
+                .get_mut()
+                .place_clamp_bodies(ends, [&outward0, &outward1]);
         }
         for obstacle in [self.floor.as_mut(), self.clamp_bodies.as_mut()]
             .into_iter()

@@ -306,7 +306,12 @@ fn overdamped_rod_has_equipartition_and_mode_one_relaxes_in_its_viscous_time() {
 #[test]
 #[ignore = "a report: with inertia the modes miss the scheme's equipartition by 3-5 %"]
 fn rod_with_inertia_equipartition_report() {
-    check_equipartition(InertiaModel::Full, 0.9, 40_000, false, |_, dt_over_tau| {
+    // HOCKLE_THERMAL_STEPS=K runs K steps instead (a longer run, a smaller statistical error).
+    let steps = std::env::var("HOCKLE_THERMAL_STEPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(40_000);
+    check_equipartition(InertiaModel::Full, 0.9, steps, false, |_, dt_over_tau| {
         discrete_variance_ratio(0.9, -dt_over_tau)
     });
 }
