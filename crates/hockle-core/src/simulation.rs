@@ -1606,8 +1606,10 @@ impl Simulation {
                     // Between the two touching surfaces of the tube.
                     (p + q) * 0.5
                 } else {
-                    // On the tube's surface, facing the clamp body (thinner than the tube).
-                    p + (q - p).normalize() * (0.5 * contact.model.diameter_m)
+                    // Between the tube's surface and the clamp body's (q on its axis).
+                    let r_b = contact.clamp_bodies().map_or(0.0, |b| b.radius_m);
+                    let apart = (p - q).norm();
+                    q + (p - q) * (0.5 * (r_b + apart - 0.5 * contact.model.diameter_m) / apart)
                 };
                 [m.x, m.y, m.z]
             })

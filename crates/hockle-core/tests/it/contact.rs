@@ -47,7 +47,8 @@ fn contact_keys_parse_and_bad_values_name_the_key() {
             .clamp_bodies(&pinned.rod, &pinned.ends)
             .is_none()
     );
-    // Not on a grid coarser than the tube (the Table-1 rod: D = 1 mm on Δs = 10 mm).
+    // Not on a grid coarser than the tube (the Table-1 rod: D = 1 mm on Δs = 10 mm), unless
+    // asked for (`coarse_clamp_bodies`: segments in the self-contact).
     let mut coarse = Scene::default();
     coarse.set_self_contact(true);
     assert!(
@@ -55,6 +56,25 @@ fn contact_keys_parse_and_bad_values_name_the_key() {
             .contact
             .clamp_bodies(&coarse.rod, &coarse.ends)
             .is_none()
+    );
+    let asked = Scene::from_toml_str(
+        "[contact]\nself = true\ncoarse_clamp_bodies = true\n[loading]\nd_end = 0.5\n",
+        "t",
+    )
+    .expect("coarse bodies");
+    assert!(asked.contact.coarse_clamp_bodies);
+    assert!(
+        asked
+            .contact
+            .clamp_bodies(&asked.rod, &asked.ends)
+            .is_some()
+    );
+    let sim = Simulation::new(&asked).expect("scene");
+    let bodies = sim.solver().clamp_body_geometry().expect("segment bodies");
+    assert!((bodies.radius_m - 0.25 * asked.rod.diameter_m).abs() < 1e-15);
+    assert!(
+        sim.solver().clamp_bodies().is_none(),
+        "not the nodes' barrier"
     );
     assert!(
         Scene::default()
@@ -65,6 +85,7 @@ fn contact_keys_parse_and_bad_values_name_the_key() {
     for (text, key) in [
         ("self = 1", "contact.self"),
         ("clamp_bodies = 2", "contact.clamp_bodies"),
+        ("coarse_clamp_bodies = 1", "contact.coarse_clamp_bodies"),
         ("diameter = -0.01", "contact.diameter"),
         ("diameter = 2.0", "contact.diameter"),
         ("stiffness = 0.0", "contact.stiffness"),
@@ -355,6 +376,38 @@ fn clamp_bodies_keep_a_ply_linked_as_the_clamps_pass() {
         (link_error - 4.0).abs() < 0.05,
         "point clamps: {link_error}"
     );
+}
+
+/// The same ply on a grid coarser than the tube (N = 40, Δs = 1.25 D), where the nodes'
+/// barrier cannot hold a segment off a body: with `coarse_clamp_bodies` the bodies join the
+/// self-contact as segments (radius D/4) and keep the link; with point clamps the ply slips
+/// off over them as on the finer grid.
+#[test]
+fn segment_clamp_bodies_keep_a_ply_linked_on_a_grid_coarser_than_the_tube() {
+    let scene = |bodies: bool| {
+        let mut scene = thick_twisted(true, 40, 1.3);
+        scene.loading.rate_m_per_s = 0.1;
+        scene.loading.clamp_offset_m = [1.5 * scene.rod.diameter_m, 0.0];
+        scene.contact.coarse_clamp_bodies = bodies;
+        scene
+    };
+    let with = scene(true);
+    assert!(with.rod.ds() > with.rod.diameter_m);
+    assert!(with.contact.clamp_bodies(&with.rod, &with.ends).is_some());
+    let d = with.rod.diameter_m;
+    let (closest, link_error, contacts, finished) = run(&with, 1);
+    println!(
+        "segment bodies: finished {finished}, closest {:.3} D, {contacts} pairs, max |Tw + \
+         Wr_Gauss − R| {link_error:.2e}",
+        closest / d
+    );
+    let (_, point_error, _, point_finished) = run(&scene(false), 1);
+    println!("point clamps: finished {point_finished}, max |Tw + Wr_Gauss − R| {point_error:.3}");
+    assert!(finished && contacts > 0);
+    assert!(closest >= 0.99 * d, "closest {closest} against D = {d}");
+    assert!(link_error < 0.05, "|Tw + Wr − R| up to {link_error:.3e}");
+    assert!(point_finished);
+    assert!(point_error > 1.9, "point clamps: {point_error}");
 }
 
 /// The Table-1 rod (D = 1 mm on Δs = 10 mm) twisted by `r` turns, with self-contact on (the
