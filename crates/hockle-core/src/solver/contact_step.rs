@@ -735,6 +735,15 @@ mod tests {
         crossing_off_the_nodes(gap, 0.0)
     }
 
+    /// Begins a step of 10 ms of contact `c` with its rod at rest at `pts` (identity frames):
+    /// the contact, zero unknowns and unit scales.
+    fn begin_at_rest(mut c: ContactStep, pts: &[Vector3<f64>]) -> (ContactStep, Vec<f64>, Scales) {
+        let frames = vec![Matrix3::identity(); pts.len()];
+        c.begin_step(pts, &frames, |_| (Vector3::zeros(), Vector3::zeros()), 1e-2);
+        let x = vec![0.0; NODE_DOF * pts.len()];
+        (c, x, Scales::new(1.0, 1.0, 1.0))
+    }
+
     /// [`crossing`] with the upper strand moved by `shift` (m) along x and y, so that for a
     /// shift that is not a multiple of Δs the strands cross between nodes.
     fn crossing_off_the_nodes(gap: f64, shift: f64) -> (ContactStep, Vec<f64>, Scales) {
@@ -743,16 +752,8 @@ mod tests {
             .collect();
         pts.extend((0..=10).map(|i| Vector3::new(shift, 0.05 - DS * i as f64 + shift, 0.01 + gap)));
         let model = ContactModel::for_rod(0.01, 1.0, DS);
-        let mut c = ContactStep::new(model, pts.len());
-        let frames = vec![Matrix3::identity(); pts.len()];
-        c.begin_step(
-            &pts,
-            &frames,
-            |_| (Vector3::zeros(), Vector3::zeros()),
-            1e-2,
-        );
-        let x = vec![0.0; NODE_DOF * pts.len()];
-        (c, x, Scales::new(1.0, 1.0, 1.0))
+        let c = ContactStep::new(model, pts.len());
+        begin_at_rest(c, &pts)
     }
 
     #[test]
@@ -956,15 +957,7 @@ mod tests {
         let mut c = ContactStep::with_clamp_bodies(model, pts.len(), bodies);
         let (near, far) = (Vector3::new(0.005, y, -0.05), Vector3::new(5.0, 5.0, 5.0));
         c.place_clamp_bodies([&near, &far], [&Vector3::z(), &Vector3::z()]);
-        let frames = vec![Matrix3::identity(); pts.len()];
-        c.begin_step(
-            &pts,
-            &frames,
-            |_| (Vector3::zeros(), Vector3::zeros()),
-            1e-2,
-        );
-        let x = vec![0.0; NODE_DOF * pts.len()];
-        (c, x, Scales::new(1.0, 1.0, 1.0))
+        begin_at_rest(c, &pts)
     }
 
     #[test]

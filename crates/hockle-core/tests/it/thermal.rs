@@ -284,6 +284,15 @@ fn check_equipartition(
     assert!(!check || (m / tau - 1.0).abs() < 0.05, "τ₁ {m} vs {tau}");
 }
 
+/// Steps of the equipartition runs: 40 000 (4 000 τ₁), or K with `HOCKLE_THERMAL_STEPS=K`
+/// (a longer run, a smaller statistical error).
+fn thermal_steps() -> usize {
+    std::env::var("HOCKLE_THERMAL_STEPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(40_000)
+}
+
 /// Equipartition and the relaxation of mode 1 of the overdamped clamped rod under thermal
 /// forces (docs/numerics.md §14.5). The DNA-like rod (L = 100 nm = 2 persistence lengths
 /// at 300 K) is run at 3 K, where L/ℓ_p = 0.02: small-amplitude fluctuations, so that the
@@ -291,9 +300,13 @@ fn check_equipartition(
 /// (Δt = 0.77 τ₂ = 2.9 τ₃): the midpoint rule gives them their variance anyway.
 #[test]
 fn overdamped_rod_has_equipartition_and_mode_one_relaxes_in_its_viscous_time() {
-    check_equipartition(InertiaModel::None, 1.0, 40_000, true, |_, dt_over_tau| {
-        discrete_variance_ratio(1.0, -dt_over_tau)
-    });
+    check_equipartition(
+        InertiaModel::None,
+        1.0,
+        thermal_steps(),
+        true,
+        |_, dt_over_tau| discrete_variance_ratio(1.0, -dt_over_tau),
+    );
 }
 
 /// The same rod with its inertia (m/ξ_n ~ 1e-12 s, 10⁵ times shorter than Δt), a report
@@ -306,14 +319,13 @@ fn overdamped_rod_has_equipartition_and_mode_one_relaxes_in_its_viscous_time() {
 #[test]
 #[ignore = "a report: with inertia the modes miss the scheme's equipartition by 3-5 %"]
 fn rod_with_inertia_equipartition_report() {
-    // HOCKLE_THERMAL_STEPS=K runs K steps instead (a longer run, a smaller statistical error).
-    let steps = std::env::var("HOCKLE_THERMAL_STEPS")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(40_000);
-    check_equipartition(InertiaModel::Full, 0.9, steps, false, |_, dt_over_tau| {
-        discrete_variance_ratio(0.9, -dt_over_tau)
-    });
+    check_equipartition(
+        InertiaModel::Full,
+        0.9,
+        thermal_steps(),
+        false,
+        |_, dt_over_tau| discrete_variance_ratio(0.9, -dt_over_tau),
+    );
 }
 
 /// Positions of the nodes after `steps` steps of `scene`.
