@@ -17,10 +17,11 @@
 //! a body and the other end. This barrier acts on nodes, so it holds a segment only where
 //! Δs ≲ D, as on the resolved tubes of the contact presets: on a coarser grid a segment can
 //! straddle the body with both nodes outside it. There the bodies join the self-contact
-//! instead: each body's axis is a fixed chain of segments of the grid's spacing, a piece of
-//! tube of diameter D = 2 r_b that the rod's segments meet by their segment–segment distance
-//! as they meet each other (`solver::contact_step::ContactStep::with_clamp_bodies`), with its
-//! continuous check along each step's motion. s₀ = r_b + 1.5 D: the rod's own end node sits half
+//! instead, on request (`[contact] coarse_clamp_bodies`): each body's axis is a fixed chain
+//! of segments of the grid's spacing, a piece of tube of radius r_b = D/4
+//! ([`ClampBodies::with_radius`]) that the rod's segments meet by their segment–segment
+//! distance as they meet each other (`solver::contact_step::ContactStep::with_clamp_bodies`),
+//! with its continuous check along each step's motion. s₀ = r_b + 1.5 D: the rod's own end node sits half
 //! a tube diameter out of the barrier's reach, and a strand that crosses the axis between
 //! the clamp point and the body comes within D of the rod's end, where the self-contact
 //! stops it.

@@ -118,8 +118,9 @@ impl ContactStep {
     /// Contact of the tube `model` for a rod of `nodes` nodes whose clamps have `bodies`
     /// (docs/numerics.md §13.4): each body's axis becomes a fixed chain of segments of the
     /// grid's spacing, from where the body starts out to the rod's length beyond it (no
-    /// point of the rod can reach farther), a tube of the rod's own diameter about it
-    /// (r_b = D/2), which the rod's segments meet as they meet each other. Unlike the
+    /// point of the rod can reach farther), a tube of the bodies' radius r_b about it, which
+    /// the rod's segments meet as they meet each other (at the centerline distance
+    /// D/2 + r_b). Unlike the
     /// nodes' barrier of [`super::floor_step::FloorStep`] this holds a segment that
     /// straddles the body with both nodes outside it, so it serves grids coarser than the
     /// tube. The body is frictionless. [`ContactStep::place_clamp_bodies`] puts the chains

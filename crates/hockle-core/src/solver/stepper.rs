@@ -606,8 +606,9 @@ const RELAXATION_ITERATIONS: u32 = 200;
 const STALL_RESIDUAL: f64 = 100.0;
 
 /// Radius of the clamps' bodies where they join the self-contact as segments (Δs > D), in
-/// tube diameters (–): 1.5 D between offset clamps then leaves a rod's end 0.75 D from the
-/// other body's axis, a gap of D/2 + … beyond the barrier's reach (docs/numerics.md §13.4).
+/// tube diameters (–): 1.5 D between offset clamps then leaves a surface gap of 0.75 D
+/// between a rod's end and the other clamp's body, beyond the barrier's reach ĝ = D/2
+/// (docs/numerics.md §13.4).
 const SEGMENT_BODY_RADIUS: f64 = 0.25;
 
 /// Largest Newton update taken at once, in scaled units (see [`Scales`]).
