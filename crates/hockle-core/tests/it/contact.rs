@@ -420,6 +420,31 @@ fn table1_with_contact(r: f64) -> Scene {
     scene
 }
 
+/// The Table-1 rod at R = −3 with contact and `coarse_clamp_bodies` (segment bodies of radius
+/// D/4) to d = 1.5: the loop cannot slip over the clamps as they pass, so the link that point
+/// clamps lose by 4 is kept (measured from `hockle sim` with the same scene, sampled every
+/// 10 steps: max |Tw + Wr_Gauss − R| = 2.7e-3, largest in the tight loop at d ≈ 0.44 where the
+/// 10 mm polyline's writhe is coarsest; closest pieces 1.13 D; 2 067 s beside other runs, so on
+/// request).
+#[test]
+#[ignore = "~20 min: the Table-1 rod at R = -3 with segment clamp bodies to d = 1.5"]
+fn the_table1_rod_at_minus_three_keeps_its_link_with_segment_clamp_bodies() {
+    let mut scene = table1_with_contact(-3.0);
+    scene.contact.coarse_clamp_bodies = true;
+    let d = scene.rod.diameter_m;
+    let t = std::time::Instant::now();
+    let (closest, link_error, contacts, finished) = run(&scene, 10);
+    println!(
+        "R = −3, segment bodies: finished {finished}, closest {:.3} D, {contacts} pairs at \
+         most, max |Tw + Wr_Gauss − R| {link_error:.2e}, {:.0} s",
+        closest / d,
+        t.elapsed().as_secs_f64()
+    );
+    assert!(finished, "the run reaches d = 1.5");
+    assert!(closest >= 0.99 * d, "closest {closest} m against D = {d}");
+    assert!(link_error < 0.05, "|Tw + Wr − R| up to {link_error:.2e}");
+}
+
 /// The Table-1 rod at R = −3 with contact pops out at d ≈ 0.35 and runs to d = 1.5 in contact
 /// with itself, the tube never closer to itself than 0.99 D (measured: 1.19 D, up to 4 pairs,
 /// ~30 s). Before session 12 its pop-out ended on the substep budget at t = 69.83 s. Its link
