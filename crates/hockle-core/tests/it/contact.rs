@@ -427,7 +427,7 @@ fn table1_with_contact(r: f64) -> Scene {
 /// 10 mm polyline's writhe is coarsest; closest pieces 1.13 D; 2 067 s beside other runs, so on
 /// request).
 #[test]
-#[ignore = "~20 min: the Table-1 rod at R = -3 with segment clamp bodies to d = 1.5"]
+#[ignore = "~30 min: the Table-1 rod at R = -3 with segment clamp bodies to d = 1.5"]
 fn the_table1_rod_at_minus_three_keeps_its_link_with_segment_clamp_bodies() {
     let mut scene = table1_with_contact(-3.0);
     scene.contact.coarse_clamp_bodies = true;
