@@ -214,21 +214,26 @@ fn reconstruction(c: &mut Criterion) {
 }
 
 /// A step of the buckled Table-1 rod (N = 100, d ≈ 0.1, no pair in reach) with self-contact
-/// off and on: the cost of contact where a scene has none.
+/// off, on, and on with the clamps' bodies as segments (`coarse_clamp_bodies`, 2 × 101 more
+/// segments in the broad phase): the cost of contact where a scene has none.
 fn contact_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("contact_step");
-    for on in [false, true] {
+    for (name, on, bodies) in [
+        ("off", false, false),
+        ("on", true, false),
+        ("on_with_segment_bodies", true, true),
+    ] {
         let mut scene = Scene::default();
         scene.loading.twist_turns = 1.0;
         // The clamp stops at d = 0.1: the thousands of measured steps stay there (the rod
         // held near its buckled equilibrium, no pair in reach).
         scene.loading.d_end = 0.1;
         scene.contact.self_contact = on;
+        scene.contact.coarse_clamp_bodies = bodies;
         let mut sim = Simulation::new(&scene).expect("scene");
         while sim.end_shortening() < 0.1 - 1e-9 {
             sim.step().expect("step");
         }
-        let name = if on { "on" } else { "off" };
         group.bench_function(name, |b| b.iter(|| sim.step().expect("step")));
     }
     group.finish();
