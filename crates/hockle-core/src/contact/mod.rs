@@ -68,8 +68,8 @@ pub struct ContactModel {
     pub obstacles: Obstacles,
 }
 
-/// Fixed straight pieces of tube of the contact's diameter that the rod's tube meets as it
-/// meets itself: `chains` chains of `nodes` nodes each, whose positions follow the rod's
+/// Fixed straight pieces of tube, of radius [`Obstacles::radius_m`], that the rod's tube
+/// meets as it meets itself: `chains` chains of `nodes` nodes each, whose positions follow the rod's
 /// nodes in every position list the contact is given. They are moved by nothing but the
 /// caller, carry no unknowns and never pair with each other. A rod segment pairs with every
 /// obstacle segment, except that with `at_ends` chain 0 is held at the rod's s = 0 end and
