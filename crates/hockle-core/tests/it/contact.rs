@@ -422,12 +422,11 @@ fn table1_with_contact(r: f64) -> Scene {
 
 /// The Table-1 rod at R = −3 with contact and `coarse_clamp_bodies` (segment bodies of radius
 /// D/4) to d = 1.5: the loop cannot slip over the clamps as they pass, so the link that point
-/// clamps lose by 4 is kept (measured from `hockle sim` with the same scene, sampled every
-/// 10 steps: max |Tw + Wr_Gauss − R| = 2.7e-3, largest in the tight loop at d ≈ 0.44 where the
-/// 10 mm polyline's writhe is coarsest; closest pieces 1.13 D; 2 067 s beside other runs, so on
-/// request).
+/// clamps lose by 4 is kept (measured, sampled every 10 steps: max |Tw + Wr_Gauss − R| =
+/// 2.71e-3, largest in the tight loop at d ≈ 0.44 where the 10 mm polyline's writhe is
+/// coarsest; closest pieces 1.127 D; up to 12 pairs; 1 894 s, so on request).
 #[test]
-#[ignore = "~30 min: the Table-1 rod at R = -3 with segment clamp bodies to d = 1.5"]
+#[ignore = "32 min: the Table-1 rod at R = -3 with segment clamp bodies to d = 1.5"]
 fn the_table1_rod_at_minus_three_keeps_its_link_with_segment_clamp_bodies() {
     let mut scene = table1_with_contact(-3.0);
     scene.contact.coarse_clamp_bodies = true;
