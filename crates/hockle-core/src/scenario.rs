@@ -121,16 +121,12 @@ impl ContactSpec {
         if !(self.self_contact
             && self.clamp_bodies
             && ends.fixed.holds_frame()
-            && ends.moving.holds_frame()
-            && (rod.ds() <= d * (1.0 + 1e-9) || self.coarse_clamp_bodies))
+            && ends.moving.holds_frame())
         {
             return None;
         }
-        Some(ClampBodies::new(
-            d,
-            rod.reference_bending_stiffness(),
-            rod.ds(),
-        ))
+        let bodies = ClampBodies::new(d, rod.reference_bending_stiffness(), rod.ds());
+        (bodies.held_on_nodes(rod.ds()) || self.coarse_clamp_bodies).then_some(bodies)
     }
 
     fn validate(&self, rod: &RodParams) -> Result<(), InvalidField> {

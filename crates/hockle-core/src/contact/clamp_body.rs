@@ -88,6 +88,13 @@ impl ClampBodies {
         }
     }
 
+    /// Whether on a grid of spacing `ds_m` (m) each node can keep off the bodies through its
+    /// own barrier (Δs ≤ D); on a coarser grid a segment can straddle a body with both nodes
+    /// outside it, and the bodies must be segments of the self-contact instead.
+    pub fn held_on_nodes(&self, ds_m: f64) -> bool {
+        ds_m <= self.barrier.diameter_m * (1.0 + 1e-9)
+    }
+
     /// The same bodies with radius `radius_m` (m), starting `radius_m` + 1.5 D beyond their
     /// clamps.
     pub fn with_radius(self, radius_m: f64) -> Self {

@@ -347,9 +347,10 @@ impl ContactSet {
             Part::Obstacles => &mut self.obstacle_candidates,
         };
         found.clear();
-        if part == Part::Obstacles && layout.rod_nodes == positions.len() {
-            // No obstacles.
-        } else if positions.len().saturating_sub(1) > model.exclusion_segments {
+        let has_obstacles = layout.rod_nodes < positions.len();
+        if (part == Part::Rod || has_obstacles)
+            && positions.len().saturating_sub(1) > model.exclusion_segments
+        {
             // The rod's own pairs hash the rod's segments alone, as without obstacles.
             let hashed = |i: usize| {
                 layout.is_segment(i) && (part == Part::Obstacles || !layout.is_obstacle(i + 1))

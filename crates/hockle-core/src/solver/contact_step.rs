@@ -730,6 +730,27 @@ mod tests {
 
     const DS: f64 = 0.01;
 
+    /// The unknowns `x` (SI) moved by the scaled update `dx`.
+    fn moved_by(x: &[f64], dx: &[f64], scales: &Scales) -> Vec<f64> {
+        x.iter()
+            .zip(dx)
+            .map(|(a, d)| a + d * scales.unknown[0])
+            .collect()
+    }
+
+    /// The change of the `n` scaled rows that the rank-one `terms` predict for `dx`:
+    /// Σ B S (Cᵀ dx).
+    fn predicted_change(terms: &[RankOne], dx: &[f64], n: usize) -> Vec<f64> {
+        let mut predicted = vec![0.0; n];
+        for (b, s, c) in terms {
+            let g = dot(c, dx);
+            for &(i, v) in b {
+                predicted[i] += v * s * g;
+            }
+        }
+        predicted
+    }
+
     /// Two straight strands of 11 nodes crossing at right angles, `gap` apart between their
     /// surfaces (D = 1 cm), as one rod of 22 nodes, at rest, identity frames.
     fn crossing(gap: f64) -> (ContactStep, Vec<f64>, Scales) {
@@ -776,19 +797,10 @@ mod tests {
         for i in 11..22 {
             dx[NODE_DOF * i + 2] = delta;
         }
-        let mut x1 = x.clone();
-        for (a, d) in x1.iter_mut().zip(&dx) {
-            *a += d * scales.unknown[0];
-        }
+        let x1 = moved_by(&x, &dx, &scales);
         let mut r1 = vec![0.0; n];
         c.add_to_residual(&x1, &mut r1, DS, &scales, 1e-2, 0.5);
-        let mut predicted = vec![0.0; n];
-        for (b, s, cc) in &terms {
-            let g: f64 = cc.iter().map(|&(i, a)| a * dx[i]).sum();
-            for &(i, v) in b {
-                predicted[i] += v * s * g;
-            }
-        }
+        let predicted = predicted_change(&terms, &dx, n);
         let scale = predicted.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         assert!(scale > 0.0);
         for i in 0..n {
@@ -820,20 +832,11 @@ mod tests {
             dx[NODE_DOF * i + 1] = 0.7 * delta;
             dx[NODE_DOF * i + 2] = 0.2 * delta;
         }
-        let mut x1 = x.clone();
-        for (a, d) in x1.iter_mut().zip(&dx) {
-            *a += d * scales.unknown[0];
-        }
+        let x1 = moved_by(&x, &dx, &scales);
         let mut r1 = vec![0.0; n];
         c.add_to_residual(&x1, &mut r1, DS, &scales, 1e-2, 0.5);
         let mismatch = |terms: &[RankOne]| {
-            let mut predicted = vec![0.0; n];
-            for (b, s, cc) in terms {
-                let g: f64 = cc.iter().map(|&(i, a)| a * dx[i]).sum();
-                for &(i, v) in b {
-                    predicted[i] += v * s * g;
-                }
-            }
+            let predicted = predicted_change(terms, &dx, n);
             let change = (0..n).map(|i| (r1[i] - r0[i]).abs()).fold(0.0, f64::max);
             (0..n)
                 .map(|i| (r1[i] - r0[i] - predicted[i]).abs())
@@ -923,18 +926,9 @@ mod tests {
                 dx[NODE_DOF * i] = delta;
                 dx[NODE_DOF * i + 1] = -0.5 * delta;
             }
-            let mut x1 = x.clone();
-            for (a, d) in x1.iter_mut().zip(&dx) {
-                *a += d * scales.unknown[0];
-            }
+            let x1 = moved_by(&x, &dx, &scales);
             let r1 = friction_residual(&mut c, &x1, &scales);
-            let mut predicted = vec![0.0; r0.len()];
-            for (b, s, cc) in &terms[normal_terms..] {
-                let g: f64 = cc.iter().map(|&(i, a)| a * dx[i]).sum();
-                for &(i, v) in b {
-                    predicted[i] += v * s * g;
-                }
-            }
+            let predicted = predicted_change(&terms[normal_terms..], &dx, r0.len());
             let scale = predicted.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
             assert!(scale > 0.0, "speed {speed}: friction responds to the slip");
             let worst = (0..r0.len())
@@ -992,19 +986,10 @@ mod tests {
             dx[NODE_DOF * i] = 0.3 * delta;
             dx[NODE_DOF * i + 1] = delta;
         }
-        let mut x1 = x.clone();
-        for (a, d) in x1.iter_mut().zip(&dx) {
-            *a += d * scales.unknown[0];
-        }
+        let x1 = moved_by(&x, &dx, &scales);
         let mut r1 = vec![0.0; n];
         c.add_to_residual(&x1, &mut r1, DS, &scales, 1e-2, 0.5);
-        let mut predicted = vec![0.0; n];
-        for (b, s, cc) in &terms {
-            let g: f64 = cc.iter().map(|&(i, a)| a * dx[i]).sum();
-            for &(i, v) in b {
-                predicted[i] += v * s * g;
-            }
-        }
+        let predicted = predicted_change(&terms, &dx, n);
         let change = (0..n).map(|i| (r1[i] - r0[i]).abs()).fold(0.0, f64::max);
         assert!(change > 0.0);
         let worst = (0..n)

@@ -917,9 +917,8 @@ impl RodSolver {
             }
             return;
         };
-        let on_nodes = self.ds <= b.barrier.diameter_m * (1.0 + 1e-9);
         match self.contact.as_mut() {
-            Some(contact) if !on_nodes => {
+            Some(contact) if !b.held_on_nodes(self.ds) => {
                 // Thinner than on nodes (D/4, not D/2): between clamps offset by 1.5 D a
                 // rod's end segments run parallel to the other clamp's body, and at D/2 they
                 // would sit at the barrier's reach, pressed for the rest of the run.
