@@ -45,6 +45,12 @@
 //!   max |P − P_stable(d)| on d ∈ [0.05, 0.30] against the stable equilibria of the reduced
 //!   trace; a mode that fails there is recorded with its failure in the note.
 //!
+//! - **livetwist** — the viewer's twist slider: the default scene held at d = 0.42 while
+//!   the clamp turns R 0 → −5 at 0.1 turns/s, through the writhing snap, and 20 s of
+//!   settling ([`live_twist`]): the wall time of those 70 s, the real-time factor overall and
+//!   in the slowest second of simulated time, substeps and factorizations, and
+//!   |Tw + Wr − R| at the end.
+//!
 //! The observed order between successive refinements of one sweep is
 //! ln(e₁/e₂)/ln(h₁/h₂), h the refined step (Δs or Δt). The results go to a table on
 //! stdout, `DIR/work_precision.csv` and one log–log PNG of error vs wall time per problem,
@@ -54,6 +60,7 @@
 //! the table, the CSV and the plots; [`run`] does the whole study in order with a progress
 //! bar.
 
+pub mod live_twist;
 pub mod problems;
 pub mod record;
 pub mod report;
@@ -181,6 +188,7 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
         + (rhos.len() + 1) * (1 + dyn_dts.len()) + 2 * (1 + dyn_grids.len()) // dynamic, references
         + 2 * (2 + 1) // energy, closure, in both orders
         + 3 * order_grids.len() // the elastica in both orders
+        + 1 // the live twist
         + if quick { 0 } else { FIG7_SETTINGS.len() + 3 }; // Fig. 7 and the pop-out rows
     let mut runs = Runs::new(total as u64, options.quiet);
 
@@ -337,6 +345,10 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
             })?);
         }
     }
+
+    // The viewer's twist slider through a writhing snap.
+    runs.start("livetwist");
+    runs.push(live_twist::live_twist()?);
 
     // The full Fig. 7 protocol, once per step of the speed work.
     if !quick {

@@ -369,12 +369,16 @@ fn chord(
     w: &mut NewtonWork,
     tol: f64,
     reach: f64,
+    previous: f64,
+    residual_ready: bool,
     iterations: &mut u32,
 ) -> Option<u32> {
     let jac = w.jac.as_ref()?;
-    let mut previous = f64::INFINITY;
+    let mut previous = previous;
     for k in 0..CHORD_ITERATIONS {
-        problem.residual(&w.x, &mut w.res);
+        if k > 0 || !residual_ready {
+            problem.residual(&w.x, &mut w.res);
+        }
         for (d, r) in w.dx.iter_mut().zip(&w.res) {
             *d = -r;
         }
@@ -434,7 +438,15 @@ fn newton(
     let mut iterations = 0u32;
     if reuse && w.factors_fit(problem.h) {
         w.x_trial.copy_from_slice(&w.x);
-        if let Some(done) = chord(problem, w, tol, f64::INFINITY, &mut iterations) {
+        if let Some(done) = chord(
+            problem,
+            w,
+            tol,
+            f64::INFINITY,
+            f64::INFINITY,
+            false,
+            &mut iterations,
+        ) {
             w.stats.iterations += u64::from(done);
             return Ok(done);
         }
@@ -444,24 +456,39 @@ fn newton(
             w.x.copy_from_slice(&w.x_trial);
         }
     }
+    let mut start = NewtonStart::Fresh;
     if reuse && fresh_factors(problem, w) {
         // Chord iterations again, with one Jacobian at the current iterate: near the
         // solution these contract as fast as Newton for a fraction of the factorizations.
         w.x_trial.copy_from_slice(&w.x);
-        if let Some(done) = chord(problem, w, tol, FRESH_CHORD_REACH, &mut iterations) {
+        let before = iterations;
+        if let Some(done) = chord(
+            problem,
+            w,
+            tol,
+            FRESH_CHORD_REACH,
+            f64::INFINITY,
+            true,
+            &mut iterations,
+        ) {
             w.stats.iterations += u64::from(done);
             return Ok(done);
         }
-        // Undamped, these may have gone far off: damped Newton starts from where they did.
+        // Undamped, these may have gone far off: damped Newton starts from where they did,
+        // with the factors formed there (and the residual, if they did not move).
         w.x.copy_from_slice(&w.x_trial);
+        start = if iterations == before {
+            NewtonStart::FactoredWithResidual
+        } else {
+            NewtonStart::Factored
+        };
     }
     w.factored_for = None;
-    let before = iterations;
-    let result = full_newton(problem, w, tol, max_iters, &mut iterations);
+    let result = full_newton(problem, w, tol, max_iters, reuse, start, &mut iterations);
     w.stats.iterations += u64::from(iterations);
-    w.stats.factorizations += u64::from(iterations - before);
-    if result.is_ok() {
-        w.factored_for = Some(problem.h);
+    if result.is_err() {
+        // Factors of a failed solve's last iterate are no start for the next attempt.
+        w.factored_for = None;
     }
     result
 }
@@ -490,19 +517,48 @@ fn fresh_factors(problem: &StepProblem<'_>, w: &mut NewtonWork) -> bool {
     ok
 }
 
-/// Damped Newton with a fresh Jacobian at every iteration.
+/// What the Newton work already holds for the iterate `w.x` when damped Newton starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum NewtonStart {
+    /// Nothing: the residual and Jacobian are to be formed.
+    Fresh,
+    /// The factors of the Jacobian there; the residual is to be formed.
+    Factored,
+    /// The factors of the Jacobian and the residual (in `w.res`) there.
+    FactoredWithResidual,
+}
+
+/// Damped Newton with a fresh Jacobian at every iteration, from `w.x`, with what `start`
+/// says is already formed there. With `reuse` and self-contact off, once an update is taken undamped and is at
+/// most [`CHORD_CONTRACTION`] of the one before (or is the first), chord iterations with its
+/// factors go on from there (docs/numerics.md §10): each must contract by that ratio again,
+/// so they reach the root Newton is converging to, for a residual and a solve each instead
+/// of an assembly and a factorization; if they stop contracting, Newton resumes from their
+/// last iterate.
+#[allow(clippy::too_many_arguments)]
 fn full_newton(
     problem: &StepProblem<'_>,
     w: &mut NewtonWork,
     tol: f64,
     max_iters: u32,
+    reuse: bool,
+    start: NewtonStart,
     iterations: &mut u32,
 ) -> Result<u32, FailureCause> {
     let Some(jac) = w.jac.as_mut() else {
         return Err(FailureCause::NonFinite);
     };
+    // Not with self-contact: in a pressed loop its substeps cost about the same either way
+    // (5.8 against 6.3 ms), and the contact runs' chaotic pop-outs keep the iterates, and so
+    // the realizations, they were measured on (docs/numerics.md §5).
+    let chord_switch = reuse && problem.contact.is_none();
+    let mut factored = start != NewtonStart::Fresh;
+    match start {
+        NewtonStart::Fresh => jac.assemble(problem, &w.x, &mut w.res),
+        NewtonStart::Factored => problem.residual(&w.x, &mut w.res),
+        NewtonStart::FactoredWithResidual => {}
+    }
     let start = *iterations;
-    jac.assemble(problem, &w.x, &mut w.res);
     let mut rnorm = two_norm(&w.res);
     if !rnorm.is_finite() {
         return Err(FailureCause::NonFinite);
@@ -515,7 +571,15 @@ fn full_newton(
                 residual: rnorm,
             });
         }
-        jac.factor()?;
+        let Some(jac) = w.jac.as_mut() else {
+            return Err(FailureCause::NonFinite);
+        };
+        if !factored {
+            w.stats.factorizations += 1;
+            jac.factor()?;
+        }
+        factored = false;
+        w.factored_for = Some(problem.h);
         for (d, r) in w.dx.iter_mut().zip(&w.res) {
             *d = -r;
         }
@@ -564,6 +628,8 @@ fn full_newton(
             }
         }
         std::mem::swap(&mut w.x, &mut w.x_trial);
+        // The line search's last residual is that of the accepted iterate.
+        std::mem::swap(&mut w.res, &mut w.res_trial);
         *iterations += 1;
         // Converged: a full update below the tolerance, or updates that have stopped
         // shrinking within 1000× of it (round-off of an ill-conditioned matrix).
@@ -571,7 +637,20 @@ fn full_newton(
         if lambda == 1.0 && (step_norm < tol || stagnant) {
             return Ok(*iterations);
         }
+        let contracting = step_norm <= CHORD_CONTRACTION * previous_step;
         previous_step = step_norm;
+        if chord_switch && lambda == 1.0 && contracting {
+            if let Some(done) = chord(problem, w, tol, f64::INFINITY, step_norm, true, iterations) {
+                return Ok(done);
+            }
+            if !w.x.iter().all(|x| x.is_finite()) {
+                return Err(FailureCause::NonFinite);
+            }
+        }
+        let Some(jac) = w.jac.as_mut() else {
+            return Err(FailureCause::NonFinite);
+        };
+        w.factored_for = None;
         jac.assemble(problem, &w.x, &mut w.res);
         rnorm = two_norm(&w.res);
     }

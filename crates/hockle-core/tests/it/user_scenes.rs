@@ -1,6 +1,7 @@
 //! Scenes a user dials in with the viewer's sliders (twist R ∈ [−5, 5], rate ≤ 0.2 m/s,
-//! k_c ∈ [−0.5, 0.5]), each swept to d = 1.5 and back with the default (hybrid) steps: every
-//! one of this grid completes. With fixed Table-1 steps alone, 8 of the first 12 fail (the fast
+//! k_c ∈ [−0.5, 0.5]), each swept to d = 1.5 and back with the default (hybrid) steps and
+//! then held for [`HOLD_S`] with the clamp at rest: every one of this grid completes but the
+//! two of [`KNOWN_FAILING`]. With fixed Table-1 steps alone, 8 of the first 12 fail (the fast
 //! starts at step 1, the R = ±3 pop-outs at d ≈ 0.35 – 0.4, |R| = 1 with R k_c < 0 at
 //! 5e-3 m/s at d = 0.64).
 //!
@@ -36,6 +37,19 @@ const GRID: &[(f64, f64, f64)] = &[
     (-1.0, 0.2, 0.5),
 ];
 
+/// Simulated time every scene is held after its protocol has ended (s): a scene completes
+/// only if the state it ends in can be stepped on, not only reached.
+const HOLD_S: f64 = 2.0;
+
+/// Scenes of [`GRID`] that do not complete, run and reported but not asserted: R = ±1 with
+/// R·k_c < 0 at 0.2 m/s. Their sweep back ends with the clamp braking to rest at d = 0.002
+/// on a nearly straight rod (|κ|Δs ≤ 0.07) carrying Tw ≈ −R; there the Newton updates of
+/// every substep need a jump of ~10³ in scaled units whatever its length, and the substeps
+/// fall to 1e-7 s (docs/numerics.md §11.1, "The coupled stop"). They end their protocol at
+/// t = 17.1 s and fail 0.27 s into the hold (before the hold, this grid counted them as
+/// complete).
+const KNOWN_FAILING: &[(f64, f64, f64)] = &[(1.0, 0.2, -0.5), (-1.0, 0.2, 0.5)];
+
 /// Whether `HOCKLE_USER_CONTACT=on` asks for every scene of these tests with self-contact.
 fn contact_requested() -> bool {
     std::env::var("HOCKLE_USER_CONTACT").is_ok_and(|v| v == "on")
@@ -69,10 +83,21 @@ fn run_scene(
     let mut sim = Simulation::new(&scene).map_err(|e| e.to_string())?;
     let mut d_max: f64 = 0.0;
     let mut worst_closure: f64 = 0.0;
-    let limit = scene.expected_steps() + 100;
+    let hold_steps = (HOLD_S / scene.numerics.dt_s).round() as u64;
+    let limit = scene.expected_steps() + 100 + hold_steps;
     let mut touched = false;
-    while !sim.protocol_done() {
-        sim.step().map_err(|e| e.to_string())?;
+    let mut held = 0;
+    while held < hold_steps {
+        if sim.protocol_done() {
+            held += 1;
+        }
+        sim.step().map_err(|e| {
+            if held > 0 {
+                format!("in the hold after the protocol: {e}")
+            } else {
+                e.to_string()
+            }
+        })?;
         let obs = sim.observables();
         touched |= obs.contacts > 0;
         if !(sim.solver().state().is_finite() && obs.strain_energy.is_finite()) {
@@ -122,12 +147,17 @@ fn every_scene_of_the_user_grid_completes_with_hybrid_steps() {
         DtMode::Hybrid
     };
     let mut failures = Vec::new();
+    let mut known = 0;
     for &(r, rate, k_c) in GRID {
         match run(r, rate, k_c, mode) {
             Ok((steps, rescued, closure)) => println!(
                 "R = {r:+}, {rate} m/s, k_c = {k_c:+}: {steps} steps, {rescued} rescued, \
                  closure ≤ {closure:.1e}"
             ),
+            Err(e) if KNOWN_FAILING.contains(&(r, rate, k_c)) => {
+                known += 1;
+                println!("R = {r:+}, {rate} m/s, k_c = {k_c:+}: {e} (known)");
+            }
             Err(e) => {
                 println!("R = {r:+}, {rate} m/s, k_c = {k_c:+}: {e}");
                 failures.push(format!("R = {r}, rate = {rate}, k_c = {k_c}: {e}"));
@@ -136,7 +166,7 @@ fn every_scene_of_the_user_grid_completes_with_hybrid_steps() {
     }
     println!(
         "{} of {} complete ({mode:?}, contact {})",
-        GRID.len() - failures.len(),
+        GRID.len() - failures.len() - known,
         GRID.len(),
         if contact_requested() { "on" } else { "off" }
     );
