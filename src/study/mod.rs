@@ -379,6 +379,9 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
     for line in space_order_summary(&records) {
         println!("{line}");
     }
+    for r in records.iter().filter(|r| r.problem == "livetwist") {
+        println!("livetwist: {}", r.note);
+    }
     let csv = options.out.join("work_precision.csv");
     write_csv(&csv, &records)?;
     for problem in PROBLEMS {

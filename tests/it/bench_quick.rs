@@ -80,6 +80,7 @@ fn quick_bench_writes_the_csv_and_the_plots() {
     let second = order_at("ds-slow-o2", "50");
     assert!((1.8..2.2).contains(&second), "order {second}");
     assert!(stdout.contains("space order (ds / ds-o4)"), "{stdout}");
+    assert!(stdout.contains("livetwist: 70 s simulated"), "{stdout}");
     let reused: Vec<&str> = rows.iter().map(|r| r[col("reuse_factors")]).collect();
     assert!(reused.contains(&"true") && reused.contains(&"false"));
 
