@@ -187,8 +187,10 @@ pub struct Simulation {
 
 /// Smallest end shortening the clamp is driven to (normalized). The straight rod, d → 0,
 /// is a singular point of inextensible kinematics (docs/numerics.md §7): a sweep back, or
-/// a target below this, stops here.
-pub const MIN_D_TARGET: f64 = 2e-3;
+/// a target below this, stops here. At 0.002 (a bow of 2.8 % of L) the fast sweeps back
+/// of twisted rods with tension–torsion coupling could not be stepped on once stopped
+/// (§11.1, "The coupled stop"); at 0.005 (4.5 %) they run.
+pub const MIN_D_TARGET: f64 = 5e-3;
 
 /// Length of the backward-Euler step that relaxes the start of adaptive runs, in bending
 /// times L²√(m/A) (–): inertia then weighs ~1e-6 of the elastic terms (a longer step leaves

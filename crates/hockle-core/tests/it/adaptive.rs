@@ -396,9 +396,18 @@ fn hybrid_runs_stop_the_clamp_without_a_jump() {
         }
         // Mean clamp speeds over each step (m/s) and their changes from step to step.
         let speeds: Vec<f64> = d.windows(2).map(|w| (w[1] - w[0]) * l / dt).collect();
+        // The last step ends at rest: its mean speed is at most that of a stop at the
+        // braking's peak deceleration within it, ½·a_peak·Δt (the abrupt stop left
+        // 0.098 m/s; the smooth one lands from 0.024 m/s at the last step's start, mean
+        // 0.0067 m/s, with the limit 0.0133).
+        let peak = hockle_core::scenario::travel::TravelLimits::for_rate(
+            scene.loading.rate_m_per_s,
+            hockle_core::simulation::CLAMP_RAMP_S,
+        )
+        .peak_deceleration();
         let last = speeds.last().expect("steps").abs();
         assert!(
-            last < 0.01 * scene.loading.rate_m_per_s,
+            last <= 0.5 * peak * dt,
             "k_c = {k_c}: the last step still travels at {last} m/s on average"
         );
         // The mean speeds of neighbouring steps differ by at most the largest acceleration
@@ -412,6 +421,6 @@ fn hybrid_runs_stop_the_clamp_without_a_jump() {
             worst <= 1.5 * accel * dt * (1.0 + 1e-9),
             "k_c = {k_c}: the mean speed jumps by {worst} m/s between steps"
         );
-        assert!((sim.end_shortening() - 2e-3).abs() < 1e-12);
+        assert!((sim.end_shortening() - hockle_core::simulation::MIN_D_TARGET).abs() < 1e-12);
     }
 }

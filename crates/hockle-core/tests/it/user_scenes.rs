@@ -1,14 +1,12 @@
 //! Scenes a user dials in with the viewer's sliders (twist R ∈ [−5, 5], rate ≤ 0.2 m/s,
 //! k_c ∈ [−0.5, 0.5]), each swept to d = 1.5 and back with the default (hybrid) steps and
-//! then held for [`HOLD_S`] with the clamp at rest: every one of this grid completes but the
-//! two of [`KNOWN_FAILING`]. With fixed Table-1 steps alone, 8 of the first 12 fail (the fast
-//! starts at step 1, the R = ±3 pop-outs at d ≈ 0.35 – 0.4, |R| = 1 with R k_c < 0 at
-//! 5e-3 m/s at d = 0.64).
+//! then held for [`HOLD_S`] with the clamp at rest: every one of this grid completes. With
+//! fixed Table-1 steps alone, 8 of the first 12 fail (the fast starts at step 1, the R = ±3
+//! pop-outs at d ≈ 0.35 – 0.4, |R| = 1 with R k_c < 0 at 5e-3 m/s at d = 0.64).
 //!
 //! Scenes of the slider ranges that do not complete yet are listed in docs/numerics.md §11.1
-//! with what is known of the reason (|R| = 3 and 5 with coupling, |R| = 5 at some rates,
-//! the stop of the 0.2 m/s sweep back with coupling); `HOCKLE_USER_MATRIX=1` runs the whole
-//! slider matrix and reports it.
+//! with what is known of the reason (|R| = 3 and 5 with coupling, |R| = 5 at some rates);
+//! `HOCKLE_USER_MATRIX=1` runs the whole slider matrix and reports it.
 //!
 //! `HOCKLE_USER_SCENES=fixed` runs the same grid with fixed steps and reports instead of
 //! asserting (for the comparison above); `HOCKLE_USER_CONTACT=on` runs the grid (and the
@@ -16,7 +14,7 @@
 //! these tests with the fourth-order rows (docs/numerics.md §3.1).
 
 use hockle_core::scenario::Scene;
-use hockle_core::simulation::Simulation;
+use hockle_core::simulation::{MIN_D_TARGET, Simulation};
 use hockle_core::solver::DtMode;
 
 /// (R, rate in m/s, k_c) of the grid.
@@ -40,15 +38,6 @@ const GRID: &[(f64, f64, f64)] = &[
 /// Simulated time every scene is held after its protocol has ended (s): a scene completes
 /// only if the state it ends in can be stepped on, not only reached.
 const HOLD_S: f64 = 2.0;
-
-/// Scenes of [`GRID`] that do not complete, run and reported but not asserted: R = ±1 with
-/// R·k_c < 0 at 0.2 m/s. Their sweep back ends with the clamp braking to rest at d = 0.002
-/// on a nearly straight rod (|κ|Δs ≤ 0.07) carrying Tw ≈ −R; there the Newton updates of
-/// every substep need a jump of ~10³ in scaled units whatever its length, and the substeps
-/// fall to 1e-7 s (docs/numerics.md §11.1, "The coupled stop"). They end their protocol at
-/// t = 17.1 s and fail 0.27 s into the hold (before the hold, this grid counted them as
-/// complete).
-const KNOWN_FAILING: &[(f64, f64, f64)] = &[(1.0, 0.2, -0.5), (-1.0, 0.2, 0.5)];
 
 /// Whether `HOCKLE_USER_CONTACT=on` asks for every scene of these tests with self-contact.
 fn contact_requested() -> bool {
@@ -116,7 +105,7 @@ fn run_scene(
         return Err(format!("d reached {d_max}, not 1.5"));
     }
     // Back at the lower end of the sweep.
-    if sim.end_shortening() > 2.1e-3 {
+    if sim.end_shortening() > MIN_D_TARGET + 1e-4 {
         return Err(format!(
             "the sweep back ended at d = {}",
             sim.end_shortening()
@@ -147,17 +136,12 @@ fn every_scene_of_the_user_grid_completes_with_hybrid_steps() {
         DtMode::Hybrid
     };
     let mut failures = Vec::new();
-    let mut known = 0;
     for &(r, rate, k_c) in GRID {
         match run(r, rate, k_c, mode) {
             Ok((steps, rescued, closure)) => println!(
                 "R = {r:+}, {rate} m/s, k_c = {k_c:+}: {steps} steps, {rescued} rescued, \
                  closure ≤ {closure:.1e}"
             ),
-            Err(e) if KNOWN_FAILING.contains(&(r, rate, k_c)) => {
-                known += 1;
-                println!("R = {r:+}, {rate} m/s, k_c = {k_c:+}: {e} (known)");
-            }
             Err(e) => {
                 println!("R = {r:+}, {rate} m/s, k_c = {k_c:+}: {e}");
                 failures.push(format!("R = {r}, rate = {rate}, k_c = {k_c}: {e}"));
@@ -166,7 +150,7 @@ fn every_scene_of_the_user_grid_completes_with_hybrid_steps() {
     }
     println!(
         "{} of {} complete ({mode:?}, contact {})",
-        GRID.len() - failures.len() - known,
+        GRID.len() - failures.len(),
         GRID.len(),
         if contact_requested() { "on" } else { "off" }
     );
