@@ -56,11 +56,11 @@ pub enum Command {
     /// Set gravity and temperature (refused with the reason shown, the old ones kept, where
     /// the scene cannot take them).
     SetEnvironment(Environment),
-    /// Sweep to `d_end`, then (if `return_sweep`) back to d = 0.
+    /// Sweep to `d_end`, then (if `return_sweep`) back to the floor `loading.d_min`.
     Sweep {
         /// Far end of the sweep (normalized by L).
         d_end: f64,
-        /// Come back to d = 0 afterwards.
+        /// Come back to the floor `loading.d_min` afterwards.
         return_sweep: bool,
     },
     /// Stop advancing time.
@@ -436,7 +436,9 @@ impl<M: RodModel> Worker<M> {
         let loading = self.model.loading_mut();
         match cmd {
             Command::SetDTarget(d) if d.is_finite() => {
-                loading.d_target = d;
+                // Stored as the clamp will drive it, raised to the floor, so that the panel
+                // shows the target the clamp goes to.
+                loading.d_target = d.max(loading.d_min);
                 loading.queue.clear();
             }
             Command::SetTwistTarget(r) if r.is_finite() => loading.twist_target_turns = r,
@@ -454,8 +456,12 @@ impl<M: RodModel> Worker<M> {
                 d_end,
                 return_sweep,
             } if d_end.is_finite() => {
-                loading.d_target = d_end;
-                loading.queue = if return_sweep { vec![0.0] } else { Vec::new() };
+                loading.d_target = d_end.max(loading.d_min);
+                loading.queue = if return_sweep {
+                    vec![loading.d_min]
+                } else {
+                    Vec::new()
+                };
             }
             Command::Pause => self.stats.paused = true,
             Command::Play => {

@@ -29,7 +29,7 @@ pub struct SceneArgs {
     /// Final end shortening d (normalized by L), in (0, 2).
     #[arg(long = "d-end", value_name = "D", allow_negative_numbers = true)]
     pub d_end: Option<f64>,
-    /// Sweep back to d = 0 after reaching d-end.
+    /// Sweep back to d = 0 (the floor, 0.005) after reaching d-end.
     #[arg(long = "return")]
     pub return_sweep: bool,
     /// Time step Δt (s).

@@ -23,6 +23,9 @@ pub const D_SLIDER_MAX: f64 = 1.95;
 pub struct Controls {
     /// End-shortening target d (normalized by L).
     pub d_target: f64,
+    /// The smallest d the sliders offer: the clamp's floor
+    /// ([`crate::simulation::MIN_D_TARGET`]), below which no target is driven.
+    pub d_min: f64,
     /// The largest d the sliders offer: the viewer's 1.95, or where coaxial clamps would
     /// bring a tube with self-contact against itself ([`Scene::d_limit`]).
     pub d_max: f64,
@@ -34,7 +37,7 @@ pub struct Controls {
     pub rate_m_per_s: f64,
     /// Far end of an automatic sweep (normalized by L).
     pub sweep_d_end: f64,
-    /// The sweep comes back to d = 0.
+    /// The sweep comes back to the floor d = 0.005 (`MIN_D_TARGET`).
     pub sweep_return: bool,
     /// Simulated seconds per wall second while [`Self::max_speed`] is off (finite, > 0).
     pub speed: f64,
@@ -59,7 +62,8 @@ impl Controls {
     /// replaces them by what it does), the default playback speed, playing.
     pub fn from_scene(scene: &Scene) -> Self {
         Controls {
-            d_target: scene.loading.d_end,
+            d_target: scene.loading.d_end.max(crate::simulation::MIN_D_TARGET),
+            d_min: crate::simulation::MIN_D_TARGET,
             d_max: scene.d_limit().min(D_SLIDER_MAX),
             twist_target_turns: scene.loading.twist_turns,
             coupling: scene.rod.coupling,

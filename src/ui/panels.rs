@@ -82,7 +82,7 @@ pub fn controls_ui(ui: &mut egui::Ui, c: &mut Controls) -> Vec<Command> {
     let old = c.clone();
     let mut extra = Vec::new();
     ui.heading("Live controls");
-    ui.add(slider(&mut c.d_target, 0.0..=c.d_max, "d target").fixed_decimals(3))
+    ui.add(slider(&mut c.d_target, c.d_min..=c.d_max, "d target").fixed_decimals(3))
         .on_hover_text(if c.d_max < D_SLIDER_MAX {
             "coaxial clamps meet at d = 1, where the tube with self-contact cannot pass \
              itself: set loading.clamp_offset to at least its diameter to go further"
@@ -103,7 +103,7 @@ pub fn controls_ui(ui: &mut egui::Ui, c: &mut Controls) -> Vec<Command> {
     ui.horizontal(|ui| {
         ui.add(
             egui::DragValue::new(&mut c.sweep_d_end)
-                .range(0.0..=c.d_max)
+                .range(c.d_min..=c.d_max)
                 .speed(0.01)
                 .prefix("d_end "),
         );

@@ -10,7 +10,7 @@ use egui_kittest::kittest::{NodeT, Queryable};
 use hockle::model::RodModel;
 use hockle::scenario::Scene;
 use hockle::sim_thread::{ModelFactory, SimFrame, SimHandle};
-use hockle::simulation::{Loading, StepReport};
+use hockle::simulation::{Loading, MIN_D_TARGET, StepReport};
 use hockle::snapshot::RodSnapshot;
 use hockle::ui::app::ViewerApp;
 use hockle::ui::controls::{DEFAULT_SPEED, SPEED_RANGE};
@@ -124,7 +124,9 @@ fn every_slider_dragged_past_either_end_keeps_that_end_on_screen_and_in_the_work
     // (label, range, the worker's value)
     type Of = fn(&SimFrame) -> f64;
     let sliders: [(&str, (f64, f64), Of); 6] = [
-        ("d target", (0.0, 1.95), |f| f.loading.d_target),
+        // The d slider starts at the clamp's floor: a target below it would be shown but
+        // not driven.
+        ("d target", (MIN_D_TARGET, 1.95), |f| f.loading.d_target),
         ("twist R (turns)", (-5.0, 5.0), |f| {
             f.loading.twist_target_turns
         }),

@@ -22,7 +22,7 @@ pub struct LoadingSpec {
     pub rate_m_per_s: f64,
     /// Final end shortening d_end (normalized by L) of the sweep.
     pub d_end: f64,
-    /// Sweep back to d = 0 after reaching d_end.
+    /// Sweep back to d = 0 (raised to the floor, `MIN_D_TARGET` = 0.005) after reaching d_end.
     pub return_sweep: bool,
     /// Time the clamp is held at rest before it starts to move (s).
     pub hold_s: f64,

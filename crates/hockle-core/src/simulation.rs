@@ -358,12 +358,12 @@ impl Simulation {
         solver.set_thermal(scene.thermal.energy_j());
         let spec = &scene.loading;
         let loading = Loading {
-            d_target: spec.d_end,
+            d_target: spec.d_end.max(MIN_D_TARGET),
             rate_m_per_s: spec.rate_m_per_s,
             twist_target_turns: spec.twist_target_turns.unwrap_or(spec.twist_turns),
             twist_rate_turns_per_s: spec.twist_rate_turns_per_s,
             queue: if spec.return_sweep {
-                vec![0.0]
+                vec![MIN_D_TARGET]
             } else {
                 Vec::new()
             },
