@@ -363,18 +363,18 @@ const FRESH_CHORD_REACH: f64 = 1e-2;
 /// Chord (simplified Newton) iterations with the factors kept in `w.jac` from an earlier
 /// Jacobian of the same step length. Returns `Some(iterations)` when converged, `None` when
 /// they contract too slowly or the first correction exceeds `reach` (scaled max-norm; then
-/// `w.x` is left at the last, still improving, iterate).
+/// `w.x` is left at the last, still improving, iterate). With `residual_ready`, `w.res`
+/// already holds the residual at `w.x` (the assembly that formed the factors).
 fn chord(
     problem: &StepProblem<'_>,
     w: &mut NewtonWork,
     tol: f64,
     reach: f64,
-    previous: f64,
     residual_ready: bool,
     iterations: &mut u32,
 ) -> Option<u32> {
     let jac = w.jac.as_ref()?;
-    let mut previous = previous;
+    let mut previous = f64::INFINITY;
     for k in 0..CHORD_ITERATIONS {
         if k > 0 || !residual_ready {
             problem.residual(&w.x, &mut w.res);
@@ -438,15 +438,7 @@ fn newton(
     let mut iterations = 0u32;
     if reuse && w.factors_fit(problem.h) {
         w.x_trial.copy_from_slice(&w.x);
-        if let Some(done) = chord(
-            problem,
-            w,
-            tol,
-            f64::INFINITY,
-            f64::INFINITY,
-            false,
-            &mut iterations,
-        ) {
+        if let Some(done) = chord(problem, w, tol, f64::INFINITY, false, &mut iterations) {
             w.stats.iterations += u64::from(done);
             return Ok(done);
         }
@@ -462,15 +454,7 @@ fn newton(
         // solution these contract as fast as Newton for a fraction of the factorizations.
         w.x_trial.copy_from_slice(&w.x);
         let before = iterations;
-        if let Some(done) = chord(
-            problem,
-            w,
-            tol,
-            FRESH_CHORD_REACH,
-            f64::INFINITY,
-            true,
-            &mut iterations,
-        ) {
+        if let Some(done) = chord(problem, w, tol, FRESH_CHORD_REACH, true, &mut iterations) {
             w.stats.iterations += u64::from(done);
             return Ok(done);
         }
@@ -484,7 +468,7 @@ fn newton(
         };
     }
     w.factored_for = None;
-    let result = full_newton(problem, w, tol, max_iters, reuse, start, &mut iterations);
+    let result = full_newton(problem, w, tol, max_iters, start, &mut iterations);
     w.stats.iterations += u64::from(iterations);
     if result.is_err() {
         // Factors of a failed solve's last iterate are no start for the next attempt.
@@ -529,29 +513,20 @@ enum NewtonStart {
 }
 
 /// Damped Newton with a fresh Jacobian at every iteration, from `w.x`, with what `start`
-/// says is already formed there. With `reuse` and self-contact off, once an update is taken undamped and is at
-/// most [`CHORD_CONTRACTION`] of the one before (or is the first), chord iterations with its
-/// factors go on from there (docs/numerics.md §10): each must contract by that ratio again,
-/// so they reach the root Newton is converging to, for a residual and a solve each instead
-/// of an assembly and a factorization; if they stop contracting, Newton resumes from their
-/// last iterate.
-#[allow(clippy::too_many_arguments)]
+/// says is already formed there. (Chord iterations from its first contracting undamped
+/// update were tried and dropped: they let stress case #40 accept a spurious root,
+/// docs/numerics.md §5.)
 fn full_newton(
     problem: &StepProblem<'_>,
     w: &mut NewtonWork,
     tol: f64,
     max_iters: u32,
-    reuse: bool,
     start: NewtonStart,
     iterations: &mut u32,
 ) -> Result<u32, FailureCause> {
     let Some(jac) = w.jac.as_mut() else {
         return Err(FailureCause::NonFinite);
     };
-    // Not with self-contact: in a pressed loop its substeps cost about the same either way
-    // (5.8 against 6.3 ms), and the contact runs' chaotic pop-outs keep the iterates, and so
-    // the realizations, they were measured on (docs/numerics.md §5).
-    let chord_switch = reuse && problem.contact.is_none();
     let mut factored = start != NewtonStart::Fresh;
     match start {
         NewtonStart::Fresh => jac.assemble(problem, &w.x, &mut w.res),
@@ -628,8 +603,6 @@ fn full_newton(
             }
         }
         std::mem::swap(&mut w.x, &mut w.x_trial);
-        // The line search's last residual is that of the accepted iterate.
-        std::mem::swap(&mut w.res, &mut w.res_trial);
         *iterations += 1;
         // Converged: a full update below the tolerance, or updates that have stopped
         // shrinking within 1000× of it (round-off of an ill-conditioned matrix).
@@ -637,16 +610,7 @@ fn full_newton(
         if lambda == 1.0 && (step_norm < tol || stagnant) {
             return Ok(*iterations);
         }
-        let contracting = step_norm <= CHORD_CONTRACTION * previous_step;
         previous_step = step_norm;
-        if chord_switch && lambda == 1.0 && contracting {
-            if let Some(done) = chord(problem, w, tol, f64::INFINITY, step_norm, true, iterations) {
-                return Ok(done);
-            }
-            if !w.x.iter().all(|x| x.is_finite()) {
-                return Err(FailureCause::NonFinite);
-            }
-        }
         let Some(jac) = w.jac.as_mut() else {
             return Err(FailureCause::NonFinite);
         };

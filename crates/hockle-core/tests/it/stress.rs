@@ -449,7 +449,8 @@ fn sweep() -> Vec<CaseResult> {
         }
         if only.is_some() {
             println!(
-                "case #{case} as a scene file (`hockle sim FILE --csv OUT.csv`):\n{}",
+                "case #{case}: {}\nas a scene file (`hockle sim FILE --csv OUT.csv`):\n{}",
+                describe(&scene),
                 scene.to_toml_string().unwrap_or_else(|e| e.to_string())
             );
         }
@@ -505,12 +506,18 @@ fn summary(results: &[CaseResult], seed: u64, budget: usize, wall: f64) -> Strin
             .filter(|r| !is_violation(r) && r.out_of_bounds.is_none())
             .map(|r| r.worst_closure),
     );
-    let max_energy = fold_max(
-        &mut results
+    let (max_energy, max_energy_case) =
+        results
             .iter()
             .filter(|r| !is_violation(r))
-            .map(|r| r.max_energy),
-    );
+            .fold((0.0, None), |(u, case), r| {
+                if r.max_energy > u {
+                    (r.max_energy, Some(r.case))
+                } else {
+                    (u, case)
+                }
+            });
+    let max_energy_case = max_energy_case.map_or_else(String::new, |c| format!(" (#{c})"));
     let max_steps = results.iter().map(|r| r.steps_done).max().unwrap_or(0);
     let total_steps: u64 = results.iter().map(|r| r.steps_done).sum();
     let max_substeps = results.iter().map(|r| r.max_substeps).max().unwrap_or(0);
@@ -529,7 +536,7 @@ fn summary(results: &[CaseResult], seed: u64, budget: usize, wall: f64) -> Strin
     let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     let _ = writeln!(
         out,
-        "| {cases} | {in_bounds_done} | {} | {} | {} | {worst_in_bounds:.2e} / {worst_closure:.2e} | {max_energy:.3} | {max_steps} | {total_steps} | {max_substeps} | {max_d:.3} | {wall:.1} | {slowest:.2} |",
+        "| {cases} | {in_bounds_done} | {} | {} | {} | {worst_in_bounds:.2e} / {worst_closure:.2e} | {max_energy:.3}{max_energy_case} | {max_steps} | {total_steps} | {max_substeps} | {max_d:.3} | {wall:.1} | {slowest:.2} |",
         reported.len(),
         oob.len(),
         violations.len()
