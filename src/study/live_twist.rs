@@ -5,6 +5,7 @@
 //! damped Newton"). The record times the turn and the settling after it and says how close
 //! to real time its slowest simulated second came.
 
+use super::problems::record;
 use super::record::{Record, StudyError};
 use crate::scenario::Scene;
 use crate::simulation::{SimError, Simulation};
@@ -64,23 +65,15 @@ pub fn live_twist() -> Result<Record, StudyError> {
     let stats = sim.solver().stats();
     let factorizations = stats.factorizations - stats0.factorizations;
     let obs = sim.observables();
-    let mut rec = Record {
-        problem: "livetwist",
-        sweep: scene.numerics.dt_mode.name().to_owned(),
-        intervals: scene.rod.intervals,
-        ds_m: scene.rod.ds(),
-        dt_s: scene.numerics.dt_s,
-        rho_inf: scene.numerics.rho_inf,
-        reuse_factors: scene.numerics.reuse_factors,
-        steps: sim.steps() - steps0,
-        wall_s,
-        repeats: 1,
-        error: (obs.twist + obs.writhe - TWIST_TARGET).abs(),
-        order: None,
-        error_kind: LIVE_TWIST_KIND,
-        note: String::new(),
-        value: None,
-    };
+    let mut rec = record(
+        "livetwist",
+        scene.numerics.dt_mode.name(),
+        &scene,
+        LIVE_TWIST_KIND,
+    );
+    rec.steps = sim.steps() - steps0;
+    rec.wall_s = wall_s;
+    rec.error = (obs.twist + obs.writhe - TWIST_TARGET).abs();
     let simulated = sim.solver().time() - t0;
     rec.note = format!(
         "{simulated:.0} s simulated: x{:.1} real time; slowest {WINDOW_S} s window x{slowest:.1}; \

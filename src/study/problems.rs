@@ -54,7 +54,13 @@ fn sweep_scene(
     scene
 }
 
-fn record(problem: &'static str, sweep: &str, scene: &Scene, error_kind: &'static str) -> Record {
+/// A record of `problem` for `scene`, its results not yet filled in.
+pub(super) fn record(
+    problem: &'static str,
+    sweep: &str,
+    scene: &Scene,
+    error_kind: &'static str,
+) -> Record {
     Record {
         problem,
         sweep: sweep.to_owned(),

@@ -23,9 +23,6 @@ pub const D_SLIDER_MAX: f64 = 1.95;
 pub struct Controls {
     /// End-shortening target d (normalized by L).
     pub d_target: f64,
-    /// The smallest d the sliders offer: the clamp's floor
-    /// ([`crate::simulation::MIN_D_TARGET`]), below which no target is driven.
-    pub d_min: f64,
     /// The largest d the sliders offer: the viewer's 1.95, or where coaxial clamps would
     /// bring a tube with self-contact against itself ([`Scene::d_limit`]).
     pub d_max: f64,
@@ -63,7 +60,6 @@ impl Controls {
     pub fn from_scene(scene: &Scene) -> Self {
         Controls {
             d_target: scene.loading.d_end.max(crate::simulation::MIN_D_TARGET),
-            d_min: crate::simulation::MIN_D_TARGET,
             d_max: scene.d_limit().min(D_SLIDER_MAX),
             twist_target_turns: scene.loading.twist_turns,
             coupling: scene.rod.coupling,

@@ -7,6 +7,7 @@ use super::presets;
 use crate::render::color::ColorScale;
 use crate::render::{ColorBy, ColorRange};
 use crate::sim_thread::{Command, SimFrame};
+use crate::simulation::MIN_D_TARGET;
 
 /// Scene picker and the preset's teaching text (what to watch for); returns the chosen
 /// preset's name when one is picked or "Reset" is pressed.
@@ -82,7 +83,8 @@ pub fn controls_ui(ui: &mut egui::Ui, c: &mut Controls) -> Vec<Command> {
     let old = c.clone();
     let mut extra = Vec::new();
     ui.heading("Live controls");
-    ui.add(slider(&mut c.d_target, c.d_min..=c.d_max, "d target").fixed_decimals(3))
+    // From the clamp's floor, below which no target is driven.
+    ui.add(slider(&mut c.d_target, MIN_D_TARGET..=c.d_max, "d target").fixed_decimals(3))
         .on_hover_text(if c.d_max < D_SLIDER_MAX {
             "coaxial clamps meet at d = 1, where the tube with self-contact cannot pass \
              itself: set loading.clamp_offset to at least its diameter to go further"
@@ -103,7 +105,7 @@ pub fn controls_ui(ui: &mut egui::Ui, c: &mut Controls) -> Vec<Command> {
     ui.horizontal(|ui| {
         ui.add(
             egui::DragValue::new(&mut c.sweep_d_end)
-                .range(c.d_min..=c.d_max)
+                .range(MIN_D_TARGET..=c.d_max)
                 .speed(0.01)
                 .prefix("d_end "),
         );

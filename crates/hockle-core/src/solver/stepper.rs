@@ -470,10 +470,8 @@ fn newton(
     w.factored_for = None;
     let result = full_newton(problem, w, tol, max_iters, start, &mut iterations);
     w.stats.iterations += u64::from(iterations);
-    if result.is_err() {
-        // Factors of a failed solve's last iterate are no start for the next attempt.
-        w.factored_for = None;
-    }
+    // Factors of a failed solve's last iterate are no start for the next attempt.
+    w.factored_for = result.is_ok().then_some(problem.h);
     result
 }
 
@@ -533,28 +531,24 @@ fn full_newton(
         NewtonStart::Factored => problem.residual(&w.x, &mut w.res),
         NewtonStart::FactoredWithResidual => {}
     }
-    let start = *iterations;
+    let first = *iterations;
     let mut rnorm = two_norm(&w.res);
     if !rnorm.is_finite() {
         return Err(FailureCause::NonFinite);
     }
     let mut previous_step = f64::INFINITY;
     loop {
-        if *iterations - start >= max_iters {
+        if *iterations - first >= max_iters {
             return Err(FailureCause::NotConverged {
                 iterations: *iterations,
                 residual: rnorm,
             });
         }
-        let Some(jac) = w.jac.as_mut() else {
-            return Err(FailureCause::NonFinite);
-        };
         if !factored {
             w.stats.factorizations += 1;
             jac.factor()?;
         }
         factored = false;
-        w.factored_for = Some(problem.h);
         for (d, r) in w.dx.iter_mut().zip(&w.res) {
             *d = -r;
         }
@@ -611,10 +605,6 @@ fn full_newton(
             return Ok(*iterations);
         }
         previous_step = step_norm;
-        let Some(jac) = w.jac.as_mut() else {
-            return Err(FailureCause::NonFinite);
-        };
-        w.factored_for = None;
         jac.assemble(problem, &w.x, &mut w.res);
         rnorm = two_norm(&w.res);
     }
