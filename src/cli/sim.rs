@@ -18,7 +18,7 @@ pub struct SimArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
     /// Output CSV file (columns t,d,P,T,U,U_b,U_t,phi,Tw,Wr,closure,newton_iters,contacts,
-    /// contact_force).
+    /// contact_force,floor_force,floor_friction,W_c).
     #[arg(long, value_name = "OUT.csv")]
     pub csv: PathBuf,
     /// Write one row every K time steps (the initial and the final state are always written).

@@ -170,6 +170,16 @@ pub fn readouts_ui(ui: &mut egui::Ui, frame: Option<&SimFrame>) {
             cell(ui, "U_b", format!("{:.4}", o.bending_energy));
             cell(ui, "U_t", format!("{:.4}", o.torsion_energy));
             ui.end_row();
+            if o.coupling_work != 0.0 {
+                // Only a coupled rod has it (docs/numerics.md §15).
+                ui.label("W_c").on_hover_text(
+                    "Work the tension–torsion coupling has done on the rod since the start, \
+                     normalized like U: on an inextensible rod eq. 19 puts energy in and \
+                     takes it out by itself (docs/numerics.md §15).",
+                );
+                ui.monospace(format!("{:+.4}", o.coupling_work));
+                ui.end_row();
+            }
             cell(ui, "φ (rad)", format!("{:.3}", o.loop_angle));
             cell(ui, "Tw", format!("{:+.3}", o.twist));
             ui.end_row();

@@ -1,9 +1,10 @@
 //! Observables of the rod, normalized exactly as the paper: end tension P (eq. 13), end
 //! torque T (eq. 15), strain energy U (eq. 16) split into bending and torsion, loop angle φ
-//! (eq. 22), twist, writhe and link, and the closure error of the reconstruction.
+//! (eq. 22), twist, writhe and link, the closure error of the reconstruction, and the work
+//! the tension–torsion coupling of eq. 19 does on the rod (docs/numerics.md §15).
 
 /// CSV header of the observables, in the order the README's `hockle sim` lists.
-pub const CSV_HEADER: &str = "t,d,P,T,U,U_b,U_t,phi,Tw,Wr,closure,newton_iters,contacts,contact_force,floor_force,floor_friction";
+pub const CSV_HEADER: &str = "t,d,P,T,U,U_b,U_t,phi,Tw,Wr,closure,newton_iters,contacts,contact_force,floor_force,floor_friction,W_c";
 
 /// One row of observables at one time level.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -41,6 +42,10 @@ pub struct Observables {
     /// Total magnitude of the floor's friction forces on the rod (N; 0 without a floor or
     /// friction).
     pub floor_friction: f64,
+    /// Work W_c the tension–torsion coupling has done on the rod since the start, normalized
+    /// like U (–): energy that eq. 19 on an inextensible rod puts in or takes out by itself
+    /// ([`coupling_work`]); 0 without coupling.
+    pub coupling_work: f64,
 }
 
 impl Observables {
@@ -52,7 +57,7 @@ impl Observables {
     /// The row as CSV, matching [`CSV_HEADER`].
     pub fn csv_row(&self) -> String {
         format!(
-            "{:.6},{:.8},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.3e},{},{},{:.6e},{:.8e},{:.8e}",
+            "{:.6},{:.8},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.8e},{:.3e},{},{},{:.6e},{:.8e},{:.8e},{:.8e}",
             self.t,
             self.d,
             self.end_tension,
@@ -68,7 +73,8 @@ impl Observables {
             self.contacts,
             self.contact_force,
             self.floor_force,
-            self.floor_friction
+            self.floor_friction,
+            self.coupling_work
         )
     }
 }
@@ -439,10 +445,12 @@ fn segment_pair_writhe(
 }
 
 /// Total mechanical energy (kinetic + strain, J) in the box scheme's own quadrature: the
-/// energy of the interval means, `Σ Δs [½m̄|v̄|² + ½ω̄ᵀĪω̄ + ½(κ̄ − κ̄0)ᵀB̄(κ̄ − κ̄0)]`, which
-/// is what the scheme conserves at ρ∞ = 1 without drag (the trapezoidal sums of
-/// [`strain_energies`] and [`kinetic_energy`] differ from it by O(Δs²)). Coupling is not
-/// included.
+/// energy of the interval means, `Σ Δs [½m̄|v̄|² + ½ω̄ᵀĪω̄ + ½ε̄ᵀB̄ε̄]` with the elastic
+/// strains ε̄ = κ̄ − κ̄0 − C5 f̄3 e3 (so that the torsion term is ½q̄3²/C̄, eq. 19). Without
+/// tension–torsion coupling this is what the scheme conserves at ρ∞ = 1 without drag (the
+/// trapezoidal sums of [`strain_energies`] and [`kinetic_energy`] differ from it by O(Δs²));
+/// with coupling, what it conserves is this energy minus the coupling's work,
+/// [`coupling_work`] (docs/numerics.md §15).
 pub fn box_energy(state: &RodState, law: &Constitutive, ds: f64) -> f64 {
     let nodes = &state.nodes;
     let mut e = 0.0;
@@ -450,7 +458,10 @@ pub fn box_energy(state: &RodState, law: &Constitutive, ds: f64) -> f64 {
         let (a, b) = (&nodes[j], &nodes[j + 1]);
         let v = (a.v + b.v) * 0.5;
         let w = (a.w + b.w) * 0.5;
-        let k = (a.k + b.k - law.kappa0[j] - law.kappa0[j + 1]) * 0.5;
+        let mut k = (a.k + b.k - law.kappa0[j] - law.kappa0[j + 1]) * 0.5;
+        if law.c5 != 0.0 {
+            k.z -= law.c5 * 0.5 * (a.f.z + b.f.z);
+        }
         let inertia = (law.inertia[j] + law.inertia[j + 1]) * 0.5;
         let stiffness = (law.stiffness[j] + law.stiffness[j + 1]) * 0.5;
         let m = 0.5 * (law.mass[j] + law.mass[j + 1]);
@@ -459,6 +470,36 @@ pub fn box_energy(state: &RodState, law: &Constitutive, ds: f64) -> f64 {
             + 0.5 * k.dot(&stiffness.component_mul(&k));
     }
     e * ds
+}
+
+/// Work done on the rod by the tension–torsion coupling of eq. 19 from state `old` to state
+/// `new` (J): `−Σ Δs C5 ½(q̄3⁰ + q̄3¹)(f̄3¹ − f̄3⁰)` over the interval means, with
+/// q̄3 = C̄(κ̄3 − κ̄03 − C5 f̄3).
+///
+/// With an inextensible rod, eq. 19 has no strain energy: the stress power q3 ∂κ3/∂t is
+/// ∂(½q3²/C)/∂t + C5 q3 ∂f3/∂t, and the second term is not a time derivative of the state
+/// (docs/numerics.md §15). Its negative is what this returns: energy the constitutive law
+/// itself puts into the rod (positive) or takes out. It is exactly the difference between
+/// the change of [`box_energy`]'s torsion term and the stress work ½(q̄3⁰ + q̄3¹)Δκ̄3 of
+/// the step. Zero without coupling.
+pub fn coupling_work(old: &RodState, new: &RodState, law: &Constitutive, ds: f64) -> f64 {
+    if law.c5 == 0.0 {
+        return 0.0;
+    }
+    let torsion = |nodes: &[crate::rod::NodeState], j: usize| {
+        let (a, b) = (&nodes[j], &nodes[j + 1]);
+        let f3 = 0.5 * (a.f.z + b.f.z);
+        let k3 = 0.5 * (a.k.z + b.k.z - law.kappa0[j].z - law.kappa0[j + 1].z);
+        let c = 0.5 * (law.stiffness[j].z + law.stiffness[j + 1].z);
+        (c * (k3 - law.c5 * f3), f3)
+    };
+    let mut w = 0.0;
+    for j in 0..old.nodes.len().min(new.nodes.len()).saturating_sub(1) {
+        let (q_old, f_old) = torsion(&old.nodes, j);
+        let (q_new, f_new) = torsion(&new.nodes, j);
+        w -= 0.5 * (q_old + q_new) * (f_new - f_old);
+    }
+    law.c5 * w * ds
 }
 
 /// The total energy (kinetic + strain, J) of the fourth-order rows by Simpson's rule on each

@@ -63,11 +63,12 @@ pub enum SimError {
 
 /// A step of [`Simulation::step`] that could not be taken. The simulation keeps the last
 /// good state: the one at `kept_time_s`, the end of the last accepted (sub)step.
-#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error(
     "step {step} from t = {start_time_s:.6} s failed{} (substep {substep_s:.3e} s): {cause}; \
-     the last good state (t = {kept_time_s:.6} s) is kept",
-    match halvings { Some(k) => format!(" after {k} halvings"), None => String::new() }
+     the last good state (t = {kept_time_s:.6} s) is kept{}",
+    match halvings { Some(k) => format!(" after {k} halvings"), None => String::new() },
+    match coupling_feed { Some(feed) => format!("; {feed}"), None => String::new() }
 )]
 pub struct StepFailure {
     /// The number of the step that failed (1 for the first step).
@@ -84,7 +85,49 @@ pub struct StepFailure {
     pub halvings: Option<u32>,
     /// Why the last attempt failed.
     pub cause: FailureCause,
+    /// Set when the tension–torsion coupling fed the rod a large part of its energy shortly
+    /// before the failure (the motion the step could not follow gained energy from eq. 19
+    /// itself, docs/numerics.md §15).
+    pub coupling_feed: Option<Box<CouplingFeed>>,
 }
+
+/// Energy the tension–torsion coupling fed into the rod shortly before a failed step
+/// ([`observe::coupling_work`]): the largest rise of its cumulative work over the last
+/// [`COUPLING_WINDOW_STEPS`] steps, against the rod's mechanical energy where that rise
+/// began.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "in the {over_s:.2} s before it, the tension–torsion coupling fed {work_j:.3e} J into the \
+     rod, {} its energy then: on an inextensible rod eq. 19 does work of its own, and this \
+     motion gained energy from it (docs/numerics.md §15)",
+    share(*work_j / *energy_j)
+)]
+pub struct CouplingFeed {
+    /// Rise of the coupling's cumulative work (J).
+    pub work_j: f64,
+    /// The rod's mechanical energy (kinetic + strain, box quadrature) where the rise began (J).
+    pub energy_j: f64,
+    /// Time from the start of the rise to the kept state (s).
+    pub over_s: f64,
+}
+
+/// A ratio as a percentage below 10, as a multiple above.
+fn share(ratio: f64) -> String {
+    if ratio < 10.0 {
+        format!("{:.0} % of", 100.0 * ratio)
+    } else {
+        format!("{ratio:.2e} times")
+    }
+}
+
+/// How many steps Δt back a failed step looks for the coupling's work (1 s at the Table-1
+/// Δt; counted in steps so that the window fits every time scale, µs for DNA as s for
+/// cables).
+pub const COUPLING_WINDOW_STEPS: usize = 10;
+
+/// A rise of the coupling's work above this fraction of the rod's energy is named in a
+/// failure report (–): the coupling is then a leading term of the energy balance.
+pub const COUPLING_FEED_FRACTION: f64 = 0.25;
 
 /// What one call to [`Simulation::step`] did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -114,6 +157,7 @@ struct StepStart {
     rng: ChaCha8Rng,
     thermal_rng: ChaCha8Rng,
     base: (Matrix3<f64>, Vector3<f64>),
+    coupling_work_j: f64,
 }
 
 /// A rod being simulated.
@@ -183,6 +227,13 @@ pub struct Simulation {
     base: (Matrix3<f64>, Vector3<f64>),
     /// The same after the substep being tried.
     trial_base: (Matrix3<f64>, Vector3<f64>),
+    /// Work the tension–torsion coupling has done on the rod since the start (J), summed over
+    /// accepted substeps ([`observe::coupling_work`]; 0 without coupling).
+    coupling_work_j: f64,
+    /// (t (s), coupling work (J), mechanical energy (J)) at the start and after each of the
+    /// last [`COUPLING_WINDOW_STEPS`] steps (kept with coupling only, allocated once), for
+    /// the failure report.
+    coupling_history: std::collections::VecDeque<(f64, f64, f64)>,
 }
 
 /// Smallest end shortening the clamp is driven to (normalized). The straight rod, d → 0,
@@ -435,15 +486,22 @@ impl Simulation {
                 rng: ChaCha8Rng::seed_from_u64(scene.disturbance.seed),
                 thermal_rng: thermal_stream(scene.thermal.seed),
                 base: (Matrix3::identity(), Vector3::zeros()),
+                coupling_work_j: 0.0,
             },
             base: (Matrix3::identity(), Vector3::zeros()),
             trial_base: (Matrix3::identity(), Vector3::zeros()),
+            coupling_work_j: 0.0,
+            coupling_history: std::collections::VecDeque::with_capacity(COUPLING_WINDOW_STEPS + 1),
             adaptive_substeps: false,
             hybrid_substep: scene.numerics.dt_s,
             flow_interval: None,
             flow_drawn: false,
         };
         sim.fill_tangents(false);
+        if sim.solver.constitutive().c5 != 0.0 {
+            let energy = sim.mechanical_energy();
+            sim.coupling_history.push_back((0.0, 0.0, energy));
+        }
         // The zero history of a rod at rest is consistent: the imperfection is the first
         // Euler mode, an equilibrium once the solver finds its force (exactly for R = 0,
         // up to O(ε) for twisted rods).
@@ -737,13 +795,73 @@ impl Simulation {
     /// why ([`StepFailure`]), and the last good state (the end of the last accepted
     /// substep) is kept.
     pub fn step(&mut self) -> Result<StepReport, SimError> {
-        if self.scene.numerics.is_adaptive() {
+        let result = if self.scene.numerics.is_adaptive() {
             let target = (self.steps + 1) as f64 * self.scene.numerics.dt_s;
-            let report = self.advance_adaptive(target)?;
-            self.steps += 1;
-            return Ok(report);
+            self.advance_adaptive(target).inspect(|_| self.steps += 1)
+        } else {
+            self.step_fixed()
+        };
+        self.watch_coupling(result)
+    }
+
+    /// Keeps the coupling's work over the last [`COUPLING_WINDOW_STEPS`] steps (with coupling
+    /// only) and names it in a failure it fed ([`CouplingFeed`]).
+    fn watch_coupling(
+        &mut self,
+        result: Result<StepReport, SimError>,
+    ) -> Result<StepReport, SimError> {
+        if self.solver.constitutive().c5 == 0.0 {
+            return result;
         }
-        self.step_fixed()
+        let t = self.solver.time();
+        match result {
+            Ok(report) => {
+                let energy = self.mechanical_energy();
+                if self.coupling_history.len() > COUPLING_WINDOW_STEPS {
+                    self.coupling_history.pop_front();
+                }
+                self.coupling_history
+                    .push_back((t, self.coupling_work_j, energy));
+                Ok(report)
+            }
+            Err(SimError::Solver(mut failure)) => {
+                let now = self.coupling_work_j;
+                let start = self
+                    .coupling_history
+                    .iter()
+                    .filter(|&&(t0, _, _)| t0 <= t)
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                if let Some(&(t0, w0, e0)) = start {
+                    let work = now - w0;
+                    if work > COUPLING_FEED_FRACTION * e0 {
+                        failure.coupling_feed = Some(Box::new(CouplingFeed {
+                            work_j: work,
+                            energy_j: e0,
+                            over_s: t - t0,
+                        }));
+                    }
+                }
+                Err(SimError::Solver(failure))
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Mechanical energy of the rod, kinetic + strain (J), in the box quadrature
+    /// ([`observe::box_energy`], the torsion term ½q3²/C with the coupling of eq. 19).
+    pub fn mechanical_energy(&self) -> f64 {
+        observe::box_energy(
+            self.solver.state(),
+            self.solver.constitutive(),
+            self.solver.ds(),
+        )
+    }
+
+    /// Work the tension–torsion coupling has done on the rod since the start (J): what eq.
+    /// 19 on an inextensible rod puts into it by itself ([`observe::coupling_work`],
+    /// docs/numerics.md §15); 0 without coupling.
+    pub fn coupling_work(&self) -> f64 {
+        self.coupling_work_j
     }
 
     /// Advances `intervals` output intervals Δt at once. With adaptive steps the state goes
@@ -754,9 +872,10 @@ impl Simulation {
     pub fn step_intervals(&mut self, intervals: u64) -> Result<StepReport, SimError> {
         if self.scene.numerics.is_adaptive() {
             let target = (self.steps + intervals) as f64 * self.scene.numerics.dt_s;
-            let report = self.advance_adaptive(target)?;
-            self.steps += intervals;
-            return Ok(report);
+            let result = self
+                .advance_adaptive(target)
+                .inspect(|_| self.steps += intervals);
+            return self.watch_coupling(result);
         }
         let mut total = StepReport {
             t: self.solver.time(),
@@ -917,6 +1036,7 @@ impl Simulation {
                             substep_s: h,
                             halvings: Some(halvings),
                             cause,
+                            coupling_feed: None,
                         }));
                     }
                     halvings += 1;
@@ -958,6 +1078,7 @@ impl Simulation {
         s.rng = self.rng.clone();
         s.thermal_rng = self.thermal_rng.clone();
         s.base = self.base;
+        s.coupling_work_j = self.coupling_work_j;
     }
 
     /// Returns to what [`Simulation::save_step_start`] saved. A target the step took from
@@ -984,6 +1105,7 @@ impl Simulation {
         self.rng = s.rng.clone();
         self.thermal_rng = s.thermal_rng.clone();
         self.base = s.base;
+        self.coupling_work_j = s.coupling_work_j;
     }
 
     /// Advances to time `target_s` by error-controlled steps (docs/numerics.md §11): each
@@ -1033,6 +1155,7 @@ impl Simulation {
                     substep_s: self.controller.proposal(),
                     halvings: None,
                     cause: FailureCause::SubstepBudget { substeps },
+                    coupling_feed: None,
                 }));
             }
             let remaining = target_s - self.solver.time();
@@ -1128,6 +1251,7 @@ impl Simulation {
                             substep_s: h,
                             halvings: None,
                             cause: last_cause.unwrap_or(FailureCause::NonFinite),
+                            coupling_feed: None,
                         }));
                     }
                 }
@@ -1291,6 +1415,14 @@ impl Simulation {
 
     fn after_substep(&mut self, d1: f64, r1: f64) {
         self.base = self.trial_base;
+        if self.solver.constitutive().c5 != 0.0 {
+            self.coupling_work_j += observe::coupling_work(
+                self.solver.saved_state(),
+                self.solver.state(),
+                self.solver.constitutive(),
+                self.solver.ds(),
+            );
+        }
         // A free moving end has no clamp: d is where its end is.
         let d1 = if self.scene.ends.moving == EndCondition::Free {
             self.measured_shortening()
@@ -1529,6 +1661,7 @@ impl Simulation {
             contact_force,
             floor_force,
             floor_friction,
+            coupling_work: self.norm.energy(self.coupling_work_j),
         }
     }
 

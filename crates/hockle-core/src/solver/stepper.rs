@@ -1534,6 +1534,11 @@ impl RodSolver {
         self.backup.state.nodes[j]
     }
 
+    /// The state of the level saved by [`RodSolver::save_level`].
+    pub fn saved_state(&self) -> &RodState {
+        &self.backup.state
+    }
+
     /// Saves the current level (no allocation), to come back to with
     /// [`RodSolver::restore_level`].
     pub fn save_level(&mut self) {

@@ -3,6 +3,7 @@
 mod adaptive;
 mod analytic;
 mod contact;
+mod coupling;
 mod dynamics;
 mod equilibrium;
 mod floor;

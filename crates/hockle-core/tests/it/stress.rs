@@ -27,7 +27,7 @@
 
 use hockle_core::rod::{DisturbanceKind, Fluid};
 use hockle_core::scenario::Scene;
-use hockle_core::simulation::{SimError, Simulation, StepFailure};
+use hockle_core::simulation::{CouplingFeed, SimError, Simulation, StepFailure};
 use hockle_core::snapshot::RodSnapshot;
 use hockle_core::solver::DtMode;
 use std::fmt::Write as _;
@@ -421,6 +421,10 @@ fn env_usize(name: &str) -> Option<usize> {
     std::env::var(name).ok().and_then(|v| v.trim().parse().ok())
 }
 
+/// What a failure message says when the coupling fed the motion that failed
+/// ([`hockle_core::simulation::CouplingFeed`]).
+const COUPLING_FED: &str = "tension–torsion coupling fed";
+
 /// The short reason of a failure message (what Newton said).
 fn reason(message: &str) -> &str {
     let body = message.split("): ").nth(1).unwrap_or(message);
@@ -563,6 +567,15 @@ fn summary(results: &[CaseResult], seed: u64, budget: usize, wall: f64) -> Strin
     for (k, n) in &reasons {
         let _ = writeln!(out, "  {n:>4} × {k}");
     }
+    let fed = reported
+        .iter()
+        .filter(|(_, _, _, m)| m.contains(COUPLING_FED))
+        .count();
+    let _ = writeln!(
+        out,
+        "  of all reported: {fed} name the tension–torsion coupling's feed (the motion that \
+         failed gained energy from eq. 19 itself, docs/numerics.md §15)"
+    );
     // Outcomes by clamp rate: where the solver stops coping.
     let _ = writeln!(
         out,
@@ -704,6 +717,7 @@ fn failure_messages_parse() {
             iterations: 25,
             residual: 0.7199,
         },
+        coupling_feed: None,
     };
     let m = failure.to_string();
     assert_eq!(
@@ -713,4 +727,38 @@ fn failure_messages_parse() {
          (t = 0.212500 s) is kept"
     );
     assert_eq!(reason(&m), "Newton did not converge in 25 iterations");
+    // The coupling's feed follows the kept state; the reason stays what Newton said.
+    let fed = StepFailure {
+        coupling_feed: Some(Box::new(CouplingFeed {
+            work_j: 4.05e-3,
+            energy_j: 4.3e-3,
+            over_s: 0.2,
+        })),
+        ..failure.clone()
+    };
+    let m = fed.to_string();
+    assert!(
+        m.ends_with(
+            "(t = 0.212500 s) is kept; in the 0.20 s before it, the tension–torsion coupling \
+             fed 4.050e-3 J into the rod, 94 % of its energy then: on an inextensible rod eq. \
+             19 does work of its own, and this motion gained energy from it \
+             (docs/numerics.md §15)"
+        ),
+        "{m}"
+    );
+    assert!(m.contains(COUPLING_FED));
+    assert_eq!(reason(&m), "Newton did not converge in 25 iterations");
+    let many = StepFailure {
+        coupling_feed: Some(Box::new(CouplingFeed {
+            work_j: 317.3,
+            energy_j: 0.0189,
+            over_s: 0.06,
+        })),
+        ..failure
+    };
+    assert!(
+        many.to_string()
+            .contains("fed 3.173e2 J into the rod, 1.68e4 times its energy then"),
+        "{many}"
+    );
 }

@@ -200,6 +200,8 @@ fn full_slider_matrix_on_request() {
     let start = std::time::Instant::now();
     let mut done = 0;
     let mut total = 0;
+    // Failures whose motion gained energy from the coupling (docs/numerics.md §15).
+    let mut fed = 0;
     for r in [-5.0, -3.0, -1.0, 0.0, 1.0, 3.0, 5.0] {
         for rate in [1e-3, 5e-3, 5e-2, 0.2] {
             for k_c in [-0.5, 0.0, 0.5] {
@@ -214,16 +216,21 @@ fn full_slider_matrix_on_request() {
                             t.elapsed().as_secs_f64()
                         );
                     }
-                    Err(e) => println!(
-                        "R = {r:+}, {rate} m/s, k_c = {k_c:+}: FAILED {e} ({:.1} s)",
-                        t.elapsed().as_secs_f64()
-                    ),
+                    Err(e) => {
+                        fed += usize::from(e.contains("tension–torsion coupling fed"));
+                        println!(
+                            "R = {r:+}, {rate} m/s, k_c = {k_c:+}: FAILED {e} ({:.1} s)",
+                            t.elapsed().as_secs_f64()
+                        )
+                    }
                 }
             }
         }
     }
     println!(
-        "{done} of {total} complete, {:.0} s",
-        start.elapsed().as_secs_f64()
+        "{done} of {total} complete, {:.0} s; of the {} failures, {fed} name the tension–torsion \
+         coupling's feed",
+        start.elapsed().as_secs_f64(),
+        total - done
     );
 }
