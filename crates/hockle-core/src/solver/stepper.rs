@@ -363,18 +363,20 @@ const FRESH_CHORD_REACH: f64 = 1e-2;
 /// Chord (simplified Newton) iterations with the factors kept in `w.jac` from an earlier
 /// Jacobian of the same step length. Returns `Some(iterations)` when converged, `None` when
 /// they contract too slowly or the first correction exceeds `reach` (scaled max-norm; then
-/// `w.x` is left at the last, still improving, iterate). With `residual_ready`, `w.res`
-/// already holds the residual at `w.x` (the assembly that formed the factors).
+/// `w.x` is left at the last, still improving, iterate). The first correction must also
+/// contract against `previous`, the size of the update that led to `w.x` (∞ at a step's
+/// start). With `residual_ready`, `w.res` already holds the residual at `w.x`.
 fn chord(
     problem: &StepProblem<'_>,
     w: &mut NewtonWork,
     tol: f64,
     reach: f64,
+    previous: f64,
     residual_ready: bool,
     iterations: &mut u32,
 ) -> Option<u32> {
     let jac = w.jac.as_ref()?;
-    let mut previous = f64::INFINITY;
+    let mut previous = previous;
     for k in 0..CHORD_ITERATIONS {
         if k > 0 || !residual_ready {
             problem.residual(&w.x, &mut w.res);
@@ -438,7 +440,15 @@ fn newton(
     let mut iterations = 0u32;
     if reuse && w.factors_fit(problem.h) {
         w.x_trial.copy_from_slice(&w.x);
-        if let Some(done) = chord(problem, w, tol, f64::INFINITY, false, &mut iterations) {
+        if let Some(done) = chord(
+            problem,
+            w,
+            tol,
+            f64::INFINITY,
+            f64::INFINITY,
+            false,
+            &mut iterations,
+        ) {
             w.stats.iterations += u64::from(done);
             return Ok(done);
         }
@@ -454,7 +464,15 @@ fn newton(
         // solution these contract as fast as Newton for a fraction of the factorizations.
         w.x_trial.copy_from_slice(&w.x);
         let before = iterations;
-        if let Some(done) = chord(problem, w, tol, FRESH_CHORD_REACH, true, &mut iterations) {
+        if let Some(done) = chord(
+            problem,
+            w,
+            tol,
+            FRESH_CHORD_REACH,
+            f64::INFINITY,
+            true,
+            &mut iterations,
+        ) {
             w.stats.iterations += u64::from(done);
             return Ok(done);
         }
@@ -468,7 +486,7 @@ fn newton(
         };
     }
     w.factored_for = None;
-    let result = full_newton(problem, w, tol, max_iters, start, &mut iterations);
+    let result = full_newton(problem, w, tol, max_iters, reuse, start, &mut iterations);
     w.stats.iterations += u64::from(iterations);
     // Factors of a failed solve's last iterate are no start for the next attempt.
     w.factored_for = result.is_ok().then_some(problem.h);
@@ -511,20 +529,31 @@ enum NewtonStart {
 }
 
 /// Damped Newton with a fresh Jacobian at every iteration, from `w.x`, with what `start`
-/// says is already formed there. (Chord iterations from its first contracting undamped
-/// update were tried and dropped: they let stress case #40 accept a spurious root,
-/// docs/numerics.md §5.)
+/// says is already formed there. With `reuse`, self-contact off and no tension–torsion
+/// coupling, once an update is taken undamped and is at most [`CHORD_CONTRACTION`] of the
+/// one before (or is the first), chord iterations with its factors go on from there
+/// (docs/numerics.md §5): each must contract by that ratio again, for a residual and a
+/// solve each instead of an assembly and a factorization; if they stop contracting, Newton
+/// resumes from their last iterate.
+#[allow(clippy::too_many_arguments)]
 fn full_newton(
     problem: &StepProblem<'_>,
     w: &mut NewtonWork,
     tol: f64,
     max_iters: u32,
+    reuse: bool,
     start: NewtonStart,
     iterations: &mut u32,
 ) -> Result<u32, FailureCause> {
     let Some(jac) = w.jac.as_mut() else {
         return Err(FailureCause::NonFinite);
     };
+    // Not with self-contact: in a pressed loop its substeps cost about the same either way
+    // (5.8 against 6.3 ms), and the contact runs' chaotic pop-outs keep the iterates, and so
+    // the realizations, they were measured on. Not with coupling: there a jump of the
+    // tension costs no energy (§15), the step equations have roots the chord path can reach
+    // (stress case #40), and no check tells them apart (docs/numerics.md §5).
+    let chord_switch = reuse && problem.contact.is_none() && problem.constitutive.c5 == 0.0;
     let mut factored = start != NewtonStart::Fresh;
     match start {
         NewtonStart::Fresh => jac.assemble(problem, &w.x, &mut w.res),
@@ -544,6 +573,9 @@ fn full_newton(
                 residual: rnorm,
             });
         }
+        let Some(jac) = w.jac.as_mut() else {
+            return Err(FailureCause::NonFinite);
+        };
         if !factored {
             w.stats.factorizations += 1;
             jac.factor()?;
@@ -597,6 +629,8 @@ fn full_newton(
             }
         }
         std::mem::swap(&mut w.x, &mut w.x_trial);
+        // The line search's last residual is that of the accepted iterate.
+        std::mem::swap(&mut w.res, &mut w.res_trial);
         *iterations += 1;
         // Converged: a full update below the tolerance, or updates that have stopped
         // shrinking within 1000× of it (round-off of an ill-conditioned matrix).
@@ -604,7 +638,19 @@ fn full_newton(
         if lambda == 1.0 && (step_norm < tol || stagnant) {
             return Ok(*iterations);
         }
+        let contracting = step_norm <= CHORD_CONTRACTION * previous_step;
         previous_step = step_norm;
+        if chord_switch && lambda == 1.0 && contracting {
+            if let Some(done) = chord(problem, w, tol, f64::INFINITY, step_norm, true, iterations) {
+                return Ok(done);
+            }
+            if !w.x.iter().all(|x| x.is_finite()) {
+                return Err(FailureCause::NonFinite);
+            }
+        }
+        let Some(jac) = w.jac.as_mut() else {
+            return Err(FailureCause::NonFinite);
+        };
         jac.assemble(problem, &w.x, &mut w.res);
         rnorm = two_norm(&w.res);
     }

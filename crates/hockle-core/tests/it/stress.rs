@@ -23,7 +23,8 @@
 //! count; `HOCKLE_STRESS_SEED=S` changes the seed; `HOCKLE_STRESS_BUDGET=B` the work budget
 //! per case in node-steps; `HOCKLE_STRESS_ONLY=K` runs case K alone and prints it as a
 //! scene file, to reproduce a finding with `hockle sim`; `HOCKLE_STRESS_CONTACT=on` runs the
-//! same cases with self-contact on (the moving clamp offset by 1.5 D, as `--contact on`).
+//! same cases with self-contact on (the moving clamp offset by 1.5 D, as `--contact on`);
+//! `HOCKLE_STRESS_UNCOUPLED=1` the same cases with k_c = 0.
 
 use hockle_core::rod::{DisturbanceKind, Fluid};
 use hockle_core::scenario::Scene;
@@ -136,6 +137,11 @@ fn random_scene(rng: &mut SplitMix, case: usize) -> Scene {
     // After every draw, so that the cases are the same with contact on or off.
     if std::env::var("HOCKLE_STRESS_CONTACT").is_ok_and(|v| v == "on") {
         scene.set_self_contact(true);
+    }
+    // Without the coupling, whose work of its own (docs/numerics.md §15) is behind every
+    // spurious root the sweep has found.
+    if std::env::var("HOCKLE_STRESS_UNCOUPLED").is_ok_and(|v| v == "1") {
+        scene.rod.coupling = 0.0;
     }
     scene
 }
