@@ -1537,6 +1537,13 @@ impl Simulation {
     pub fn set_coupling(&mut self, k_c: f64) {
         self.scene.rod.coupling = k_c;
         self.solver.set_coupling_c5(self.scene.rod.coupling_c5());
+        // The failure report's window starts again from here, with the new law's energy.
+        self.coupling_history.clear();
+        if self.solver.constitutive().c5 != 0.0 {
+            let energy = self.mechanical_energy();
+            self.coupling_history
+                .push_back((self.solver.time(), self.coupling_work_j, energy));
+        }
     }
 
     /// Validates the scene as `change` would leave it, without changing it: the error names
