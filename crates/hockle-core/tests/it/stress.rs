@@ -24,7 +24,8 @@
 //! per case in node-steps; `HOCKLE_STRESS_ONLY=K` runs case K alone and prints it as a
 //! scene file, to reproduce a finding with `hockle sim`; `HOCKLE_STRESS_CONTACT=on` runs the
 //! same cases with self-contact on (the moving clamp offset by 1.5 D, as `--contact on`);
-//! `HOCKLE_STRESS_UNCOUPLED=1` the same cases with k_c = 0.
+//! `HOCKLE_STRESS_UNCOUPLED=1` the same cases with k_c = 0 (CI runs them so too, in
+//! `without_coupling_no_case_accepts_a_state_above_the_energy_of_its_loops`).
 
 use hockle_core::rod::{DisturbanceKind, Fluid};
 use hockle_core::scenario::Scene;
@@ -441,6 +442,12 @@ fn reason(message: &str) -> &str {
 
 /// Runs the sweep the environment asks for, prints its summary and returns the results.
 fn sweep() -> Vec<CaseResult> {
+    sweep_adjusted(|_| {})
+}
+
+/// [`sweep`] with every drawn scene changed by `adjust` before it runs (after all its draws,
+/// so that the cases are the same ones).
+fn sweep_adjusted(adjust: impl Fn(&mut Scene)) -> Vec<CaseResult> {
     let cases = env_usize("HOCKLE_STRESS_CASES").unwrap_or(CI_CASES);
     let seed = std::env::var("HOCKLE_STRESS_SEED")
         .ok()
@@ -453,7 +460,8 @@ fn sweep() -> Vec<CaseResult> {
     let mut results = Vec::with_capacity(cases);
     for case in 0..cases.max(only.map_or(0, |k| k + 1)) {
         // Every scene is drawn, so that case numbers do not depend on which ones run.
-        let scene = random_scene(&mut rng, case);
+        let mut scene = random_scene(&mut rng, case);
+        adjust(&mut scene);
         if only.is_some_and(|k| k != case) {
             continue;
         }
@@ -668,7 +676,12 @@ fn list(results: &[CaseResult], pick: impl Fn(&CaseResult) -> Option<String>) ->
 #[test]
 fn random_scenes_complete_in_bounds_or_fail_cleanly() {
     let results = sweep();
-    let bad = list(&results, |r| match (&r.outcome, &r.out_of_bounds) {
+    assert_clean(&results);
+}
+
+/// Every case completed in bounds or failed cleanly.
+fn assert_clean(results: &[CaseResult]) {
+    let bad = list(results, |r| match (&r.outcome, &r.out_of_bounds) {
         (Outcome::Violation(v), _) => Some(v.clone()),
         (_, Some((step, what))) => Some(format!("step {step}: {what}")),
         _ => None,
@@ -680,6 +693,25 @@ fn random_scenes_complete_in_bounds_or_fail_cleanly() {
         results.len(),
         bad.join("\n")
     );
+}
+
+/// Largest strain energy U a case without coupling may reach: the loops of rods with three
+/// turns of twist stay at U ≈ 10 (–). With coupling, spurious roots of the step reach
+/// U = 10²–10⁵ (docs/numerics.md §15); without it, 600 fixed-step cases of the CI seed stay
+/// at U ≤ 10.6.
+const UNCOUPLED_MAX_ENERGY: f64 = 20.0;
+
+/// The CI cases with k_c = 0, where the rod has a strain energy and no spurious root has been
+/// found (docs/numerics.md §5, §15): the chord iterations inside damped Newton run there, and
+/// no case may accept a state far above the energy of its loops.
+#[test]
+fn without_coupling_no_case_accepts_a_state_above_the_energy_of_its_loops() {
+    let results = sweep_adjusted(|s| s.rod.coupling = 0.0);
+    assert_clean(&results);
+    let high: Vec<String> = list(&results, |r| {
+        (r.max_energy > UNCOUPLED_MAX_ENERGY).then(|| format!("U = {:.3e}", r.max_energy))
+    });
+    assert!(high.is_empty(), "{}", high.join("\n"));
 }
 
 /// The generator covers the ranges it promises (checked on many draws, no simulation).
