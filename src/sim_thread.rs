@@ -9,7 +9,8 @@
 //! - When paused, or when the rod is at rest and no target changes, the worker blocks in
 //!   `recv` (no busy loop); with a finite speed it paces itself with `recv_timeout`, so
 //!   commands still take effect at once.
-//! - A failed step is published as [`SimFrame::error`] with the last good snapshot; the
+//! - A failed step is published as [`SimFrame::error`] with a snapshot of the last good state
+//!   the model kept (the end of its last accepted substep, which may be past the last step); the
 //!   worker pauses and keeps taking commands.
 //! - Every command handled is counted and the count published with the next frame
 //!   ([`SimFrame::commands_handled`]); [`SimHandle::commands_sent`] counts the other end. When
@@ -535,7 +536,10 @@ impl<M: RodModel> Worker<M> {
             Err(e) => {
                 self.error = Some(e);
                 self.stats.paused = true;
-                self.publish(None);
+                // The model keeps the end of the last accepted substep, which may be past the
+                // last published step: show that state, the one Play goes on from.
+                let snap = Arc::new(self.snapshot());
+                self.publish(Some(snap));
             }
         }
     }

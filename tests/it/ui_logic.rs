@@ -139,16 +139,21 @@ fn worker_sleeps_when_the_rod_is_at_rest() {
     );
 }
 
-/// Demo model that fails at a given step.
+/// Demo model that fails at a given step; with `partial`, after advancing (as a step whose
+/// first substeps were accepted keeps their end).
 struct Failing {
     inner: DemoModel,
     steps: u32,
     fail_at: u32,
+    partial: bool,
 }
 
 impl RodModel for Failing {
     fn step(&mut self) -> Result<StepReport, String> {
         if self.steps + 1 == self.fail_at {
+            if self.partial {
+                self.inner.step()?;
+            }
             return Err("Newton did not converge after 6 halvings".into());
         }
         self.steps += 1;
@@ -185,6 +190,7 @@ fn solver_failure_keeps_the_last_good_state_and_the_controls() {
             inner: DemoModel::new(s),
             steps: 0,
             fail_at: 5,
+            partial: false,
         })
     });
     let sim = SimHandle::spawn(scene.clone(), factory, Box::new(|| {})).expect("worker starts");
@@ -207,6 +213,32 @@ fn solver_failure_keeps_the_last_good_state_and_the_controls() {
     let ctx = egui::Context::default();
     let mut out = ctx.run_ui(egui::RawInput::default(), |ui| app.ui(ui, None));
     out.textures_delta.clear(); // no painter here
+}
+
+#[test]
+fn a_failure_after_accepted_substeps_shows_the_state_it_kept() {
+    let scene = Scene::default();
+    let factory: ModelFactory<Failing> = Box::new(|s: &Scene| {
+        Ok(Failing {
+            inner: DemoModel::new(s),
+            steps: 0,
+            fail_at: 5,
+            partial: true,
+        })
+    });
+    let sim = SimHandle::spawn(scene.clone(), factory, Box::new(|| {})).expect("worker starts");
+    let mut app = ViewerApp::new(&scene, sim, None);
+    app.send_all(vec![Command::SetDTarget(1.0)]);
+    let f = wait_app(&mut app, "the error", |f| f.error.is_some());
+    assert_eq!(f.stats.steps, 4, "the failed step is not counted");
+    // The model kept the end of what it took of step 5; the viewer shows that state, not
+    // the end of step 4.
+    let dt = scene.numerics.dt_s;
+    assert!(
+        (f.snapshot.observables.t - 5.0 * dt).abs() < 1e-9,
+        "shown t = {}",
+        f.snapshot.observables.t
+    );
 }
 
 #[test]
