@@ -97,9 +97,10 @@ pub struct StepFailure {
 /// began.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 #[error(
-    "in the {over_s:.2} s before it, the tension–torsion coupling fed {work_j:.3e} J into the \
-     rod, {} its energy then: on an inextensible rod eq. 19 does work of its own, and this \
-     motion gained energy from it (docs/numerics.md §15)",
+    "in the {} s before it, the tension–torsion coupling fed {work_j:.3e} J into the rod, {} \
+     its energy then: on an inextensible rod eq. 19 does work of its own, and this motion \
+     gained energy from it (docs/numerics.md §15)",
+    seconds(*over_s),
     share(*work_j / *energy_j)
 )]
 pub struct CouplingFeed {
@@ -109,6 +110,16 @@ pub struct CouplingFeed {
     pub energy_j: f64,
     /// Time from the start of the rise to the kept state (s).
     pub over_s: f64,
+}
+
+/// A duration (s) with two decimals, or in scientific notation below 0.01 s (the µs of a
+/// DNA scene).
+fn seconds(s: f64) -> String {
+    if s >= 0.01 {
+        format!("{s:.2}")
+    } else {
+        format!("{s:.2e}")
+    }
 }
 
 /// A ratio as a percentage below 10, as a multiple above.

@@ -799,4 +799,17 @@ fn failure_messages_parse() {
             .contains("fed 3.173e2 J into the rod, 1.68e4 times its energy then"),
         "{many}"
     );
+    // A DNA scene's window is microseconds long.
+    let short = StepFailure {
+        coupling_feed: Some(Box::new(CouplingFeed {
+            over_s: 2.5e-6,
+            work_j: 1.0,
+            energy_j: 1.0,
+        })),
+        ..many
+    };
+    assert!(
+        short.to_string().contains("in the 2.50e-6 s before it"),
+        "{short}"
+    );
 }
