@@ -182,21 +182,28 @@ impl RodModel for Failing {
     }
 }
 
-#[test]
-fn solver_failure_keeps_the_last_good_state_and_the_controls() {
-    let scene = Scene::default();
-    let factory: ModelFactory<Failing> = Box::new(|s: &Scene| {
+/// The viewer on a [`Failing`] model that fails at step 5 (after advancing, with `partial`),
+/// driven until the error frame arrives: the app and that frame.
+fn run_to_failure(scene: &Scene, partial: bool) -> (ViewerApp, Arc<SimFrame>) {
+    let factory: ModelFactory<Failing> = Box::new(move |s: &Scene| {
         Ok(Failing {
             inner: DemoModel::new(s),
             steps: 0,
             fail_at: 5,
-            partial: false,
+            partial,
         })
     });
     let sim = SimHandle::spawn(scene.clone(), factory, Box::new(|| {})).expect("worker starts");
-    let mut app = ViewerApp::new(&scene, sim, None);
+    let mut app = ViewerApp::new(scene, sim, None);
     app.send_all(vec![Command::SetDTarget(1.0)]);
     let f = wait_app(&mut app, "the error", |f| f.error.is_some());
+    (app, f)
+}
+
+#[test]
+fn solver_failure_keeps_the_last_good_state_and_the_controls() {
+    let scene = Scene::default();
+    let (mut app, f) = run_to_failure(&scene, false);
     assert!(f.stats.paused, "an error pauses the run");
     assert_eq!(f.stats.steps, 4);
     let dt = scene.numerics.dt_s;
@@ -218,18 +225,7 @@ fn solver_failure_keeps_the_last_good_state_and_the_controls() {
 #[test]
 fn a_failure_after_accepted_substeps_shows_the_state_it_kept() {
     let scene = Scene::default();
-    let factory: ModelFactory<Failing> = Box::new(|s: &Scene| {
-        Ok(Failing {
-            inner: DemoModel::new(s),
-            steps: 0,
-            fail_at: 5,
-            partial: true,
-        })
-    });
-    let sim = SimHandle::spawn(scene.clone(), factory, Box::new(|| {})).expect("worker starts");
-    let mut app = ViewerApp::new(&scene, sim, None);
-    app.send_all(vec![Command::SetDTarget(1.0)]);
-    let f = wait_app(&mut app, "the error", |f| f.error.is_some());
+    let (_app, f) = run_to_failure(&scene, true);
     assert_eq!(f.stats.steps, 4, "the failed step is not counted");
     // The model kept the end of what it took of step 5; the viewer shows that state, not
     // the end of step 4.

@@ -509,10 +509,7 @@ impl Simulation {
             flow_drawn: false,
         };
         sim.fill_tangents(false);
-        if sim.solver.constitutive().c5 != 0.0 {
-            let energy = sim.mechanical_energy();
-            sim.coupling_history.push_back((0.0, 0.0, energy));
-        }
+        sim.restart_coupling_window();
         // The zero history of a rod at rest is consistent: the imperfection is the first
         // Euler mode, an equilibrium once the solver finds its force (exactly for R = 0,
         // up to O(ε) for twisted rods).
@@ -825,6 +822,8 @@ impl Simulation {
             return result;
         }
         let t = self.solver.time();
+        // Every entry is at or before `t`: pushed after completed steps, and a failed step
+        // keeps its start or later.
         match result {
             Ok(report) => {
                 let energy = self.mechanical_energy();
@@ -840,7 +839,6 @@ impl Simulation {
                 let start = self
                     .coupling_history
                     .iter()
-                    .filter(|&&(t0, _, _)| t0 <= t)
                     .min_by(|a, b| a.1.total_cmp(&b.1));
                 if let Some(&(t0, w0, e0)) = start {
                     let work = now - w0;
@@ -1549,6 +1547,12 @@ impl Simulation {
         self.scene.rod.coupling = k_c;
         self.solver.set_coupling_c5(self.scene.rod.coupling_c5());
         // The failure report's window starts again from here, with the new law's energy.
+        self.restart_coupling_window();
+    }
+
+    /// Starts the window of [`Simulation::watch_coupling`] at the current state (empty
+    /// without coupling).
+    fn restart_coupling_window(&mut self) {
         self.coupling_history.clear();
         if self.solver.constitutive().c5 != 0.0 {
             let energy = self.mechanical_energy();

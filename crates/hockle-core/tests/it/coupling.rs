@@ -62,7 +62,8 @@ fn with_coupling_the_energy_minus_the_coupling_work_is_what_the_scheme_conserves
         );
         // No external work and no dissipation, yet the energy swings: the coupling's work.
         assert!(plain > 0.1, "{report}");
-        // What is left is the time integrator's O(Δt²) drift, as without coupling.
+        // What is left is the time integrator's O(Δt²) drift, as without coupling (measured:
+        // 1.32e-5 against 2.96e-5 at Δt = 0.01 s, 3.90e-6 against 2.49e-6 at 0.005 s).
         assert!(
             balanced < 3.0 * drift && balanced < 1e-3 * plain,
             "{report}"
