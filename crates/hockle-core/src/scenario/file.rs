@@ -310,13 +310,10 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
             scene.numerics.dt_mode = crate::solver::DtMode::Fixed;
         }
         if numerics.rho_inf.is_none() {
-            // The midpoint rule (ρ∞ = 1) gives every linear mode its exact variance, but
-            // with inertia the velocities (|hλ| = hξ/m ≫ 1) then flip every step at their
-            // thermal amplitude and Newton stalls; 0.9 damps them (docs/numerics.md §14.2).
-            scene.numerics.rho_inf = match scene.rod.inertia_model {
-                crate::rod::InertiaModel::None => 1.0,
-                crate::rod::InertiaModel::Full => 0.9,
-            };
+            // The midpoint rule (ρ∞ = 1) gives every linear mode its exact variance; with
+            // inertia too, whose unresolved velocity modes the step damps by itself
+            // (docs/numerics.md §14.2–14.3).
+            scene.numerics.rho_inf = 1.0;
         }
     }
     apply_numerics(origin, numerics, &mut scene.numerics)?;

@@ -135,6 +135,32 @@ pub struct StepLoads {
     /// left out of the momentum rows, and v, ω are solved at the α level where those rows
     /// use them (docs/numerics.md §14.3).
     pub overdamped: bool,
+    /// Inertia kept but far from resolved by the step (a thermal scene with inertia, whose
+    /// velocity modes have h ξ/m ~ 1e5–1e7): v, ω are solved at the α level as for an
+    /// overdamped rod, and their rates are the backward difference (v − v⁰)/h, so that the
+    /// white noise's kicks to those modes are damped within the step instead of flipping
+    /// sign every step (docs/numerics.md §14.3).
+    pub unresolved_inertia: bool,
+}
+
+impl StepLoads {
+    /// Whether the velocity unknowns v, ω are their α-level values (an overdamped rod, or
+    /// inertia the step does not resolve) rather than the new level's.
+    #[inline]
+    pub fn velocities_at_alpha(&self) -> bool {
+        self.overdamped || self.unresolved_inertia
+    }
+
+    /// ∂(v̇^α, ω̇^α)/∂(v¹, ω¹) (1/s): generalized-α's α_m/(γh), or 1/h for the backward
+    /// difference of [`StepLoads::unresolved_inertia`].
+    #[inline]
+    pub fn velocity_rate_weight(&self, alpha: &GeneralizedAlpha, h: f64) -> f64 {
+        if self.unresolved_inertia {
+            1.0 / h
+        } else {
+            alpha.rate_weight(h)
+        }
+    }
 }
 
 /// The body-frame vector exp(−θ̃) b and its derivative with respect to θ,
@@ -244,11 +270,11 @@ impl StepProblem<'_> {
         NODE_DOF * self.nodes()
     }
 
-    /// ∂(v^α, ω^α)/∂(v¹, ω¹) (–): α_f, or 1 for an overdamped rod, whose velocity unknowns
-    /// are the α-level values.
+    /// ∂(v^α, ω^α)/∂(v¹, ω¹) (–): α_f, or 1 where the velocity unknowns are the α-level
+    /// values (an overdamped rod, unresolved inertia).
     #[inline]
     fn velocity_weight(&self) -> f64 {
-        if self.loads.overdamped {
+        if self.loads.velocities_at_alpha() {
             1.0
         } else {
             self.alpha.alpha_f
@@ -268,9 +294,16 @@ impl StepProblem<'_> {
             let rate1 = rates.rate(xs[c], y0[c], yd0[c]);
             yd[c] = yd0[c] + ga.alpha_m * (rate1 - yd0[c]);
         }
-        if self.loads.overdamped {
-            // v and ω carry no rate: the unknowns are their α-level values.
+        if self.loads.velocities_at_alpha() {
+            // The unknowns are the α-level values of v and ω: overdamped they carry no rate,
+            // with unresolved inertia their rate is the backward difference.
             ya[0..6].copy_from_slice(&xs[0..6]);
+            if self.loads.unresolved_inertia {
+                let inv_h = 1.0 / self.h;
+                for c in 0..6 {
+                    yd[c] = (xs[c] - y0[c]) * inv_h;
+                }
+            }
         }
         out.v1 = v3(&xs[0..3]);
         out.w1 = v3(&xs[3..6]);
@@ -330,9 +363,10 @@ impl StepProblem<'_> {
             )
         };
         let iw = ibar.component_mul(&wb);
-        // Overdamped, the velocities are α-level values and inextensibility pairs them with
-        // the α-level curvature.
-        let kb1 = if overdamped { kb } else { kb1 };
+        // Where the velocities are α-level values, inextensibility pairs them with the
+        // α-level curvature.
+        let at_alpha = self.loads.velocities_at_alpha();
+        let kb1 = if at_alpha { kb } else { kb1 };
 
         let r1 = (nb.v1 - na.v1) * inv + kb1.cross(&vb1) - wb1.cross(&e3);
         let r2 = kdb - (nb.wa - na.wa) * inv - kb.cross(&wb);
@@ -380,6 +414,7 @@ impl StepProblem<'_> {
             // ∂(v^α, ω^α)/∂(v¹, ω¹): α_f, or 1 where the unknowns are the α-level values.
             let vf = self.velocity_weight();
             let cm = self.alpha.rate_weight(self.h);
+            let cv = loads.velocity_rate_weight(&self.alpha, self.h);
             let id = Matrix3::identity();
             let put = |j: &mut [[f64; 12]; 12], rb: usize, cb: usize, m: &Matrix3<f64>| {
                 for r in 0..3 {
@@ -395,7 +430,7 @@ impl StepProblem<'_> {
             let s_kb1 = skew(&kb1) * 0.5;
             put(ja, 0, 0, &(-id * inv + s_kb1));
             put(jb, 0, 0, &(id * inv + s_kb1));
-            let s_vb1 = if overdamped {
+            let s_vb1 = if at_alpha {
                 -skew(&vb1) * (0.5 * af)
             } else {
                 -skew(&vb1) * 0.5
@@ -414,7 +449,7 @@ impl StepProblem<'_> {
             put(jb, 1, 1, &((-id * inv - s_kb * 0.5) * vf));
             // Row block 2: angular momentum.
             let di = Matrix3::from_diagonal(&ibar);
-            let mut dw = di * (0.5 * cm) + (skew(&wb) * di - skew(&iw)) * (0.5 * af);
+            let mut dw = di * (0.5 * cv) + (skew(&wb) * di - skew(&iw)) * (0.5 * vf);
             if loads.stokes.is_some() {
                 dw += rot_drag * (0.5 * vf);
             }
@@ -436,12 +471,12 @@ impl StepProblem<'_> {
             let mut dv = if overdamped {
                 drag_jac * (0.5 * vf)
             } else {
-                id * (0.5 * mbar * cm) + (skew(&wb) * mbar + drag_jac) * (0.5 * af)
+                id * (0.5 * mbar * cv) + (skew(&wb) * mbar + drag_jac) * (0.5 * vf)
             };
-            let mut dwl = -skew(&vb) * (0.5 * af * mbar);
+            let mut dwl = -skew(&vb) * (0.5 * vf * mbar);
             if ma > 0.0 {
-                dv += normal * (id * (0.5 * cm) + skew(&wb) * (0.5 * af)) * ma;
-                dwl -= normal * skew(&vb) * (0.5 * af * ma);
+                dv += normal * (id * (0.5 * cv) + skew(&wb) * (0.5 * vf)) * ma;
+                dwl -= normal * skew(&vb) * (0.5 * vf * ma);
             }
             put(ja, 3, 0, &dv);
             put(jb, 3, 0, &dv);
@@ -478,6 +513,7 @@ impl StepProblem<'_> {
         let last = nodes - 1;
         let c = self.constitutive;
         let cm = self.alpha.rate_weight(self.h);
+        let cv = self.loads.velocity_rate_weight(&self.alpha, self.h);
         let inv_row = self.scales.row.map(|r| 1.0 / r);
         out[0..6].fill(0.0);
         let tail = 6 + NODE_DOF * last;
@@ -501,10 +537,10 @@ impl StepProblem<'_> {
                 let kap = 0.5 * (ea[6 + k] + eb[6 + k]);
                 out[row + k] = 0.0;
                 out[row + 3 + k] = cm * kap * inv_row[1];
-                out[row + 6 + k] = cm * ibar[k] * w * inv_row[2];
-                out[row + 9 + k] = cm * mbar * v * inv_row[3];
+                out[row + 6 + k] = cv * ibar[k] * w * inv_row[2];
+                out[row + 9 + k] = cv * mbar * v * inv_row[3];
                 if k < 2 && self.loads.added_mass > 0.0 && !self.loads.overdamped {
-                    out[row + 9 + k] += cm * self.loads.added_mass * v * inv_row[3];
+                    out[row + 9 + k] += cv * self.loads.added_mass * v * inv_row[3];
                 }
             }
         }

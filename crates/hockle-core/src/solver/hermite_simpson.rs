@@ -132,7 +132,7 @@ impl StepProblem<'_> {
     /// ∂(v^α, ω^α)/∂(v¹, ω¹) (–), as the box scheme's.
     #[inline]
     fn point_velocity_weight(&self) -> f64 {
-        if self.loads.overdamped {
+        if self.loads.velocities_at_alpha() {
             1.0
         } else {
             self.alpha.alpha_f
@@ -155,7 +155,7 @@ impl StepProblem<'_> {
         );
         for r in 0..3 {
             x[r] = z[r];
-            x[3 + r] = if self.loads.overdamped {
+            x[3 + r] = if self.loads.velocities_at_alpha() {
                 z[3 + r]
             } else {
                 p.y0[3 + r] + (z[3 + r] - p.y0[3 + r]) / af
@@ -185,8 +185,15 @@ impl StepProblem<'_> {
             ya[k] = p.y0[k] + ga.alpha_f * (x[k] - p.y0[k]);
             yd[k] = p.ydot0[k] + ga.alpha_m * (rates.rate(x[k], p.y0[k], p.ydot0[k]) - p.ydot0[k]);
         }
-        if overdamped {
+        let at_alpha = self.loads.velocities_at_alpha();
+        if at_alpha {
             ya[0..6].copy_from_slice(&x.as_slice()[0..6]);
+            if self.loads.unresolved_inertia {
+                // The backward difference (docs/numerics.md §14.3).
+                for k in 0..6 {
+                    yd[k] = (x[k] - p.y0[k]) / self.h;
+                }
+            }
         }
         let v1 = part(x, 0);
         let w1 = part(x, 1);
@@ -206,8 +213,8 @@ impl StepProblem<'_> {
             (c.inertia[i], c.mass[i])
         };
         let iw = inertia.component_mul(&wa);
-        // Overdamped, inextensibility pairs the α-level velocities with the α-level curvature.
-        let kin = if overdamped { ka } else { k1 };
+        // With α-level velocities, inextensibility pairs them with the α-level curvature.
+        let kin = if at_alpha { ka } else { k1 };
 
         let g0 = -kin.cross(&v1) + w1.cross(&e3);
         let g1 = kd - ka.cross(&wa);
@@ -265,11 +272,12 @@ impl StepProblem<'_> {
             let af = ga.alpha_f;
             let vf = self.point_velocity_weight();
             let cm = ga.rate_weight(self.h);
+            let cv = self.loads.velocity_rate_weight(ga, self.h);
             let id = Matrix3::identity();
             // Inextensibility.
             put(dg, 0, 0, &(-skew(&kin)));
             put(dg, 0, 1, &(-skew(&e3)));
-            let kin_weight = if overdamped { af } else { 1.0 };
+            let kin_weight = if at_alpha { af } else { 1.0 };
             put(dg, 0, 2, &(skew(&v1) * kin_weight));
             // Compatibility.
             put(dg, 1, 1, &(-skew(&ka) * vf));
@@ -277,7 +285,7 @@ impl StepProblem<'_> {
             // Angular momentum.
             let di = Matrix3::from_diagonal(&inertia);
             let bm = Matrix3::from_diagonal(&c.stiffness[i]);
-            let mut dw = di * cm + (skew(&wa) * di - skew(&iw)) * af;
+            let mut dw = di * cv + (skew(&wa) * di - skew(&iw)) * vf;
             if self.loads.stokes.is_some() {
                 dw += rot_drag * vf;
             }
@@ -290,12 +298,12 @@ impl StepProblem<'_> {
             let mut dv = if overdamped {
                 drag_jac * vf
             } else {
-                id * (mass * cm) + (skew(&wa) * mass + drag_jac) * af
+                id * (mass * cv) + (skew(&wa) * mass + drag_jac) * vf
             };
-            let mut dwl = -skew(&va) * (af * mass);
+            let mut dwl = -skew(&va) * (vf * mass);
             if ma > 0.0 {
-                dv += normal * (id * cm + skew(&wa) * af) * ma;
-                dwl -= normal * skew(&va) * (af * ma);
+                dv += normal * (id * cv + skew(&wa) * vf) * ma;
+                dwl -= normal * skew(&va) * (vf * ma);
             }
             put(dg, 3, 0, &dv);
             put(dg, 3, 1, &(dwl - weight_jac));

@@ -135,6 +135,9 @@ pub struct RodSolver {
     scales: Scales,
     /// The scales without thermal forces (rod length, stiffness and inertial or viscous time).
     base_scales: Scales,
+    /// The scales of the viscous time with Stokes drag, which a thermal rod with inertia
+    /// takes (its dynamics are the overdamped ones; docs/numerics.md §14.3).
+    viscous_scales: Option<Scales>,
     /// The current time level with its history.
     level: Level,
     /// A saved level to return to when a converged step is rejected by the caller.
@@ -743,6 +746,28 @@ fn kinematic_norm(x: &[f64]) -> f64 {
     worst
 }
 
+/// The new rate of component `c` (0..9: v, ω, κ) of a node or midpoint from its new value
+/// `y1`, old value `y0` and old rate `ydot0` over a step `h` (s): generalized-α's, except for
+/// v and ω where they are α-level values — no rate overdamped, the backward difference with
+/// unresolved inertia (docs/numerics.md §14.3).
+fn velocity_or_curvature_rate(
+    loads: &StepLoads,
+    alpha: &GeneralizedAlpha,
+    c: usize,
+    y1: f64,
+    y0: f64,
+    ydot0: f64,
+    h: f64,
+) -> f64 {
+    if c < 6 && loads.overdamped {
+        0.0
+    } else if c < 6 && loads.unresolved_inertia {
+        (y1 - y0) / h
+    } else {
+        alpha.rate(y1, y0, ydot0, h)
+    }
+}
+
 /// Euclidean norm, the merit function of the line search.
 fn two_norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
@@ -765,11 +790,12 @@ impl RodSolver {
             .map(|f| f.stokes_drag(rod.length_m, rod.diameter_m));
         let overdamped = rod.inertia_model == InertiaModel::None;
         let a = rod.reference_bending_stiffness();
-        let scales = match (overdamped, &stokes) {
-            // The viscous time ξ_n L⁴/A (docs/numerics.md §14.3).
-            (true, Some(d)) => {
-                Scales::with_time(rod.length_m, a, d.normal * rod.length_m.powi(4) / a)
-            }
+        // The viscous time ξ_n L⁴/A (docs/numerics.md §14.3).
+        let viscous_scales = stokes
+            .as_ref()
+            .map(|d| Scales::with_time(rod.length_m, a, d.normal * rod.length_m.powi(4) / a));
+        let scales = match (overdamped, viscous_scales) {
+            (true, Some(viscous)) => viscous,
             _ => Scales::new(rod.length_m, a, rod.mass_per_length.at(0.5 * rod.length_m)),
         };
         let fourth = numerics.space_order == SpaceOrder::Fourth;
@@ -784,6 +810,7 @@ impl RodSolver {
             thermal_force: Vec::new(),
             thermal_moment: Vec::new(),
             overdamped,
+            unresolved_inertia: false,
         };
         RodSolver {
             loads,
@@ -800,6 +827,7 @@ impl RodSolver {
             alpha: GeneralizedAlpha::new(numerics.rho_inf),
             scales,
             base_scales: scales,
+            viscous_scales,
             backup: level.clone(),
             step_start: level.clone(),
             level,
@@ -1051,7 +1079,17 @@ impl RodSolver {
                 self.thermal_strength = Some((force_sd, moment_sd));
                 // The velocities' response to the noise over a step Δt: σ/(ξ √Δt).
                 let per_step = 1.0 / self.numerics.dt_s.sqrt();
-                self.scales = self.base_scales.with_velocities(
+                // With inertia the white noise kicks every velocity mode, h ξ/m ~ 1e5–1e7
+                // beyond what the step resolves: those are damped within the step, and the
+                // rod's dynamics, the overdamped ones, take the viscous time's scales
+                // (docs/numerics.md §14.3).
+                self.loads.unresolved_inertia = !self.loads.overdamped;
+                let base = if self.loads.unresolved_inertia {
+                    self.viscous_scales.unwrap_or(self.base_scales)
+                } else {
+                    self.base_scales
+                };
+                self.scales = base.with_velocities(
                     force_sd.x / d.normal * per_step,
                     moment_sd.x / d.bending * per_step,
                 );
@@ -1063,6 +1101,7 @@ impl RodSolver {
                 self.thermal_strength = None;
                 self.loads.thermal_force = Vec::new();
                 self.loads.thermal_moment = Vec::new();
+                self.loads.unresolved_inertia = false;
             }
         }
     }
@@ -1517,12 +1556,8 @@ impl RodSolver {
         for j in 0..self.level.state.nodes.len() {
             let x = &x_new[NODE_DOF * j..NODE_DOF * (j + 1)];
             for (c, rate) in self.level.rates[j].iter_mut().enumerate() {
-                // Overdamped, v and ω carry no rate (their unknowns are α-level values).
-                let new = if c < 6 && self.loads.overdamped {
-                    0.0
-                } else {
-                    ga.rate(x[c], self.y0[j][c], *rate, h)
-                };
+                let new =
+                    velocity_or_curvature_rate(&self.loads, &ga, c, x[c], self.y0[j][c], *rate, h);
                 self.level.accel[j][c] = (new - *rate) / h;
                 *rate = new;
             }
@@ -1559,11 +1594,7 @@ impl RodSolver {
             .zip(&self.mid_new)
         {
             for c in 0..9 {
-                let new = if c < 6 && self.loads.overdamped {
-                    0.0
-                } else {
-                    ga.rate(x[c], y[c], rate[c], h)
-                };
+                let new = velocity_or_curvature_rate(&self.loads, &ga, c, x[c], y[c], rate[c], h);
                 rate[c] = new;
                 y[c] = x[c];
             }

@@ -309,22 +309,68 @@ fn overdamped_rod_has_equipartition_and_mode_one_relaxes_in_its_viscous_time() {
     );
 }
 
-/// The same rod with its inertia (m/ξ_n ~ 1e-12 s, 10⁵ times shorter than Δt), a report
-/// (docs/numerics.md §14.5). At ρ∞ = 1 the velocities, |hλ| = hξ_n/m ~ 2e5, flip sign every
-/// step at their full thermal amplitude and Newton stalls within a few hundred steps;
-/// ρ∞ = 0.9 damps them and runs. The linear map of the damped oscillator under the scheme
-/// then gives each bending mode the overdamped mode's variance at hλ = −Δt/τ_k (0.996,
-/// 0.971, 0.899 of k_B T/2 for modes 1–3), but the run gives mode 1 about 5 % more
-/// (+2.3σ in each plane) and mode 2 about 3 % less: not yet understood, so not asserted.
+/// The same rod with its inertia (m/ξ_n ~ 1e-12 s, 10⁵ times shorter than Δt;
+/// docs/numerics.md §14.3, §14.5): the step damps the velocity modes it cannot resolve, and
+/// the bending modes get the midpoint rule's exact variance, as overdamped.
 #[test]
-#[ignore = "a report: with inertia the modes miss the scheme's equipartition by 3-5 %"]
-fn rod_with_inertia_equipartition_report() {
+fn rod_with_inertia_has_equipartition_and_mode_one_relaxes_in_its_viscous_time() {
     check_equipartition(
         InertiaModel::Full,
-        0.9,
+        1.0,
         thermal_steps(),
-        false,
-        |_, dt_over_tau| discrete_variance_ratio(0.9, -dt_over_tau),
+        true,
+        |_, dt_over_tau| discrete_variance_ratio(1.0, -dt_over_tau),
+    );
+}
+
+/// Where the step cannot resolve the inertial time m/ξ_n, the thermal rod with inertia
+/// follows the overdamped trajectory of the same kicks, apart by O(m/(ξ_n Δt)): inertia is
+/// in the equations (the difference is not zero and grows with the mass, about in
+/// proportion), but it cannot change what the step resolves (docs/numerics.md §14.3).
+#[test]
+fn unresolved_inertia_follows_the_overdamped_rod_apart_by_its_inertial_time() {
+    let l = 100e-9;
+    let probe = dna_like(l, 40, 1.0, 3.0);
+    let dt = tau1(&probe) / 10.0;
+    let overdamped = dna_like(l, 40, dt, 3.0);
+    let steps = 200;
+    let reference = shape_after(&overdamped, steps);
+    let apart = |mass_factor: f64| {
+        let mut scene = overdamped.clone();
+        scene.rod.inertia_model = InertiaModel::Full;
+        // Mass and rotary inertia together.
+        scene.rod.mass_per_length = (3.2e-15 * mass_factor).into();
+        let i = 3.2e-15 * 4e-18 / 16.0 * mass_factor;
+        scene.rod.inertia = [i.into(), i.into(), (2.0 * i).into()];
+        let shape = shape_after(&scene, steps);
+        let worst = shape
+            .iter()
+            .zip(&reference)
+            .map(|(a, b)| (a - b).norm())
+            .fold(0.0, f64::max);
+        // Against the fluctuation's own size, the largest lateral excursion.
+        let size = reference.iter().map(|x| x.xy().norm()).fold(0.0, f64::max);
+        let m = scene.rod.mass_per_length.at(0.5 * l);
+        let fluid = scene.fluid.as_ref().expect("a fluid");
+        let xi = fluid.stokes_drag(l, scene.rod.diameter_m).normal;
+        (worst / size, m / (xi * dt))
+    };
+    let (one, ratio_one) = apart(1.0);
+    let (hundred, ratio_hundred) = apart(100.0);
+    println!(
+        "m/(ξ_n Δt) = {ratio_one:.2e}: shapes apart by {one:.3e} of the excursion; \
+         ×100 the mass ({ratio_hundred:.2e}): {hundred:.3e}"
+    );
+    assert!(one > 0.0, "inertia is in the equations");
+    // Measured: 1.03 m/(ξ_n Δt), and ×99.9 for ×100 the mass.
+    assert!(
+        one < 3.0 * ratio_one,
+        "{one} against m/(ξ_n Δt) = {ratio_one}"
+    );
+    let growth = hundred / one;
+    assert!(
+        (80.0..120.0).contains(&growth),
+        "the difference grows with the mass: ×{growth} for ×100"
     );
 }
 
@@ -467,9 +513,8 @@ fn thermal_and_overdamped_keys_are_checked() {
     )
     .expect("thermal scene");
     assert_eq!(ok.numerics.dt_mode, DtMode::Fixed, "fixed steps by default");
-    // With inertia (the default rod) ρ∞ = 0.9 damps the flipping velocities; overdamped,
-    // the midpoint rule.
-    assert_eq!(ok.numerics.rho_inf, 0.9, "ρ∞ = 0.9 with inertia by default");
+    // The midpoint rule by default, with inertia (the default rod) as overdamped.
+    assert_eq!(ok.numerics.rho_inf, 1.0, "ρ∞ = 1 with inertia by default");
     let overdamped = Scene::from_toml_str(
         "[rod]\ninertia_model = \"none\"\n[fluid]\nmodel = \"stokes\"\n\
          [thermal]\ntemperature = 300.0\n",
@@ -508,4 +553,21 @@ fn the_temperature_of_a_thermal_scene_changes_live() {
     };
     assert!(kappa(&warm) > kappa(&cold), "kicks bend the warm rod more");
     assert_eq!(warm.scene().thermal.temperature_k, 600.0);
+}
+
+/// The `dna` preset (300 K, Δs/ℓ_p = 0.06) with its inertia: 600 steps (3.6 τ₁), where the
+/// scheme that left the velocities to generalized-α failed at step 7 (docs/numerics.md
+/// §14.3), and with the bending time's scales at step 571.
+#[test]
+fn the_dna_preset_runs_with_inertia() {
+    let mut scene = Scene::preset("dna").expect("dna preset");
+    scene.rod.inertia_model = InertiaModel::Full;
+    let mut sim = Simulation::new(&scene).expect("scene");
+    for _ in 0..600 {
+        if let Err(e) = sim.step() {
+            panic!("{e}");
+        }
+    }
+    let t = sim.observables().t;
+    assert!(t > 5.9e-3, "t = {t}");
 }
