@@ -50,6 +50,9 @@
 //!   settling ([`live_twist`]): the wall time of those 70 s, the real-time factor overall and
 //!   in the slowest second of simulated time, substeps and factorizations, and
 //!   |Tw + Wr − R| at the end.
+//! - **dna** — the speed of the `dna` preset (thermal forces at 300 K), overdamped and with
+//!   inertia, over 1 000 steps of the same seed ([`thermal`]): relaxation times of mode 1
+//!   per wall second and Newton iterations per step.
 //!
 //! The observed order between successive refinements of one sweep is
 //! ln(e₁/e₂)/ln(h₁/h₂), h the refined step (Δs or Δt). The results go to a table on
@@ -64,6 +67,7 @@ pub mod live_twist;
 pub mod problems;
 pub mod record;
 pub mod report;
+pub mod thermal;
 
 pub use record::{Record, StudyError};
 pub use report::CSV_HEADER;
@@ -189,6 +193,7 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
         + 2 * (2 + 1) // energy, closure, in both orders
         + 3 * order_grids.len() // the elastica in both orders
         + 1 // the live twist
+        + 2 // the dna preset, overdamped and with inertia
         + if quick { 0 } else { FIG7_SETTINGS.len() + 3 }; // Fig. 7 and the pop-out rows
     let mut runs = Runs::new(total as u64, options.quiet);
 
@@ -350,6 +355,15 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
     runs.start("livetwist");
     runs.push(live_twist::live_twist()?);
 
+    // The dna preset's speed, overdamped and with its inertia.
+    for inertia in [
+        crate::rod::InertiaModel::None,
+        crate::rod::InertiaModel::Full,
+    ] {
+        runs.start(&format!("dna {inertia:?}"));
+        runs.push(thermal::dna_speed(inertia)?);
+    }
+
     // The full Fig. 7 protocol, once per step of the speed work.
     if !quick {
         for settings in FIG7_SETTINGS {
@@ -381,6 +395,9 @@ pub fn run(options: &StudyOptions) -> Result<Vec<Record>, StudyError> {
     }
     for r in records.iter().filter(|r| r.problem == "livetwist") {
         println!("livetwist: {}", r.note);
+    }
+    for r in records.iter().filter(|r| r.problem == "dna") {
+        println!("dna {}: {} ({:.2} s)", r.sweep, r.note, r.wall_s);
     }
     let csv = options.out.join("work_precision.csv");
     write_csv(&csv, &records)?;

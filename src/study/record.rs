@@ -70,8 +70,8 @@ pub enum StudyError {
 /// One timed run of the study.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Record {
-    /// Problem: `elastica`, `onset`, `dynamic`, `energy`, `closure`, `fig7`, `popout` or
-    /// `livetwist`.
+    /// Problem: `elastica`, `onset`, `dynamic`, `energy`, `closure`, `fig7`, `popout`,
+    /// `livetwist` or `dna`.
     pub problem: &'static str,
     /// What is varied in the group of runs this belongs to (orders are taken within it),
     /// e.g. `ds`, `dt rho=0.5`, `rho`, `reuse`.

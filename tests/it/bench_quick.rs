@@ -60,6 +60,14 @@ fn quick_bench_writes_the_csv_and_the_plots() {
     assert_eq!(count("dynamic", "ds-o4 dt=0.001"), 3);
     // The live twist: one run, through its snap.
     assert_eq!(count("livetwist", "hybrid"), 1);
+    // The dna preset's speed both ways, each with its closure exact at every step.
+    for sweep in ["overdamped", "inertia"] {
+        assert_eq!(count("dna", sweep), 1, "{sweep}");
+    }
+    assert!(
+        stdout.contains("dna inertia: 60 tau1 simulated"),
+        "{stdout}"
+    );
     assert_eq!(count("dynamic", "dt-o4 rho=0.5"), 3);
     assert_eq!(count("energy", "dt rho=1-o4"), 2);
     assert_eq!(count("closure", "long-o4"), 1);

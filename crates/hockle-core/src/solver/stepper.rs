@@ -1398,8 +1398,11 @@ impl RodSolver {
             _ => 0.0,
         };
         // Under white noise the rates carry no information about the next step: a thermal
-        // step starts from the old level (docs/numerics.md §14.4).
-        let rate_h = if self.thermal() { 0.0 } else { h };
+        // step starts from the old level, its force from the last α-level force (the last
+        // step's change of the force is the last kick's, and extrapolating it would add
+        // that kick again; docs/numerics.md §14.4).
+        let thermal = self.thermal();
+        let rate_h = if thermal { 0.0 } else { h };
         for j in 0..self.level.state.nodes.len() {
             let x = &mut x_all[NODE_DOF * j..NODE_DOF * (j + 1)];
             for (c, xc) in x[0..9].iter_mut().enumerate() {
@@ -1408,9 +1411,13 @@ impl RodSolver {
                     *xc += gamma_h2 * self.level.accel[j][c];
                 }
             }
-            let f_guess = self.level.f_alpha[j]
-                + self.level.f_alpha_rate[j] * h
-                + self.level.f_alpha_accel[j] * f_curve;
+            let f_guess = if thermal {
+                self.level.f_alpha[j]
+            } else {
+                self.level.f_alpha[j]
+                    + self.level.f_alpha_rate[j] * h
+                    + self.level.f_alpha_accel[j] * f_curve
+            };
             x[9..12].copy_from_slice(f_guess.as_slice());
         }
     }
