@@ -206,7 +206,7 @@ fn the_discrete_variance_ratio_is_that_of_the_table() {
     }
 }
 
-/// Runs the DNA-like rod of [`dna_like`] (L = 100 nm on N = 40, 3 K, Δt = τ₁/10) for
+/// Runs the DNA-like rod of [`dna_like`] (L = 100 nm on N = [`thermal_intervals`], 3 K, Δt = τ₁/10) for
 /// `steps` steps with `inertia` and spectral radius `rho`, prints the mean energy of the
 /// first three modes in both planes against `expected(k, Δt/τ_k)` k_B T/2 and the
 /// relaxation time of mode 1 against ξ_n/(A β₁⁴), and with `check` asserts them (within 3σ
@@ -219,7 +219,7 @@ fn check_equipartition(
     expected: impl Fn(usize, f64) -> f64,
 ) {
     let l = 100e-9;
-    let n = 40;
+    let n = thermal_intervals();
     let temperature = 3.0;
     let kt = BOLTZMANN * temperature;
     let probe = dna_like(l, n, 1.0, temperature);
@@ -282,6 +282,17 @@ fn check_equipartition(
         (m - tau) / err
     );
     assert!(!check || (m / tau - 1.0).abs() < 0.05, "τ₁ {m} vs {tau}");
+}
+
+/// Grid intervals of the equipartition runs: 80, or N with `HOCKLE_THERMAL_INTERVALS=N`.
+/// On N = 40 mode 3 is 1.2 % low (the grid's O((β₃Δs)²), β₃Δs = 0.27), which 160 000 steps
+/// resolve (−4.7σ); on N = 80 all three modes are within 1.3σ at that length, and τ₁ within
+/// 0.8 % (docs/numerics.md §14.5).
+fn thermal_intervals() -> usize {
+    std::env::var("HOCKLE_THERMAL_INTERVALS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(80)
 }
 
 /// Steps of the equipartition runs: 40 000 (4 000 τ₁), or K with `HOCKLE_THERMAL_STEPS=K`
