@@ -218,14 +218,34 @@ fn check_equipartition(
     check: bool,
     expected: impl Fn(usize, f64) -> f64,
 ) {
-    let l = 100e-9;
-    let n = thermal_intervals();
     let temperature = 3.0;
+    check_equipartition_of(
+        dna_like(100e-9, thermal_intervals(), 1.0, temperature),
+        temperature,
+        inertia,
+        rho,
+        steps,
+        check,
+        expected,
+    );
+}
+
+/// [`check_equipartition`] of `scene` (a straight clamped–sliding rod in a Stokes fluid at
+/// `temperature`, K), with Δt = τ₁/10.
+fn check_equipartition_of(
+    mut scene: Scene,
+    temperature: f64,
+    inertia: InertiaModel,
+    rho: f64,
+    steps: usize,
+    check: bool,
+    expected: impl Fn(usize, f64) -> f64,
+) {
     let kt = BOLTZMANN * temperature;
-    let probe = dna_like(l, n, 1.0, temperature);
-    let tau = tau1(&probe);
+    let l = scene.rod.length_m;
+    let tau = tau1(&scene);
     let dt = tau / 10.0;
-    let mut scene = dna_like(l, n, dt, temperature);
+    scene.numerics.dt_s = dt;
     scene.rod.inertia_model = inertia;
     scene.numerics.rho_inf = rho;
     let a = scene.rod.reference_bending_stiffness();
@@ -284,15 +304,29 @@ fn check_equipartition(
     assert!(!check || (m / tau - 1.0).abs() < 0.05, "τ₁ {m} vs {tau}");
 }
 
-/// Grid intervals of the equipartition runs: 80, or N with `HOCKLE_THERMAL_INTERVALS=N`.
-/// On N = 40 mode 3 is 1.2 % low (the grid's O((β₃Δs)²), β₃Δs = 0.27), which 160 000 steps
-/// resolve (−4.7σ); on N = 80 all three modes are within 1.3σ at that length, and τ₁ within
-/// 0.8 % (docs/numerics.md §14.5).
+/// Grid intervals of the equipartition runs of the 100 nm rod: 80, or N with
+/// `HOCKLE_THERMAL_INTERVALS=N`. On N = 40 mode 3 is 1.2 % low (the grid's O((β₃Δs)²),
+/// β₃Δs = 0.27), which 160 000 steps resolve (−4.7σ); on N = 80 all three modes are within
+/// 1.3σ at that length, and τ₁ within 0.8 % (docs/numerics.md §14.5).
 fn thermal_intervals() -> usize {
     std::env::var("HOCKLE_THERMAL_INTERVALS")
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(80)
+}
+
+/// The `dna` preset (300 nm of DNA in water, N = 100) in the linear regime the beam modes
+/// describe: untwisted, unbowed, at `temperature` (K) with L/ℓ_p = 6 × temperature/300 K,
+/// ρ∞ = 1, seed 7; Δt is left to the caller.
+fn linear_dna_preset(temperature: f64) -> Scene {
+    let mut scene = Scene::preset("dna").expect("dna preset");
+    scene.loading.twist_turns = 0.0;
+    scene.loading.duration_s = Some(1.0);
+    scene.thermal.temperature_k = temperature;
+    scene.thermal.seed = 7;
+    scene.numerics.rho_inf = 1.0;
+    scene.numerics.imperfection_m = 0.0;
+    scene
 }
 
 /// Steps of the equipartition runs: 40 000 (4 000 τ₁), or K with `HOCKLE_THERMAL_STEPS=K`
@@ -330,6 +364,24 @@ fn rod_with_inertia_has_equipartition_and_mode_one_relaxes_in_its_viscous_time()
         1.0,
         thermal_steps(),
         true,
+        |_, dt_over_tau| discrete_variance_ratio(1.0, -dt_over_tau),
+    );
+}
+
+/// The `dna` preset's own rod (300 nm, N = 100, ξ for L/D = 150) untwisted at 3 K, a report
+/// (docs/numerics.md §14.5): over 160 000 steps its modes come out about 1 % low (mode 3
+/// −3.0σ, mode 2 −2.6σ in one plane), which the 100 nm rod of the asserted tests does not
+/// show; not yet explained.
+#[test]
+#[ignore = "a report: the preset's rod sits about 1 % below equipartition over long runs"]
+fn dna_preset_rod_equipartition_report() {
+    check_equipartition_of(
+        linear_dna_preset(3.0),
+        3.0,
+        InertiaModel::None,
+        1.0,
+        thermal_steps(),
+        false,
         |_, dt_over_tau| discrete_variance_ratio(1.0, -dt_over_tau),
     );
 }
