@@ -139,7 +139,7 @@ pub struct StepLoads {
     /// velocity modes have h ξ/m ~ 1e5–1e7): v, ω are solved at the α level as for an
     /// overdamped rod, and their rates are the backward difference (v − v⁰)/h, so that the
     /// white noise's kicks to those modes are damped within the step instead of flipping
-    /// sign every step (docs/numerics.md §14.3).
+    /// sign every step (docs/numerics.md §14.3.1).
     pub unresolved_inertia: bool,
 }
 

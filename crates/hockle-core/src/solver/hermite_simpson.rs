@@ -189,7 +189,7 @@ impl StepProblem<'_> {
         if at_alpha {
             ya[0..6].copy_from_slice(&x.as_slice()[0..6]);
             if self.loads.unresolved_inertia {
-                // The backward difference (docs/numerics.md §14.3).
+                // The backward difference (docs/numerics.md §14.3.1).
                 for k in 0..6 {
                     yd[k] = (x[k] - p.y0[k]) / self.h;
                 }

@@ -136,7 +136,7 @@ pub struct RodSolver {
     /// The scales without thermal forces (rod length, stiffness and inertial or viscous time).
     base_scales: Scales,
     /// The scales of the viscous time with Stokes drag, which a thermal rod with inertia
-    /// takes (its dynamics are the overdamped ones; docs/numerics.md §14.3).
+    /// takes (its dynamics are the overdamped ones; docs/numerics.md §14.3.1).
     viscous_scales: Option<Scales>,
     /// The current time level with its history.
     level: Level,
@@ -749,7 +749,7 @@ fn kinematic_norm(x: &[f64]) -> f64 {
 /// The new rate of component `c` (0..9: v, ω, κ) of a node or midpoint from its new value
 /// `y1`, old value `y0` and old rate `ydot0` over a step `h` (s): generalized-α's, except for
 /// v and ω where they are α-level values — no rate overdamped, the backward difference with
-/// unresolved inertia (docs/numerics.md §14.3).
+/// unresolved inertia (docs/numerics.md §14.3, §14.3.1).
 fn velocity_or_curvature_rate(
     loads: &StepLoads,
     alpha: &GeneralizedAlpha,
@@ -1082,7 +1082,7 @@ impl RodSolver {
                 // With inertia the white noise kicks every velocity mode, h ξ/m ~ 1e5–1e7
                 // beyond what the step resolves: those are damped within the step, and the
                 // rod's dynamics, the overdamped ones, take the viscous time's scales
-                // (docs/numerics.md §14.3).
+                // (docs/numerics.md §14.3.1).
                 self.loads.unresolved_inertia = !self.loads.overdamped;
                 let base = if self.loads.unresolved_inertia {
                     self.viscous_scales.unwrap_or(self.base_scales)

@@ -126,6 +126,32 @@ fn overdamped_jacobian_matches_finite_differences() {
     }
 }
 
+/// A thermal rod with inertia (docs/numerics.md §14.3.1): v, ω at the α level with the
+/// backward difference as their rate, mass, rotary and added inertia kept, at every end
+/// condition.
+#[test]
+fn unresolved_inertia_jacobian_matches_finite_differences() {
+    let g = Vector3::new(3.0, -9.81, 2.0);
+    use EndCondition::{Clamp, Free, Pinned, Sliding};
+    for (fixed, moving) in [
+        (Clamp, Clamp),
+        (Clamp, Sliding),
+        (Free, Free),
+        (Pinned, Free),
+    ] {
+        check_jacobian_with(
+            &Numerics::default(),
+            Some(stokes_fluid()),
+            g,
+            Ends { fixed, moving },
+            moving_clamp(),
+            InertiaModel::Full,
+            false,
+            true,
+        );
+    }
+}
+
 /// The fourth-order rows (docs/numerics.md §3.1): the condensed midpoint's dependence on
 /// both nodes, with gravity throughout, with Morison drag and a flow, coupling and a
 /// non-homogeneous rod, with Stokes drag and added mass at other ends, and overdamped.
@@ -173,7 +199,7 @@ fn fourth_order_jacobian_matches_finite_differences() {
     ];
     for (fluid, ends, clamp, inertia) in cases {
         let g = Vector3::new(3.0, -9.81, 2.0);
-        check_jacobian_with(&numerics, fluid, g, ends, clamp, inertia, false);
+        check_jacobian_with(&numerics, fluid, g, ends, clamp, inertia, false, false);
     }
 }
 
@@ -194,6 +220,7 @@ fn check_jacobian(
     inertia_model: InertiaModel,
     floor: bool,
 ) {
+    let thermal = inertia_model == InertiaModel::None;
     check_jacobian_with(
         &Numerics::default(),
         fluid,
@@ -202,9 +229,13 @@ fn check_jacobian(
         clamp,
         inertia_model,
         floor,
+        thermal,
     );
 }
 
+/// With `thermal` (box scheme and Stokes drag only), thermal forces act, which with
+/// inertia also makes the velocities unresolved (docs/numerics.md §14.3.1).
+#[allow(clippy::too_many_arguments)]
 fn check_jacobian_with(
     numerics: &Numerics,
     fluid: Option<Fluid>,
@@ -213,6 +244,7 @@ fn check_jacobian_with(
     clamp: ClampMotion,
     inertia_model: InertiaModel,
     floor: bool,
+    thermal: bool,
 ) {
     let mut rod = RodParams {
         intervals: 6,
@@ -247,7 +279,7 @@ fn check_jacobian_with(
     if solver.fluid().is_some() {
         solver.set_flow(&line, &flow, 0.05);
     }
-    if inertia_model == InertiaModel::None && numerics.space_order == SpaceOrder::Second {
+    if thermal {
         use rand_core::SeedableRng;
         solver.set_thermal(1e-6);
         solver.draw_thermal(&mut rand_chacha::ChaCha8Rng::seed_from_u64(3), 0.05);

@@ -206,7 +206,8 @@ fn the_discrete_variance_ratio_is_that_of_the_table() {
     }
 }
 
-/// Runs the DNA-like rod of [`dna_like`] (L = 100 nm on N = [`thermal_intervals`], 3 K, Δt = τ₁/10) for
+/// Runs the `dna` preset's rod of [`linear_dna_preset`] (300 nm on N = 100, untwisted, at
+/// [`LINEAR_TEMPERATURE`], Δt = τ₁/10) for
 /// `steps` steps with `inertia` and spectral radius `rho`, prints the mean energy of the
 /// first three modes in both planes against `expected(k, Δt/τ_k)` k_B T/2 and the
 /// relaxation time of mode 1 against ξ_n/(A β₁⁴), and with `check` asserts them (within 3σ
@@ -218,10 +219,9 @@ fn check_equipartition(
     check: bool,
     expected: impl Fn(usize, f64) -> f64,
 ) {
-    let temperature = 3.0;
     check_equipartition_of(
-        dna_like(100e-9, thermal_intervals(), 1.0, temperature),
-        temperature,
+        linear_dna_preset(LINEAR_TEMPERATURE),
+        LINEAR_TEMPERATURE,
         inertia,
         rho,
         steps,
@@ -304,16 +304,10 @@ fn check_equipartition_of(
     assert!(!check || (m / tau - 1.0).abs() < 0.05, "τ₁ {m} vs {tau}");
 }
 
-/// Grid intervals of the equipartition runs of the 100 nm rod: 80, or N with
-/// `HOCKLE_THERMAL_INTERVALS=N`. On N = 40 mode 3 is 1.2 % low (the grid's O((β₃Δs)²),
-/// β₃Δs = 0.27), which 160 000 steps resolve (−4.7σ); on N = 80 all three modes are within
-/// 1.3σ at that length, and τ₁ within 0.8 % (docs/numerics.md §14.5).
-fn thermal_intervals() -> usize {
-    std::env::var("HOCKLE_THERMAL_INTERVALS")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(80)
-}
+/// Temperature (K) of the equipartition tests: L/ℓ_p = 0.006 for the `dna` preset's rod,
+/// where the beam modes are its normal modes (at 3 K, L/ℓ_p = 0.06, the rod's own
+/// nonlinearity takes 0.4–1.1 % from the modes: [`dna_preset_rod_at_three_kelvin_report`]).
+const LINEAR_TEMPERATURE: f64 = 0.3;
 
 /// The `dna` preset (300 nm of DNA in water, N = 100) in the linear regime the beam modes
 /// describe: untwisted, unbowed, at `temperature` (K) with L/ℓ_p = 6 × temperature/300 K,
@@ -339,10 +333,11 @@ fn thermal_steps() -> usize {
 }
 
 /// Equipartition and the relaxation of mode 1 of the overdamped clamped rod under thermal
-/// forces (docs/numerics.md §14.5). The DNA-like rod (L = 100 nm = 2 persistence lengths
-/// at 300 K) is run at 3 K, where L/ℓ_p = 0.02: small-amplitude fluctuations, so that the
-/// linear beam modes are the right coordinates. Δt = τ₁/10 leaves mode 3 unresolved
-/// (Δt = 0.77 τ₂ = 2.9 τ₃): the midpoint rule gives them their variance anyway.
+/// forces (docs/numerics.md §14.5). The `dna` preset's rod (300 nm = 6 persistence lengths
+/// at 300 K, N = 100), untwisted, is run at 0.3 K, where L/ℓ_p = 0.006: small-amplitude
+/// fluctuations, so that the linear beam modes are the right coordinates. Δt = τ₁/10 leaves
+/// mode 3 unresolved (Δt = 0.77 τ₂ = 2.9 τ₃): the midpoint rule gives them their variance
+/// anyway.
 #[test]
 fn overdamped_rod_has_equipartition_and_mode_one_relaxes_in_its_viscous_time() {
     check_equipartition(
@@ -354,7 +349,7 @@ fn overdamped_rod_has_equipartition_and_mode_one_relaxes_in_its_viscous_time() {
     );
 }
 
-/// The same rod with its inertia (m/ξ_n ~ 1e-12 s, 10⁵ times shorter than Δt;
+/// The same rod with its inertia (m/ξ_n = 1.5e-12 s, 10⁷ times shorter than Δt;
 /// docs/numerics.md §14.3, §14.5): the step damps the velocity modes it cannot resolve, and
 /// the bending modes get the midpoint rule's exact variance, as overdamped.
 #[test]
@@ -368,13 +363,13 @@ fn rod_with_inertia_has_equipartition_and_mode_one_relaxes_in_its_viscous_time()
     );
 }
 
-/// The `dna` preset's own rod (300 nm, N = 100, ξ for L/D = 150) untwisted at 3 K, a report
-/// (docs/numerics.md §14.5): over 160 000 steps its modes come out about 1 % low (mode 3
-/// −3.0σ, mode 2 −2.6σ in one plane), which the 100 nm rod of the asserted tests does not
-/// show; not yet explained.
+/// The same rod at 3 K (L/ℓ_p = 0.06), a report (docs/numerics.md §14.5): with the same
+/// noise (scaled by √T) as the asserted run at 0.3 K, over 160 000 steps its modes come out
+/// 0.4–1.1 % below that run's — the rod's own nonlinearity at ten times the amplitude², not
+/// the scheme's (a linear scheme would give the same ratios at every temperature).
 #[test]
-#[ignore = "a report: the preset's rod sits about 1 % below equipartition over long runs"]
-fn dna_preset_rod_equipartition_report() {
+#[ignore = "a report: at 3 K the preset's rod is past the linear regime by about 1 %"]
+fn dna_preset_rod_at_three_kelvin_report() {
     check_equipartition_of(
         linear_dna_preset(3.0),
         3.0,
