@@ -38,9 +38,10 @@ pub const ALONG_AXIS: Direction = Direction {
     pitch_rad: 1.5,
 };
 
-/// Serializes device creation and drawing across the figures that `all` runs in parallel
-/// (Fig. 5 and 10): one software rasterizer is busy enough, and concurrent device setup
-/// need not be exercised.
+/// Serializes device creation, drawing and teardown across the figures that `all` runs in
+/// parallel (Fig. 5 and 10): one software rasterizer is busy enough, and lavapipe does not
+/// survive one device being destroyed while another draws (a CI run of `figure all` ended
+/// in "double free or corruption" after both figures were done).
 static GPU_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
@@ -88,16 +89,26 @@ pub fn shared_view(
     }
 }
 
+/// An offscreen renderer whose creation, drawing ([`render`]) and drop hold [`GPU_LOCK`].
+pub struct SerializedRenderer(Option<Renderer>);
+
+impl Drop for SerializedRenderer {
+    fn drop(&mut self) {
+        let _guard = gpu_lock();
+        drop(self.0.take());
+    }
+}
+
 /// An offscreen renderer, made before the runs so that a machine without any adapter
 /// fails at once.
 ///
 /// # Errors
 /// No GPU adapter (the message says how to install lavapipe).
-pub fn renderer() -> anyhow::Result<Renderer> {
+pub fn renderer() -> anyhow::Result<SerializedRenderer> {
     let _guard = gpu_lock();
     let gpu = GpuContext::new_headless()
         .context("this figure renders the rod offscreen and needs a GPU adapter")?;
-    Ok(Renderer::new(gpu))
+    Ok(SerializedRenderer(Some(Renderer::new(gpu))))
 }
 
 /// Renders each `(snapshot, view)` offscreen at `size` on `renderer`.
@@ -105,11 +116,15 @@ pub fn renderer() -> anyhow::Result<Renderer> {
 /// # Errors
 /// A failed render (naming the snapshot).
 pub fn render(
-    renderer: &mut Renderer,
+    renderer: &mut SerializedRenderer,
     jobs: &[(&RodSnapshot, &ViewSettings)],
     size: (u32, u32),
 ) -> anyhow::Result<Vec<image::RgbaImage>> {
     let _guard = gpu_lock();
+    let renderer = renderer
+        .0
+        .as_mut()
+        .context("the renderer is gone (dropped)")?;
     jobs.iter()
         .enumerate()
         .map(|(i, (snap, view))| {
