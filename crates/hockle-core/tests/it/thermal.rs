@@ -221,7 +221,6 @@ fn check_equipartition(
 ) {
     check_equipartition_of(
         linear_dna_preset(LINEAR_TEMPERATURE),
-        LINEAR_TEMPERATURE,
         inertia,
         rho,
         steps,
@@ -230,18 +229,17 @@ fn check_equipartition(
     );
 }
 
-/// [`check_equipartition`] of `scene` (a straight clamped–sliding rod in a Stokes fluid at
-/// `temperature`, K), with Δt = τ₁/10.
+/// [`check_equipartition`] of `scene` (a straight clamped–sliding rod in a Stokes fluid,
+/// at its `thermal.temperature`), with Δt = τ₁/10.
 fn check_equipartition_of(
     mut scene: Scene,
-    temperature: f64,
     inertia: InertiaModel,
     rho: f64,
     steps: usize,
     check: bool,
     expected: impl Fn(usize, f64) -> f64,
 ) {
-    let kt = BOLTZMANN * temperature;
+    let kt = BOLTZMANN * scene.thermal.temperature_k;
     let l = scene.rod.length_m;
     let tau = tau1(&scene);
     let dt = tau / 10.0;
@@ -350,7 +348,7 @@ fn overdamped_rod_has_equipartition_and_mode_one_relaxes_in_its_viscous_time() {
 }
 
 /// The same rod with its inertia (m/ξ_n = 1.5e-12 s, 10⁷ times shorter than Δt;
-/// docs/numerics.md §14.3, §14.5): the step damps the velocity modes it cannot resolve, and
+/// docs/numerics.md §14.3.1, §14.5): the step damps the velocity modes it cannot resolve, and
 /// the bending modes get the midpoint rule's exact variance, as overdamped.
 #[test]
 fn rod_with_inertia_has_equipartition_and_mode_one_relaxes_in_its_viscous_time() {
@@ -372,7 +370,6 @@ fn rod_with_inertia_has_equipartition_and_mode_one_relaxes_in_its_viscous_time()
 fn dna_preset_rod_at_three_kelvin_report() {
     check_equipartition_of(
         linear_dna_preset(3.0),
-        3.0,
         InertiaModel::None,
         1.0,
         thermal_steps(),
@@ -384,7 +381,7 @@ fn dna_preset_rod_at_three_kelvin_report() {
 /// Where the step cannot resolve the inertial time m/ξ_n, the thermal rod with inertia
 /// follows the overdamped trajectory of the same kicks, apart by O(m/(ξ_n Δt)): inertia is
 /// in the equations (the difference is not zero and grows with the mass, about in
-/// proportion), but it cannot change what the step resolves (docs/numerics.md §14.3).
+/// proportion), but it cannot change what the step resolves (docs/numerics.md §14.3.1).
 #[test]
 fn unresolved_inertia_follows_the_overdamped_rod_apart_by_its_inertial_time() {
     let l = 100e-9;
@@ -613,9 +610,9 @@ fn the_temperature_of_a_thermal_scene_changes_live() {
     assert_eq!(warm.scene().thermal.temperature_k, 600.0);
 }
 
-/// The `dna` preset (300 K, Δs/ℓ_p = 0.06) with its inertia: 600 steps (3.6 τ₁), where the
+/// The `dna` preset (300 K, Δs/ℓ_p = 0.06) with its inertia: 600 steps (36 τ₁), where the
 /// scheme that left the velocities to generalized-α failed at step 7 (docs/numerics.md
-/// §14.3), and with the bending time's scales at step 571.
+/// §14.3.1), and with the bending time's scales at step 571.
 #[test]
 fn the_dna_preset_runs_with_inertia() {
     let mut scene = Scene::preset("dna").expect("dna preset");
