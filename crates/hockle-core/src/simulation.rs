@@ -206,6 +206,10 @@ pub struct Simulation {
     /// The thermal forces' random stream (`thermal.seed`), drawn once per (sub)step in step
     /// order: independent of threads and timing (docs/numerics.md §14.4).
     thermal_rng: ChaCha8Rng,
+    /// The rod has had thermal forces in this run: its shape keeps the grid-scale kinks
+    /// that only the projection onto the clamps closes, so its steps stay projected when
+    /// the temperature goes to 0 (docs/numerics.md §14.4).
+    kicked: bool,
     steps: u64,
     last_iters: u32,
     rest_velocity: f64,
@@ -444,6 +448,7 @@ impl Simulation {
             }
             _ => rod.length_m.powi(2) * (m / norm.bending_stiffness).sqrt(),
         };
+        let kicked = solver.thermal();
         let mut sim = Simulation {
             scene: scene.clone(),
             solver,
@@ -470,6 +475,7 @@ impl Simulation {
             flow_at_nodes: vec![Vector3::zeros(); nodes],
             rng: ChaCha8Rng::seed_from_u64(scene.disturbance.seed),
             thermal_rng: thermal_stream(scene.thermal.seed),
+            kicked,
             steps: 0,
             last_iters: 0,
             rest_velocity: 1e-5 * rod.length_m / bending_time,
@@ -657,6 +663,7 @@ impl Simulation {
     fn projects_every_step(&self) -> bool {
         self.adaptive_substeps
             || self.solver.thermal()
+            || self.kicked
             || self.scene.numerics.dt_mode == DtMode::Hybrid
     }
 
@@ -909,7 +916,8 @@ impl Simulation {
         let dt = self.scene.numerics.dt_s;
         let hybrid = self.scene.numerics.dt_mode == DtMode::Hybrid;
         let max_halvings = self.scene.numerics.max_halvings;
-        let thermal = self.solver.thermal();
+        // Steps of a rod that has had thermal forces (now or earlier in the run).
+        let thermal = self.solver.thermal() || self.kicked;
         let mut remaining = dt;
         // Hybrid steps start from the substep the last step could take (doubled), so that a
         // run of hard steps does not fail its way down the halvings every time.
@@ -1594,6 +1602,7 @@ impl Simulation {
         self.check_live_change(|scene| scene.thermal.temperature_k = temperature_k)?;
         self.scene.thermal.temperature_k = temperature_k;
         self.solver.set_thermal(self.scene.thermal.energy_j());
+        self.kicked |= self.solver.thermal();
         Ok(())
     }
 

@@ -138,6 +138,10 @@ pub struct RodSolver {
     /// The scales of the viscous time with Stokes drag, which a thermal rod with inertia
     /// takes (its dynamics are the overdamped ones; docs/numerics.md §14.3.1).
     viscous_scales: Option<Scales>,
+    /// Whether the scene's Δt is at least [`UNRESOLVED_INERTIA`] times the velocities'
+    /// inertial time m/ξ_n (Stokes drag, with inertia): then the velocities are damped in
+    /// the step with or without thermal forces (docs/numerics.md §14.3.1).
+    unresolved_by_step: bool,
     /// The current time level with its history.
     level: Level,
     /// A saved level to return to when a converged step is rejected by the caller.
@@ -213,6 +217,19 @@ pub(crate) struct Level {
 }
 
 impl Level {
+    /// Forgets the rates and the force's history (a level at rest in its state): what the
+    /// thermal kicks left there says nothing about the motion that follows them.
+    fn forget_rates(&mut self) {
+        for rates in [&mut self.rates, &mut self.accel, &mut self.mid_rates] {
+            rates.iter_mut().for_each(|r| *r = [0.0; 9]);
+        }
+        for history in [&mut self.f_alpha_rate, &mut self.f_alpha_accel] {
+            history.iter_mut().for_each(|f| *f = Vector3::zeros());
+        }
+        self.f_alpha_time = None;
+        self.f_alpha_time_prev = None;
+    }
+
     /// The level of `state` at rest (zero rates, no force history) at time 0; with
     /// `midpoints`, the curvature at the interval midpoints is interpolated from the nodes'
     /// to fourth order ([`midpoint_curvature`]).
@@ -768,6 +785,12 @@ fn velocity_or_curvature_rate(
     }
 }
 
+/// Δt ξ_n/m from which a rod's inertia counts as unresolved by its steps (–): its velocity
+/// modes then relax within a thousandth of a step, and generalized-α would flip them
+/// (docs/numerics.md §14.3.1). Rods with thermal forces count as unresolved whatever the
+/// ratio (the noise kicks those modes every step).
+pub const UNRESOLVED_INERTIA: f64 = 1e3;
+
 /// Euclidean norm, the merit function of the line search.
 fn two_norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
@@ -794,9 +817,16 @@ impl RodSolver {
         let viscous_scales = stokes
             .as_ref()
             .map(|d| Scales::with_time(rod.length_m, a, d.normal * rod.length_m.powi(4) / a));
-        let scales = match (overdamped, viscous_scales) {
+        let mass = rod.mass_per_length.at(0.5 * rod.length_m);
+        // Inertia the scene's steps cannot resolve: the velocity modes relax in m/ξ_n, under
+        // 1/UNRESOLVED_INERTIA of a step (docs/numerics.md §14.3.1).
+        let unresolved_by_step = !overdamped
+            && stokes
+                .as_ref()
+                .is_some_and(|d| numerics.dt_s * d.normal >= UNRESOLVED_INERTIA * mass);
+        let scales = match (overdamped || unresolved_by_step, viscous_scales) {
             (true, Some(viscous)) => viscous,
-            _ => Scales::new(rod.length_m, a, rod.mass_per_length.at(0.5 * rod.length_m)),
+            _ => Scales::new(rod.length_m, a, mass),
         };
         let fourth = numerics.space_order == SpaceOrder::Fourth;
         let constitutive_mid = fourth.then(|| Constitutive::at_midpoints(rod));
@@ -810,7 +840,7 @@ impl RodSolver {
             thermal_force: Vec::new(),
             thermal_moment: Vec::new(),
             overdamped,
-            unresolved_inertia: false,
+            unresolved_inertia: unresolved_by_step,
         };
         RodSolver {
             loads,
@@ -828,6 +858,7 @@ impl RodSolver {
             scales,
             base_scales: scales,
             viscous_scales,
+            unresolved_by_step,
             backup: level.clone(),
             step_start: level.clone(),
             level,
@@ -1097,11 +1128,19 @@ impl RodSolver {
                 self.loads.thermal_moment = vec![Vector3::zeros(); intervals];
             }
             _ => {
-                self.scales = self.base_scales;
+                if self.thermal_strength.is_some() {
+                    // The rates are the last kicks' (docs/numerics.md §14.4): the rod goes on
+                    // from its shape at rest. Its velocities fall from the kicks' size to the
+                    // drift's in the next step, a change the raised scales keep within
+                    // Newton's reach: they stay.
+                    self.level.forget_rates();
+                } else {
+                    self.scales = self.base_scales;
+                }
                 self.thermal_strength = None;
                 self.loads.thermal_force = Vec::new();
                 self.loads.thermal_moment = Vec::new();
-                self.loads.unresolved_inertia = false;
+                self.loads.unresolved_inertia = self.unresolved_by_step;
             }
         }
     }

@@ -626,3 +626,37 @@ fn the_dna_preset_runs_with_inertia() {
     let t = sim.observables().t;
     assert!(t > 5.9e-3, "t = {t}");
 }
+
+/// The temperature turned to 0 and back while the `dna` preset runs, overdamped and with
+/// inertia: the rod relaxes to its straight shape (the kicks' rates are forgotten, the
+/// steps stay projected, docs/numerics.md §14.4) and fluctuates again. Before, the first
+/// cold step failed (Newton from the kicks' rates, then the unprojected closure).
+#[test]
+fn the_dna_preset_goes_cold_and_warm_again_while_it_runs() {
+    for inertia in [InertiaModel::None, InertiaModel::Full] {
+        let mut scene = Scene::preset("dna").expect("dna preset");
+        scene.rod.inertia_model = inertia;
+        let mut sim = Simulation::new(&scene).expect("scene");
+        let mut bending = Vec::new();
+        for (temperature, steps) in [(300.0, 150), (0.0, 400), (300.0, 150)] {
+            sim.set_temperature(temperature).expect("live temperature");
+            for _ in 0..steps {
+                if let Err(e) = sim.step() {
+                    panic!("{inertia:?}, {temperature} K: {e}");
+                }
+            }
+            let o = sim.observables();
+            assert!(
+                o.closure_error < 1e-9,
+                "{inertia:?}: closure {}",
+                o.closure_error
+            );
+            bending.push(o.bending_energy);
+        }
+        println!("{inertia:?}: U_b warm, cold, warm again: {bending:?}");
+        // Measured (both models): U_b 2.02 warm, 4.5e-10 after 400 cold steps (24 τ₁),
+        // 1.06 warm again.
+        assert!(bending[1] < 1e-2 * bending[0], "{inertia:?}: {bending:?}");
+        assert!(bending[2] > 1e2 * bending[1], "{inertia:?}: {bending:?}");
+    }
+}
