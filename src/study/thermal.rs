@@ -23,13 +23,14 @@ pub const DNA_STEPS: u64 = 1_000;
 pub fn dna_speed(inertia: InertiaModel) -> Result<Record, StudyError> {
     let mut scene = Scene::preset("dna")?;
     scene.rod.inertia_model = inertia;
-    let sweep = match inertia {
-        InertiaModel::None => "overdamped",
-        InertiaModel::Full => "inertia",
+    // The sweep's label, and the key's value in a scene file.
+    let (sweep, model) = match inertia {
+        InertiaModel::None => ("overdamped", "none"),
+        InertiaModel::Full => ("inertia", "full"),
     };
     let failed = |source| StudyError::Run {
         problem: "dna",
-        settings: format!("inertia_model = {sweep}"),
+        settings: format!("rod.inertia_model = \"{model}\""),
         source,
     };
     let started = Instant::now();
