@@ -8,13 +8,12 @@
 
 use super::problems::record;
 use super::record::{Record, StudyError};
+use crate::analytic::CLAMPED_BETA1_L;
 use crate::rod::InertiaModel;
 use crate::scenario::Scene;
 use crate::simulation::Simulation;
 use std::time::Instant;
 
-/// β₁L of the first clamped–clamped bending mode.
-const BETA1_L: f64 = 4.730_040_744_862_704;
 /// Steps of each run: 0.01 s of the preset's Δt = 1e-5 s, about 60 τ₁.
 pub const DNA_STEPS: u64 = 1_000;
 
@@ -46,7 +45,8 @@ pub fn dna_speed(inertia: InertiaModel) -> Result<Record, StudyError> {
     let xi_n = scene.fluid.as_ref().map_or(f64::NAN, |f| {
         f.stokes_drag(rod.length_m, rod.diameter_m).normal
     });
-    let tau1 = xi_n * rod.length_m.powi(4) / (rod.reference_bending_stiffness() * BETA1_L.powi(4));
+    let tau1 =
+        xi_n * rod.length_m.powi(4) / (rod.reference_bending_stiffness() * CLAMPED_BETA1_L.powi(4));
     let simulated = sim.solver().time();
     let mut rec = record(
         "dna",

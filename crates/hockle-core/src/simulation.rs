@@ -206,7 +206,8 @@ pub struct Simulation {
     /// The thermal forces' random stream (`thermal.seed`), drawn once per (sub)step in step
     /// order: independent of threads and timing (docs/numerics.md §14.4).
     thermal_rng: ChaCha8Rng,
-    /// The rod has had thermal forces in this run: its shape keeps the grid-scale kinks
+    /// The rod has thermal forces or had them earlier in this run (set wherever they are
+    /// turned on): its shape keeps the grid-scale kinks
     /// that only the projection onto the clamps closes, so its steps stay projected when
     /// the temperature goes to 0 (docs/numerics.md §14.4).
     kicked: bool,
@@ -661,10 +662,7 @@ impl Simulation {
     /// Whether accepted steps are projected onto the clamps (adaptive and hybrid steps,
     /// thermal runs), so that no Baumgarte correction is imposed in the step.
     fn projects_every_step(&self) -> bool {
-        self.adaptive_substeps
-            || self.solver.thermal()
-            || self.kicked
-            || self.scene.numerics.dt_mode == DtMode::Hybrid
+        self.adaptive_substeps || self.kicked || self.scene.numerics.dt_mode == DtMode::Hybrid
     }
 
     /// The clamp targets reached after a step `h` from now, and the clamp motion to impose.
@@ -917,7 +915,7 @@ impl Simulation {
         let hybrid = self.scene.numerics.dt_mode == DtMode::Hybrid;
         let max_halvings = self.scene.numerics.max_halvings;
         // Steps of a rod that has had thermal forces (now or earlier in the run).
-        let thermal = self.solver.thermal() || self.kicked;
+        let thermal = self.kicked;
         let mut remaining = dt;
         // Hybrid steps start from the substep the last step could take (doubled), so that a
         // run of hard steps does not fail its way down the halvings every time.

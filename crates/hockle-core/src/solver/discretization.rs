@@ -273,7 +273,7 @@ impl StepProblem<'_> {
     /// ∂(v^α, ω^α)/∂(v¹, ω¹) (–): α_f, or 1 where the velocity unknowns are the α-level
     /// values (an overdamped rod, unresolved inertia).
     #[inline]
-    fn velocity_weight(&self) -> f64 {
+    pub(super) fn velocity_weight(&self) -> f64 {
         if self.loads.velocities_at_alpha() {
             1.0
         } else {

@@ -93,7 +93,7 @@ impl StepProblem<'_> {
             &mut zj,
             1,
             1,
-            &(Matrix3::identity() * self.point_velocity_weight()),
+            &(Matrix3::identity() * self.velocity_weight()),
         );
         put(
             &mut zj,
@@ -116,7 +116,7 @@ impl StepProblem<'_> {
             &mut zi,
             1,
             1,
-            &(Matrix3::identity() / self.point_velocity_weight()),
+            &(Matrix3::identity() / self.velocity_weight()),
         );
         put(
             &mut zi,
@@ -127,16 +127,6 @@ impl StepProblem<'_> {
         zi[(8, 11)] = c.c5 / af;
         put(&mut zi, 3, 3, &Matrix3::identity());
         zi
-    }
-
-    /// ∂(v^α, ω^α)/∂(v¹, ω¹) (–), as the box scheme's.
-    #[inline]
-    fn point_velocity_weight(&self) -> f64 {
-        if self.loads.velocities_at_alpha() {
-            1.0
-        } else {
-            self.alpha.alpha_f
-        }
     }
 
     /// The unknowns of a point whose differentiated fields are `z` (inverse of
@@ -252,7 +242,7 @@ impl StepProblem<'_> {
             let theta = (Vector3::new(p.y0[3], p.y0[4], p.y0[5]) + wa) * lead;
             let (weight, d_weight) = rotated_and_derivative(&theta, b);
             g3 -= weight;
-            weight_jac = d_weight * (lead * self.point_velocity_weight());
+            weight_jac = d_weight * (lead * self.velocity_weight());
         }
 
         let (z, g) = (&mut out.z, &mut out.g);
@@ -270,7 +260,7 @@ impl StepProblem<'_> {
             let dg = &mut out.dg;
             dg.fill(0.0);
             let af = ga.alpha_f;
-            let vf = self.point_velocity_weight();
+            let vf = self.velocity_weight();
             let cm = ga.rate_weight(self.h);
             let cv = self.loads.velocity_rate_weight(ga, self.h);
             let id = Matrix3::identity();

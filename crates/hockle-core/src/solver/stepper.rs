@@ -135,8 +135,9 @@ pub struct RodSolver {
     scales: Scales,
     /// The scales without thermal forces (rod length, stiffness and inertial or viscous time).
     base_scales: Scales,
-    /// The scales of the viscous time with Stokes drag, which a thermal rod with inertia
-    /// takes (its dynamics are the overdamped ones; docs/numerics.md §14.3.1).
+    /// The scales of the viscous time with Stokes drag: the base of an overdamped rod, of
+    /// one whose inertia its steps cannot resolve, and of every thermal step (their
+    /// dynamics are the overdamped ones; docs/numerics.md §14.3.1).
     viscous_scales: Option<Scales>,
     /// Whether the scene's Δt is at least [`UNRESOLVED_INERTIA`] times the velocities'
     /// inertial time m/ξ_n (Stokes drag, with inertia): then the velocities are damped in
@@ -221,10 +222,10 @@ impl Level {
     /// thermal kicks left there says nothing about the motion that follows them.
     fn forget_rates(&mut self) {
         for rates in [&mut self.rates, &mut self.accel, &mut self.mid_rates] {
-            rates.iter_mut().for_each(|r| *r = [0.0; 9]);
+            rates.fill([0.0; 9]);
         }
         for history in [&mut self.f_alpha_rate, &mut self.f_alpha_accel] {
-            history.iter_mut().for_each(|f| *f = Vector3::zeros());
+            history.fill(Vector3::zeros());
         }
         self.f_alpha_time = None;
         self.f_alpha_time_prev = None;
@@ -1111,16 +1112,12 @@ impl RodSolver {
                 // The velocities' response to the noise over a step Δt: σ/(ξ √Δt).
                 let per_step = 1.0 / self.numerics.dt_s.sqrt();
                 // With inertia the white noise kicks every velocity mode, h ξ/m ~ 1e5–1e7
-                // beyond what the step resolves: those are damped within the step, and the
-                // rod's dynamics, the overdamped ones, take the viscous time's scales
-                // (docs/numerics.md §14.3.1).
+                // beyond what the step resolves: those are damped within the step. Either
+                // way the rod's dynamics are the overdamped ones, on the viscous time's
+                // scales (docs/numerics.md §14.3.1).
                 self.loads.unresolved_inertia = !self.loads.overdamped;
-                let base = if self.loads.unresolved_inertia {
-                    self.viscous_scales.unwrap_or(self.base_scales)
-                } else {
-                    self.base_scales
-                };
-                self.scales = base.with_velocities(
+                let viscous = self.viscous_scales.unwrap_or(self.base_scales);
+                self.scales = viscous.with_velocities(
                     force_sd.x / d.normal * per_step,
                     moment_sd.x / d.bending * per_step,
                 );
