@@ -91,7 +91,7 @@ struct FloorSection {
 #[serde(deny_unknown_fields)]
 struct ThermalSection {
     temperature: Option<f64>,
-    seed: Option<i64>,
+    seed: Option<toml::Value>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -106,7 +106,37 @@ struct EndsSection {
 struct DisturbanceSection {
     kind: Option<String>,
     amplitude: Option<f64>,
-    seed: Option<i64>,
+    seed: Option<toml::Value>,
+}
+
+/// A random seed as a scene file gives it (`seed` of `[disturbance]` and `[thermal]`): a
+/// TOML integer, whose range ends at 2⁶³ − 1, or, for any seed of the full u64 range, a
+/// string of its decimal digits or of its hex digits after `0x` (what [`seed_value`] writes
+/// for seeds beyond the integers). `Err` says why the value is none.
+fn parse_seed(value: &toml::Value) -> Result<u64, String> {
+    const FORMS: &str = "a non-negative integer below 2^64 (in a string: decimal digits, or hex \
+                         digits after 0x)";
+    match value {
+        toml::Value::Integer(v) => u64::try_from(*v).map_err(|_| format!("{v} must be {FORMS}")),
+        toml::Value::String(t) => {
+            let digits = t.trim();
+            match digits.strip_prefix("0x") {
+                Some(hex) => u64::from_str_radix(hex, 16),
+                None => digits.parse::<u64>(),
+            }
+            .map_err(|_| format!("'{t}' must be {FORMS}"))
+        }
+        other => Err(format!("{other} must be {FORMS}")),
+    }
+}
+
+/// How a scene file carries `seed`: an integer where TOML's integers reach it, else the
+/// string `0x…` of its hex digits.
+fn seed_value(seed: u64) -> toml::Value {
+    match i64::try_from(seed) {
+        Ok(v) => toml::Value::Integer(v),
+        Err(_) => toml::Value::String(format!("{seed:#x}")),
+    }
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -294,14 +324,9 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
     if let Some(t) = thermal.temperature {
         scene.thermal.temperature_k = t;
     }
-    if let Some(seed) = thermal.seed {
-        scene.thermal.seed = u64::try_from(seed).map_err(|_| {
-            invalid(
-                origin,
-                "thermal.seed",
-                format!("{seed} must be a non-negative integer"),
-            )
-        })?;
+    if let Some(seed) = &thermal.seed {
+        scene.thermal.seed =
+            parse_seed(seed).map_err(|reason| invalid(origin, "thermal.seed", reason))?;
     }
     if scene.thermal.is_on() {
         // A thermal scene's step: fixed steps of the midpoint rule (docs/numerics.md §14.4),
@@ -466,14 +491,9 @@ fn apply_disturbance(
     if let Some(a) = d.amplitude {
         disturbance.amplitude = a;
     }
-    if let Some(seed) = d.seed {
-        disturbance.seed = u64::try_from(seed).map_err(|_| {
-            invalid(
-                origin,
-                "disturbance.seed",
-                format!("{seed} must be a non-negative integer"),
-            )
-        })?;
+    if let Some(seed) = &d.seed {
+        disturbance.seed =
+            parse_seed(seed).map_err(|reason| invalid(origin, "disturbance.seed", reason))?;
     }
     Ok(())
 }
@@ -709,10 +729,7 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     };
     disturbance.insert("kind".into(), kind.into());
     disturbance.insert("amplitude".into(), d.amplitude.into());
-    disturbance.insert(
-        "seed".into(),
-        Value::Integer(i64::try_from(d.seed).map_err(|_| too_big("disturbance.seed", d.seed))?),
-    );
+    disturbance.insert("seed".into(), seed_value(d.seed));
 
     let l = &scene.loading;
     let mut loading = Table::new();
@@ -796,13 +813,7 @@ pub(super) fn to_toml(scene: &Scene) -> Result<String, SceneError> {
     });
     let mut thermal = Table::new();
     thermal.insert("temperature".into(), scene.thermal.temperature_k.into());
-    thermal.insert(
-        "seed".into(),
-        Value::Integer(
-            i64::try_from(scene.thermal.seed)
-                .map_err(|_| too_big("thermal.seed", scene.thermal.seed))?,
-        ),
-    );
+    thermal.insert("seed".into(), seed_value(scene.thermal.seed));
 
     let mut top = Table::new();
     top.insert("name".into(), scene.name.clone().into());

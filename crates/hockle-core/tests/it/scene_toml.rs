@@ -270,6 +270,18 @@ fn invalid_values_name_the_key_and_the_reason() {
             "disturbance.kind: 'wobbly' is not one of planar, spatial, none",
         ),
         ("[disturbance]\nseed = -3", "disturbance.seed"),
+        (
+            "[disturbance]\nseed = \"0xfg\"",
+            "disturbance.seed: '0xfg' must be a non-negative integer below 2^64",
+        ),
+        (
+            "[thermal]\nseed = \"18446744073709551616\"",
+            "thermal.seed: '18446744073709551616' must be a non-negative integer below 2^64",
+        ),
+        (
+            "[thermal]\nseed = 1.5",
+            "thermal.seed: 1.5 must be a non-negative integer below 2^64",
+        ),
         ("[disturbance]\namplitude = -1", "disturbance.amplitude"),
         ("name = 3", "name: must be a string"),
         ("rod = 3", "rod: must be a table"),
@@ -358,10 +370,24 @@ fn scenes_round_trip_through_toml() {
         let back = Scene::from_toml_str(&text, "round trip").expect("reparses");
         assert_eq!(back, scene, "{text}");
     }
+    // Seeds beyond TOML's integers (2⁶³ − 1) go as hex strings and come back whole: the
+    // stress sweep draws its seeds from the full u64 range.
     let mut huge = Scene::default();
-    huge.disturbance.seed = u64::MAX; // beyond i64, TOML's integer range
-    let e = huge.to_toml_string().expect_err("seed too large");
-    assert!(e.to_string().contains("disturbance.seed"), "{e}");
+    huge.disturbance.seed = u64::MAX;
+    huge.thermal.seed = 1 << 63;
+    let text = huge.to_toml_string().expect("serializable");
+    assert!(text.contains("seed = \"0xffffffffffffffff\""), "{text}");
+    assert!(text.contains("seed = \"0x8000000000000000\""), "{text}");
+    assert_eq!(
+        Scene::from_toml_str(&text, "round trip").expect("reparses"),
+        huge
+    );
+    let big = "[disturbance]\nseed = \"14976315246269683650\"\n[thermal]\nseed = \"0x2a\"\n";
+    let back = Scene::from_toml_str(big, "test").expect("decimal and hex strings");
+    assert_eq!(
+        (back.disturbance.seed, back.thermal.seed),
+        (14_976_315_246_269_683_650, 42)
+    );
 }
 
 #[test]
