@@ -169,7 +169,8 @@ fn run(scene: &Scene, every: usize) -> (f64, f64, u32, bool) {
     let (mut closest, mut link_error, mut contacts) = (f64::INFINITY, 0.0_f64, 0);
     let mut step = 0;
     while !sim.protocol_done() {
-        if sim.step().is_err() {
+        if let Err(e) = sim.step() {
+            eprintln!("the run stopped: {e}");
             return (closest, link_error, contacts, false);
         }
         step += 1;
