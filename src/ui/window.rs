@@ -141,6 +141,16 @@ impl WindowApp {
                 .create_window(attrs)
                 .context("cannot open a window")?,
         );
+        // The simulation thread starts first, at the process's priority; the window thread
+        // then lowers its own, which the graphics driver's threads started from it inherit.
+        let proxy = self.proxy.clone();
+        let wake = Box::new(move || {
+            // The loop may be gone at shutdown; nothing to do then.
+            let _ = proxy.send_event(Wake);
+        });
+        let speed = DEFAULT_SPEED;
+        let sim = (self.spawn)(self.scene.clone(), wake, speed)?;
+        yield_to_simulation(self.opts.timings);
         let config = egui_wgpu::WgpuConfiguration {
             wgpu_setup: egui_wgpu::WgpuSetup::from_display_handle(
                 event_loop.owned_display_handle(),
@@ -172,13 +182,6 @@ impl WindowApp {
             queue: render_state.queue.clone(),
         };
         let viewport = Viewport3d::new(Renderer::new(gpu));
-        let proxy = self.proxy.clone();
-        let wake = Box::new(move || {
-            // The loop may be gone at shutdown; nothing to do then.
-            let _ = proxy.send_event(Wake);
-        });
-        let speed = DEFAULT_SPEED;
-        let sim = (self.spawn)(self.scene.clone(), wake, speed)?;
         let app = ViewerApp::new(&self.scene, sim, Some(viewport));
         self.running = Some(Running {
             window,
@@ -287,6 +290,34 @@ impl WindowApp {
             event_loop.set_control_flow(ControlFlow::Wait);
         }
     }
+}
+
+/// How much the window thread lowers its scheduling priority below the simulation thread's
+/// (nice steps, Linux).
+const WINDOW_NICE_STEPS: i32 = 10;
+
+/// Lowers the calling (window) thread's priority by [`WINDOW_NICE_STEPS`], so that it and
+/// the threads started from it afterwards (a software rasterizer's, e.g. lavapipe's) give the
+/// cores to the simulation thread when there are too few for both. Measured on two cores
+/// with lavapipe in the live-twist snap (docs/numerics.md §11.1): the simulation thread got
+/// 44–83 % of a core beside the rasterizer's two threads, and the wall second of the snap
+/// advanced 4.3–10.5 s of simulated time; with the window thread lowered, 12.8–13.4 s. On
+/// Linux a thread's nice value is its own; elsewhere nothing is changed. A refusal is only
+/// reported with `--timings`: the viewer works either way.
+fn yield_to_simulation(report: bool) {
+    #[cfg(target_os = "linux")]
+    {
+        use rustix::process::{getpriority_process, setpriority_process};
+        let lowered = getpriority_process(None)
+            .and_then(|nice| setpriority_process(None, (nice + WINDOW_NICE_STEPS).min(19)));
+        if let Err(e) = lowered
+            && report
+        {
+            eprintln!("the window thread keeps its priority: {e}");
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = report;
 }
 
 fn save_color_image(img: &egui::ColorImage, path: &PathBuf) -> Result<(), String> {
