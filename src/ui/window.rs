@@ -299,11 +299,11 @@ const WINDOW_NICE_STEPS: i32 = 10;
 /// Lowers the calling (window) thread's priority by [`WINDOW_NICE_STEPS`], so that it and
 /// the threads started from it afterwards (a software rasterizer's, e.g. lavapipe's) give the
 /// cores to the simulation thread when there are too few for both. Measured on two cores
-/// with lavapipe in the live-twist snap (docs/numerics.md §11.1): the simulation thread got
-/// 44–83 % of a core beside the rasterizer's two threads, and the wall second of the snap
-/// advanced 4.3–10.5 s of simulated time; with the window thread lowered, 12.8–13.4 s. On
-/// Linux a thread's nice value is its own; elsewhere nothing is changed. A refusal is only
-/// reported with `--timings`: the viewer works either way.
+/// with lavapipe, the clamp turning from the start (docs/numerics.md §11.1): the simulation
+/// thread got 44–83 % of a core beside the rasterizer's two threads in the snap, and the
+/// slowest wall second advanced 3.7–13.4 s of simulated time (median 5.9); with the window
+/// thread lowered, 11.7–13.4 s. On Linux a thread's nice value is its own; elsewhere nothing
+/// is changed. A refusal is only reported with `--timings`: the viewer works either way.
 fn yield_to_simulation(report: bool) {
     #[cfg(target_os = "linux")]
     {
