@@ -22,14 +22,13 @@ pub const DNA_STEPS: u64 = 1_000;
 pub fn dna_speed(inertia: InertiaModel) -> Result<Record, StudyError> {
     let mut scene = Scene::preset("dna")?;
     scene.rod.inertia_model = inertia;
-    // The sweep's label, and the key's value in a scene file.
-    let (sweep, model) = match inertia {
-        InertiaModel::None => ("overdamped", "none"),
-        InertiaModel::Full => ("inertia", "full"),
+    let sweep = match inertia {
+        InertiaModel::None => "overdamped",
+        InertiaModel::Full => "inertia",
     };
     let failed = |source| StudyError::Run {
         problem: "dna",
-        settings: format!("rod.inertia_model = \"{model}\""),
+        settings: format!("rod.inertia_model = \"{}\"", inertia.name()),
         source,
     };
     let started = Instant::now();
