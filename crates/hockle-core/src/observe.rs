@@ -79,7 +79,7 @@ impl Observables {
     }
 }
 
-use crate::geometry::{Centerline, cubic_stencil};
+use crate::geometry::{Centerline, cubic_stencil, exp_so3, log_so3};
 use crate::rod::{Constitutive, RodState};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -411,6 +411,63 @@ pub fn writhe_gauss(points: &[Vector3<f64>], axis: &Vector3<f64>) -> f64 {
     2.0 * total / (4.0 * PI)
 }
 
+/// Twist of the polygon ribbon of `c` (turns): the rod's polyline with a material frame on
+/// each segment, closed by the rays along `axis` that [`writhe_gauss`] closes it with, each
+/// carrying its end's frame. A segment's frame is the node frames' half-way rotation (the
+/// second-order reconstruction's frame at the segment's middle, whose a3 is the segment),
+/// turned by the least rotation onto the segment's direction where a3 is not along it (a
+/// fourth-order reconstruction); each ray carries its end node's frame turned onto `axis`
+/// the same way (the clamp's frame itself for a clamped end). The twist is the sum over the
+/// vertices, the rays' two included, of the angle about the outgoing direction from the
+/// incoming d1, parallel-transported across the vertex, to the outgoing d1, divided by 2π.
+/// With it [`polygon_link`] is the link of the ribbon, an integer plus R for a rod whose
+/// ends are clamped R turns apart, exactly as long as the polyline does not pass through
+/// itself (docs/numerics.md §8). Each vertex must turn by less than π (|κ|Δs < π).
+pub fn polygon_twist(c: &Centerline, axis: &Vector3<f64>) -> f64 {
+    let nodes = c.positions.len();
+    if nodes < 2 {
+        return 0.0;
+    }
+    // (d1, tangent) of the incoming ray, then of each segment, then of the outgoing ray.
+    let onto = |frame: &nalgebra::Matrix3<f64>, direction: &Vector3<f64>| {
+        let (d1, a3) = (frame.row(0).transpose(), frame.row(2).transpose());
+        (parallel_transport(&a3, direction, &d1), *direction)
+    };
+    let segment = |i: usize| {
+        let turn = c.frames[i + 1] * c.frames[i].transpose();
+        let middle = exp_so3(&(log_so3(&turn) * 0.5)) * c.frames[i];
+        onto(&middle, &(c.positions[i + 1] - c.positions[i]).normalize())
+    };
+    let rays = [onto(&c.frames[0], axis), onto(&c.frames[nodes - 1], axis)];
+    let mut incoming = rays[0];
+    let mut total = 0.0;
+    for outgoing in (0..nodes - 1).map(segment).chain(std::iter::once(rays[1])) {
+        let ((d_in, t_in), (d_out, t_out)) = (incoming, outgoing);
+        let carried = parallel_transport(&t_in, &t_out, &d_in);
+        total += carried.cross(&d_out).dot(&t_out).atan2(carried.dot(&d_out));
+        incoming = outgoing;
+    }
+    total / (2.0 * PI)
+}
+
+/// Link of the polygon ribbon of `c` closed by rays along `axis` (turns): [`polygon_twist`]
+/// plus the polyline's [`writhe_gauss`]. For a rod clamped R turns apart it stays R (to the
+/// 2e-8 of the rays' finite closure and the closure of the far end) while the polyline
+/// does not pass through itself, and moves by exactly ±2 at each crossing: a topology
+/// check with no discretization error, unlike the twist integral plus the writhe, whose
+/// O((κΔs)²) differ.
+pub fn polygon_link(c: &Centerline, axis: &Vector3<f64>) -> f64 {
+    polygon_twist(c, axis) + writhe_gauss(&c.positions, axis)
+}
+
+/// `v` carried by the least rotation that takes the unit vector `from` to the unit vector
+/// `to` (the parallel transport between two tangents that are not opposite).
+fn parallel_transport(from: &Vector3<f64>, to: &Vector3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    let axis = from.cross(to);
+    let cos = from.dot(to);
+    v * cos + axis.cross(v) + axis * (axis.dot(v) / (1.0 + cos))
+}
+
 /// Signed solid-angle contribution Ω/… of two straight segments (Klenin & Langowski 2000).
 fn segment_pair_writhe(
     p1: &Vector3<f64>,
@@ -436,10 +493,11 @@ fn segment_pair_writhe(
         }
         n[k] = f / len;
     }
-    let omega = (n[0].dot(&n[1]).clamp(-1.0, 1.0)).asin()
-        + (n[1].dot(&n[2]).clamp(-1.0, 1.0)).asin()
-        + (n[2].dot(&n[3]).clamp(-1.0, 1.0)).asin()
-        + (n[3].dot(&n[0]).clamp(-1.0, 1.0)).asin();
+    // asin(a·b) of unit vectors as atan2(a·b, |a × b|): the same angle, without asin's
+    // loss of half the digits where a·b is near ±1 (nearly coplanar segments).
+    let angle = |a: &Vector3<f64>, b: &Vector3<f64>| a.dot(b).atan2(a.cross(b).norm());
+    let omega =
+        angle(&n[0], &n[1]) + angle(&n[1], &n[2]) + angle(&n[2], &n[3]) + angle(&n[3], &n[0]);
     let sign = (p4 - p3).cross(&(p2 - p1)).dot(&r13);
     omega * sign.signum()
 }

@@ -3,7 +3,7 @@
 //! it never passes through itself and keeps its link Tw + Wr = R; without contact the same
 //! rod passes through itself and its link jumps by 2.
 
-use hockle_core::observe::writhe_gauss;
+use hockle_core::observe::{polygon_link, writhe_gauss};
 use hockle_core::scenario::Scene;
 use hockle_core::simulation::Simulation;
 use nalgebra::Vector3;
@@ -160,13 +160,17 @@ fn check_snapshot_contacts(sim: &Simulation, contacts: u32, d: f64) {
     }
 }
 
-/// What a run shows: the smallest segment distance (m) and the largest |Tw + Wr − R| with
-/// the writhe of the Gauss integral, sampled every `every` steps, and whether it finished.
+/// What a run shows: the smallest segment distance (m), the largest |Lk − R| of the polygon
+/// ribbon (`observe::polygon_link`: the polyline's Gauss writhe and its own twist, exact
+/// while it does not pass through itself, 2 per crossing; docs/numerics.md §8) and the most
+/// pairs in contact, sampled every `every` steps, and whether it finished.
 fn run(scene: &Scene, every: usize) -> (f64, f64, u32, bool) {
     let mut sim = Simulation::new(scene).expect("scene");
     let d = scene.rod.diameter_m;
     let ds = sim.solver().ds();
-    let (mut closest, mut link_error, mut contacts) = (f64::INFINITY, 0.0_f64, 0);
+    let (mut closest, mut contacts) = (f64::INFINITY, 0);
+    let twist = scene.loading.twist_turns;
+    let mut link_error = (polygon_link(sim.centerline(), &Vector3::z()) - twist).abs();
     let mut step = 0;
     while !sim.protocol_done() {
         if let Err(e) = sim.step() {
@@ -178,8 +182,8 @@ fn run(scene: &Scene, every: usize) -> (f64, f64, u32, bool) {
             let pts = &sim.centerline().positions;
             closest = closest.min(min_distance(pts, ds, 2.0 * d));
             let o = sim.observables();
-            let wr = writhe_gauss(pts, &Vector3::z());
-            link_error = link_error.max((o.twist + wr - scene.loading.twist_turns).abs());
+            let link = polygon_link(sim.centerline(), &Vector3::z());
+            link_error = link_error.max((link - twist).abs());
             contacts = contacts.max(o.contacts);
             check_snapshot_contacts(&sim, o.contacts, d);
         }
@@ -187,29 +191,37 @@ fn run(scene: &Scene, every: usize) -> (f64, f64, u32, bool) {
     (closest, link_error, contacts, true)
 }
 
-/// The link is checked on Δs = D/4: in the ply the curvature radius is about D, and the
-/// twist integral and the polyline's writhe carry O((κΔs)²) errors — measured to d = 0.6,
-/// max |Tw + Wr − R| is 1.7e-3 at N = 100 (Δs = D/2) and 4.5e-4 at N = 200.
+/// The link of the polygon ribbon is exact while the polyline does not pass through itself:
+/// measured max |Lk − R| = 6.5e-9 on Δs = D/4, and 4 − 2.5e-8 without contact (two
+/// crossings). The twist integral plus the polyline's writhe, which this test checked
+/// before, carries the O((κΔs)²) by which the two discretizations differ in the ply (its
+/// curvature radius is about D): to d = 0.6, 1.7e-3 at N = 100 (Δs = D/2) and 4.5e-4 at
+/// N = 200.
 #[test]
 fn a_twisted_tube_pops_out_into_a_ply_without_passing_through_itself() {
     let d_end = 0.45;
     let with = thick_twisted(true, 200, d_end);
     let (closest, link_error, contacts, finished) = run(&with, 5);
     let d = with.rod.diameter_m;
+    println!(
+        "with contact: closest {:.3} D, {contacts} pairs, max |Lk − R| {link_error:.2e}",
+        closest / d
+    );
     assert!(finished, "the run with contact reaches d = {d_end}");
     assert!(contacts > 10, "the ply is in contact ({contacts} pairs)");
     assert!(closest >= 0.99 * d, "closest {closest:.5} m, D = {d}");
-    assert!(link_error <= 1e-3, "|Tw + Wr − R| up to {link_error:.2e}");
+    assert!(link_error <= 1e-7, "|Lk − R| up to {link_error:.2e}");
     // Without contact the same rod passes through itself within a step of its pop-out
-    // (d ≈ 0.27): the link of the Gauss writhe jumps by 2 at each crossing (Fuller's
-    // writhe, followed continuously, does not see it). From the equilibrium start of hybrid
-    // runs it crosses twice before d = 0.45 (4.00); from the imperfect shape at rest, once.
+    // (d ≈ 0.27): the polygon link jumps by 2 at each crossing (Fuller's writhe, followed
+    // continuously, does not see it). From the equilibrium start of hybrid runs it crosses
+    // twice before d = 0.45 (4.00); from the imperfect shape at rest, once.
     let (_, link_error, _, finished) = run(&thick_twisted(false, 100, d_end), 5);
+    println!("without contact: max |Lk − R| {link_error:.9}");
     assert!(finished);
     let crossings = (link_error / 2.0).round();
     assert!(
-        crossings >= 1.0 && (link_error - 2.0 * crossings).abs() < 0.05,
-        "without contact: |Tw + Wr − R| up to {link_error:.3}"
+        crossings >= 1.0 && (link_error - 2.0 * crossings).abs() < 1e-7,
+        "without contact: |Lk − R| up to {link_error:.9}"
     );
 }
 
@@ -245,14 +257,16 @@ fn offset_clamps_let_a_tube_with_contact_pass_d_one() {
     let (closest, link_error, contacts, finished) = run(&scene, 1);
     println!(
         "to d = 1.2: closest segments {:.3} D, {contacts} pairs in contact at most, \
-         max |Tw + Wr_Gauss − R| {link_error:.2e}",
+         max |Lk − R| {link_error:.2e}",
         closest / d
     );
     assert!(finished, "the offset clamps pass d = 1");
     assert!(closest >= 0.99 * d, "closest {closest} against D = {d}");
     assert!(contacts > 0, "the ends touch as they pass");
+    // Measured 2.4e-6, all of it at the start: the S-bend start's end frame, which the
+    // moving clamp then holds, is turned by R + 2.4e-6 turns (docs/numerics.md §8).
     assert!(
-        link_error < 1e-2,
+        link_error < 1e-4,
         "a crossing changes the link by 2: {link_error}"
     );
 }
@@ -282,7 +296,7 @@ fn a_thin_tube_does_not_pass_through_itself_in_its_pop_out() {
     // passed through itself twice there: the Gauss writhe of the closed curve jumped by +4
     // while Fuller's continued writhe kept Tw + Wr at −3. The run may stop in the snap,
     // where the tube slaps into itself (docs/numerics.md §13); until it does, the writhe
-    // changes continuously.
+    // changes continuously and the polygon ribbon's link stays R (measured: to 2e-8).
     let mut scene = Scene::default();
     scene.loading.twist_turns = -3.0;
     scene.loading.d_end = 0.36;
@@ -290,6 +304,7 @@ fn a_thin_tube_does_not_pass_through_itself_in_its_pop_out() {
     let mut sim = Simulation::new(&scene).expect("scene");
     let mut last = writhe_gauss(&sim.centerline().positions, &Vector3::z());
     let mut largest_jump: f64 = 0.0;
+    let mut link_error = (polygon_link(sim.centerline(), &Vector3::z()) + 3.0).abs();
     let mut stopped = None;
     while !sim.protocol_done() {
         if let Err(e) = sim.step() {
@@ -299,12 +314,14 @@ fn a_thin_tube_does_not_pass_through_itself_in_its_pop_out() {
         let wr = writhe_gauss(&sim.centerline().positions, &Vector3::z());
         largest_jump = largest_jump.max((wr - last).abs());
         last = wr;
+        link_error = link_error.max((polygon_link(sim.centerline(), &Vector3::z()) + 3.0).abs());
     }
     let o = sim.observables();
     println!(
         "R = −3 with contact: largest change of the Gauss writhe in one step {largest_jump:.3}; \
          at d = {:.4}: Tw + Wr = {:.4} (Fuller), {:.4} (Gauss, of the polyline whose strands \
-         are D = Δs/10 apart); stopped: {stopped:?}",
+         are D = Δs/10 apart); max |Lk − R| of the polygon ribbon {link_error:.2e}; stopped: \
+         {stopped:?}",
         o.d,
         o.twist + o.writhe,
         o.twist + last
@@ -314,6 +331,7 @@ fn a_thin_tube_does_not_pass_through_itself_in_its_pop_out() {
         largest_jump < 0.5,
         "a pass-through changes the writhe by 2: {largest_jump}"
     );
+    assert!(link_error < 1e-7, "|Lk − R| up to {link_error:.3e}");
 }
 
 /// The `plectoneme` preset: through its pop-out and past d = 1, where its clamps (1.5 D
@@ -337,7 +355,7 @@ fn the_plectoneme_keeps_its_link_to_d_one_and_a_half() {
     let (closest, link_error, contacts, finished) = run(&scene, 5);
     println!(
         "plectoneme to d = 1.5: finished {finished}, closest {:.3} D, {contacts} pairs at \
-         most, max |Tw + Wr_Gauss − R| {link_error:.2e}, {:.0} s",
+         most, max |Lk − R| {link_error:.2e}, {:.0} s",
         closest / d,
         t.elapsed().as_secs_f64()
     );
@@ -347,10 +365,11 @@ fn the_plectoneme_keeps_its_link_to_d_one_and_a_half() {
 }
 
 /// A ply driven past d = 1 (R = 4, D = L/50 on Δs = D, 0.1 m/s to d = 1.3, the moving clamp
-/// 1.5 D off the axis) keeps its link with the clamps' bodies: measured
-/// max |Tw + Wr_Gauss − R| = 7.7e-3, the O((κΔs)²) error of the polyline on this coarse grid
-/// (a crossing would be 2). With point clamps the ply slips off over them as they pass: it
-/// loses all four turns (4.002), though the tube never comes closer to itself than 1.3 D.
+/// 1.5 D off the axis) keeps its link with the clamps' bodies: measured max |Lk − R| =
+/// 8.9e-6, the S-bend start's (a crossing would be 2; the twist integral plus the writhe
+/// was off by 7.7e-3, the O((κΔs)²) of this coarse grid). With point clamps the ply slips
+/// off over them as they pass: it loses all four turns (|Lk − R| = 4 − 8.9e-6), though the
+/// tube never comes closer to itself than 1.3 D.
 #[test]
 fn clamp_bodies_keep_a_ply_linked_as_the_clamps_pass() {
     let scene = |bodies: bool| {
@@ -364,17 +383,17 @@ fn clamp_bodies_keep_a_ply_linked_as_the_clamps_pass() {
     let d = with.rod.diameter_m;
     let (closest, link_error, contacts, finished) = run(&with, 1);
     println!(
-        "with bodies: closest {:.3} D, {contacts} pairs, max |Tw + Wr_Gauss − R| {link_error:.2e}",
+        "with bodies: closest {:.3} D, {contacts} pairs, max |Lk − R| {link_error:.2e}",
         closest / d
     );
     assert!(finished && contacts > 10);
     assert!(closest >= 0.99 * d, "closest {closest} against D = {d}");
-    assert!(link_error < 0.05, "|Tw + Wr − R| up to {link_error:.3e}");
+    assert!(link_error < 1e-4, "|Lk − R| up to {link_error:.3e}");
     let (_, link_error, _, finished) = run(&scene(false), 1);
-    println!("point clamps: max |Tw + Wr_Gauss − R| {link_error:.3}");
+    println!("point clamps: max |Lk − R| {link_error:.6}");
     assert!(finished);
     assert!(
-        (link_error - 4.0).abs() < 0.05,
+        (link_error - 4.0).abs() < 1e-4,
         "point clamps: {link_error}"
     );
 }
@@ -398,17 +417,22 @@ fn segment_clamp_bodies_keep_a_ply_linked_on_a_grid_coarser_than_the_tube() {
     let d = with.rod.diameter_m;
     let (closest, link_error, contacts, finished) = run(&with, 1);
     println!(
-        "segment bodies: finished {finished}, closest {:.3} D, {contacts} pairs, max |Tw + \
-         Wr_Gauss − R| {link_error:.2e}",
+        "segment bodies: finished {finished}, closest {:.3} D, {contacts} pairs, max |Lk − R| \
+         {link_error:.2e}",
         closest / d
     );
     let (_, point_error, _, point_finished) = run(&scene(false), 1);
-    println!("point clamps: finished {point_finished}, max |Tw + Wr_Gauss − R| {point_error:.3}");
+    println!("point clamps: finished {point_finished}, max |Lk − R| {point_error:.6}");
     assert!(finished && contacts > 0);
     assert!(closest >= 0.99 * d, "closest {closest} against D = {d}");
-    assert!(link_error < 0.05, "|Tw + Wr − R| up to {link_error:.3e}");
+    // Measured 1.3e-5 (the S-bend start's); with point clamps 4 − 1.3e-5.
+    assert!(link_error < 1e-4, "|Lk − R| up to {link_error:.3e}");
     assert!(point_finished);
-    assert!(point_error > 1.9, "point clamps: {point_error}");
+    let passes = (point_error / 2.0).round();
+    assert!(
+        passes >= 1.0 && (point_error - 2.0 * passes).abs() < 1e-4,
+        "point clamps: {point_error}"
+    );
 }
 
 /// The Table-1 rod (D = 1 mm on Δs = 10 mm) twisted by `r` turns, with self-contact on (the
@@ -436,7 +460,7 @@ fn the_table1_rod_at_minus_three_keeps_its_link_with_segment_clamp_bodies() {
     let (closest, link_error, contacts, finished) = run(&scene, 10);
     println!(
         "R = −3, segment bodies: finished {finished}, closest {:.3} D, {contacts} pairs at \
-         most, max |Tw + Wr_Gauss − R| {link_error:.2e}, {:.0} s",
+         most, max |Lk − R| {link_error:.2e}, {:.0} s",
         closest / d,
         t.elapsed().as_secs_f64()
     );
@@ -457,8 +481,7 @@ fn the_table1_rod_at_minus_three_pops_out_in_contact_to_d_one_and_a_half() {
     let d = scene.rod.diameter_m;
     let (closest, link_error, contacts, finished) = run(&scene, 1);
     println!(
-        "R = −3: closest {:.3} D, {contacts} pairs at most, max |Tw + Wr_Gauss − R| \
-         {link_error:.2e}",
+        "R = −3: closest {:.3} D, {contacts} pairs at most, max |Lk − R| {link_error:.6}",
         closest / d
     );
     assert!(finished, "the run reaches d = 1.5");

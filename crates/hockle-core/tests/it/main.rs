@@ -14,4 +14,5 @@ mod scene_toml;
 mod solver_jacobian;
 mod stress;
 mod thermal;
+mod topology;
 mod user_scenes;
