@@ -447,9 +447,10 @@ fn table1_with_contact(r: f64) -> Scene {
 
 /// The Table-1 rod at R = −3 with contact and `coarse_clamp_bodies` (segment bodies of radius
 /// D/4) to d = 1.5: the loop cannot slip over the clamps as they pass, so the link that point
-/// clamps lose by 4 is kept (measured, sampled every 10 steps: max |Tw + Wr_Gauss − R| =
-/// 2.71e-3, largest in the tight loop at d ≈ 0.44 where the 10 mm polyline's writhe is
-/// coarsest; closest pieces 1.127 D; up to 12 pairs; 1 894 s, so on request).
+/// clamps lose by 4 is kept (measured, sampled every 10 steps: max |Lk − R| of the polygon
+/// ribbon 2.5e-8, where the twist integral plus the Gauss writhe was off by up to 2.71e-3 in
+/// the tight loop at d ≈ 0.44; closest pieces 1.127 D; up to 12 pairs; 1 446 s beside another
+/// run, so on request).
 #[test]
 #[ignore = "32 min: the Table-1 rod at R = -3 with segment clamp bodies to d = 1.5"]
 fn the_table1_rod_at_minus_three_keeps_its_link_with_segment_clamp_bodies() {
@@ -466,15 +467,15 @@ fn the_table1_rod_at_minus_three_keeps_its_link_with_segment_clamp_bodies() {
     );
     assert!(finished, "the run reaches d = 1.5");
     assert!(closest >= 0.99 * d, "closest {closest} m against D = {d}");
-    assert!(link_error < 0.05, "|Tw + Wr − R| up to {link_error:.2e}");
+    assert!(link_error < 1e-7, "|Lk − R| up to {link_error:.2e}");
 }
 
 /// The Table-1 rod at R = −3 with contact pops out at d ≈ 0.35 and runs to d = 1.5 in contact
 /// with itself, the tube never closer to itself than 0.99 D (measured: 1.19 D, up to 4 pairs,
 /// ~30 s). Before session 12 its pop-out ended on the substep budget at t = 69.83 s. Its link
 /// is not kept: with point clamps (no bodies on a grid with Δs = 10 D > D) the loop slips over
-/// the clamps' closing rays, and Tw + Wr_Gauss moves by 4 without a crossing
-/// (docs/numerics.md §13).
+/// the clamps' closing rays, and the polygon link moves by 4 (measured 4.000000) without a
+/// crossing of the tube (docs/numerics.md §13).
 #[test]
 fn the_table1_rod_at_minus_three_pops_out_in_contact_to_d_one_and_a_half() {
     let scene = table1_with_contact(-3.0);
