@@ -77,12 +77,15 @@ pub fn simulate(
     if let Some(path) = shapes {
         out = out.with_shapes(path)?;
     }
+    // What the crossing watch had found at the last sample (self-contact off).
+    let mut crossings = hockle_core::contact::crossings::SelfCrossings::default();
     let run = drive(
         scene,
         every,
         quiet,
         &format!("sim {}", scene.name),
         |sim, _| {
+            crossings = sim.self_crossings();
             let observables = sim.observables();
             out.row(&observables)?;
             if out.has_shapes() {
@@ -94,6 +97,9 @@ pub fn simulate(
     );
     let rows = out.rows();
     out.finish()?;
+    if let Some(warning) = crossings.warning().filter(|_| !quiet) {
+        eprintln!("hockle sim: warning: {warning}");
+    }
     match run {
         Ok(summary) => {
             if !quiet {

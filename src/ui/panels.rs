@@ -224,6 +224,10 @@ pub fn readouts_ui(ui: &mut egui::Ui, frame: Option<&SimFrame>) {
             );
             ui.end_row();
         });
+    if let Some(warning) = f.snapshot.self_crossings.warning() {
+        // Self-contact off: what the shapes on screen have been through (docs/numerics.md §13).
+        ui.colored_label(ui.visuals().warn_fg_color, format!("Warning: {warning}."));
+    }
     let state = if f.stats.paused {
         "paused"
     } else if f.stats.at_rest {

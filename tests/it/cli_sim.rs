@@ -216,3 +216,42 @@ fn shapes_csv_has_every_node_of_every_sampled_state() {
         );
     }
 }
+
+/// `hockle sim` as a user runs it: its exit status and what it says on stderr.
+fn sim_stderr(tag: &str, extra: &[&str]) -> (bool, String) {
+    let dir = std::env::temp_dir().join(format!("hockle-sim-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let csv = dir.join("out.csv");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_hockle"))
+        .args(["sim", "--csv"])
+        .arg(&csv)
+        .args(extra)
+        .output()
+        .expect("the hockle binary runs");
+    let _ = std::fs::remove_dir_all(&dir);
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_run_that_passes_through_itself_says_so_and_one_with_contact_does_not() {
+    // The Table-1 rod at R = −3 passes through itself in its pop-out at d ≈ 0.35 without
+    // contact (twice, first at t = 69.79 s, d = 0.3464: tests/it/topology.rs in hockle-core).
+    let (ok, stderr) = sim_stderr("crossing", &["--twist", "-3", "--d-end", "0.36"]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stderr.contains("passed through itself in 2 substeps, first at t = 69.7875 s"),
+        "{stderr}"
+    );
+    let (ok, stderr) = sim_stderr(
+        "contact",
+        &["--twist", "-3", "--d-end", "0.36", "--contact", "on"],
+    );
+    assert!(ok, "{stderr}");
+    assert!(!stderr.contains("passed through itself"), "{stderr}");
+    let (ok, stderr) = sim_stderr("untwisted", &["--d-end", "0.36"]);
+    assert!(ok, "{stderr}");
+    assert!(!stderr.contains("passed through itself"), "{stderr}");
+}

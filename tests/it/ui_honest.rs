@@ -460,3 +460,56 @@ fn self_contact_checkbox_restarts_the_scene_and_shows_the_contact_readouts() {
     let built = built.lock().map(|v| v.clone()).unwrap_or_default();
     assert_eq!(built, vec![false, true, true], "initial, checkbox, Reset");
 }
+
+/// The demo model as a rod without contact that has passed through itself twice.
+struct Crossed(DemoModel);
+
+impl RodModel for Crossed {
+    fn step(&mut self) -> Result<StepReport, String> {
+        self.0.step()
+    }
+    fn loading(&self) -> &Loading {
+        self.0.loading()
+    }
+    fn loading_mut(&mut self) -> &mut Loading {
+        self.0.loading_mut()
+    }
+    fn set_coupling(&mut self, k: f64) {
+        self.0.set_coupling(k);
+    }
+    fn snapshot(&self) -> RodSnapshot {
+        let mut s = self.0.snapshot();
+        s.self_crossings = hockle::contact::crossings::SelfCrossings {
+            count: 2,
+            first: Some((69.7875, 0.3464)),
+        };
+        s
+    }
+    fn is_at_rest(&self) -> bool {
+        self.0.is_at_rest()
+    }
+    fn time_step_s(&self) -> f64 {
+        self.0.time_step_s()
+    }
+    fn protocol_done(&self) -> bool {
+        self.0.protocol_done()
+    }
+}
+
+#[test]
+fn a_rod_that_passed_through_itself_is_flagged_in_the_readouts() {
+    let factory: ModelFactory<Crossed> = Box::new(|s: &Scene| Ok(Crossed(DemoModel::new(s))));
+    let sim = SimHandle::spawn_paced(Scene::default(), factory, Box::new(|| {}), DEFAULT_SPEED)
+        .expect("worker starts");
+    let mut h = harness(sim);
+    settle(&mut h);
+    let warning = "Warning: the rod passed through itself in 2 substeps, first at t = 69.7875 s";
+    assert!(h.query_by_label_contains(warning).is_some());
+    // The demo model itself has not.
+    let factory: ModelFactory<DemoModel> = Box::new(|s: &Scene| Ok(DemoModel::new(s)));
+    let sim = SimHandle::spawn_paced(Scene::default(), factory, Box::new(|| {}), DEFAULT_SPEED)
+        .expect("worker starts");
+    let mut h = harness(sim);
+    settle(&mut h);
+    assert!(h.query_by_label_contains("passed through itself").is_none());
+}

@@ -10,6 +10,7 @@
 //! from its velocities, and the closure holds only what the moving end holds (§12.5).
 
 use crate::analytic;
+use crate::contact::crossings::{CrossingWatch, SelfCrossings};
 use crate::geometry::{Centerline, exp_so3, log_so3};
 use crate::observe::{self, Normalization, Observables, Quadrature};
 use crate::rod::{DisturbanceKind, NodeState, RodState};
@@ -169,6 +170,7 @@ struct StepStart {
     thermal_rng: ChaCha8Rng,
     base: (Matrix3<f64>, Vector3<f64>),
     coupling_work_j: f64,
+    crossings: SelfCrossings,
 }
 
 /// A rod being simulated.
@@ -250,6 +252,8 @@ pub struct Simulation {
     /// last [`COUPLING_WINDOW_STEPS`] steps (kept with coupling only, allocated once), for
     /// the failure report.
     coupling_history: std::collections::VecDeque<(f64, f64, f64)>,
+    /// With self-contact off: the watch for substeps in which the rod passes through itself.
+    crossing_watch: Option<CrossingWatch>,
 }
 
 /// Smallest end shortening the clamp is driven to (normalized). The straight rod, d → 0,
@@ -505,11 +509,14 @@ impl Simulation {
                 thermal_rng: thermal_stream(scene.thermal.seed),
                 base: (Matrix3::identity(), Vector3::zeros()),
                 coupling_work_j: 0.0,
+                crossings: SelfCrossings::default(),
             },
             base: (Matrix3::identity(), Vector3::zeros()),
             trial_base: (Matrix3::identity(), Vector3::zeros()),
             coupling_work_j: 0.0,
             coupling_history: std::collections::VecDeque::with_capacity(COUPLING_WINDOW_STEPS + 1),
+            crossing_watch: (!scene.contact.self_contact)
+                .then(|| CrossingWatch::new(scene.rod.ds())),
             adaptive_substeps: false,
             hybrid_substep: scene.numerics.dt_s,
             flow_interval: None,
@@ -871,6 +878,16 @@ impl Simulation {
         )
     }
 
+    /// The accepted substeps in which the rod, with self-contact off, passed through itself
+    /// (its centerline through itself) and where the first of them ended
+    /// ([`crate::contact::crossings`]); none with self-contact on, which prevents it.
+    pub fn self_crossings(&self) -> SelfCrossings {
+        self.crossing_watch
+            .as_ref()
+            .map(CrossingWatch::found)
+            .unwrap_or_default()
+    }
+
     /// Work the tension–torsion coupling has done on the rod since the start (J): what eq.
     /// 19 on an inextensible rod puts into it by itself ([`observe::coupling_work`],
     /// docs/numerics.md §15); 0 without coupling.
@@ -1094,6 +1111,11 @@ impl Simulation {
         s.thermal_rng = self.thermal_rng.clone();
         s.base = self.base;
         s.coupling_work_j = self.coupling_work_j;
+        s.crossings = self
+            .crossing_watch
+            .as_ref()
+            .map(CrossingWatch::found)
+            .unwrap_or_default();
     }
 
     /// Returns to what [`Simulation::save_step_start`] saved. A target the step took from
@@ -1121,6 +1143,10 @@ impl Simulation {
         self.thermal_rng = s.thermal_rng.clone();
         self.base = s.base;
         self.coupling_work_j = s.coupling_work_j;
+        let crossings = s.crossings;
+        if let Some(watch) = self.crossing_watch.as_mut() {
+            watch.set_found(crossings);
+        }
     }
 
     /// Advances to time `target_s` by error-controlled steps (docs/numerics.md §11): each
@@ -1468,6 +1494,16 @@ impl Simulation {
         );
         std::mem::swap(&mut self.tangents, &mut self.tangents_new);
         std::mem::swap(&mut self.tangent_derivs, &mut self.tangent_derivs_new);
+        // The shape before the substep is the trial reconstruction's, swapped out.
+        if let Some(watch) = self.crossing_watch.as_mut() {
+            let t = self.solver.time();
+            watch.watch(
+                &self.trial_centerline.positions,
+                &self.centerline.positions,
+                t,
+                self.d,
+            );
+        }
     }
 
     /// The end shortening the clamp actually travels to: the target, but not below
@@ -1745,6 +1781,7 @@ impl Simulation {
                 .solver
                 .clamp_body_geometry()
                 .map(|b| [b.radius_m, b.standoff_m - b.radius_m]),
+            self_crossings: self.self_crossings(),
         }
     }
 

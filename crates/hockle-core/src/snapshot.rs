@@ -59,6 +59,9 @@ pub struct RodSnapshot {
     /// each clamp point they start along its outward axis (−a3 at s = 0, +a3 at s = L), in
     /// m; `None` where the clamps have none.
     pub clamp_bodies_m: Option<[f64; 2]>,
+    /// With self-contact off: how often the rod has passed through itself since the start,
+    /// and where first ([`crate::contact::crossings`]).
+    pub self_crossings: crate::contact::crossings::SelfCrossings,
 }
 
 impl RodSnapshot {

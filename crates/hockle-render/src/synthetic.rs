@@ -157,5 +157,6 @@ pub fn from_centerline(
         contact_min_gap_m: None,
         contact_points: Vec::new(),
         clamp_bodies_m: None,
+        self_crossings: Default::default(),
     }
 }

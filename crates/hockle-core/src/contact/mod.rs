@@ -28,6 +28,7 @@
 
 pub mod barrier;
 pub mod clamp_body;
+pub mod crossings;
 pub mod distance;
 pub mod floor;
 pub mod sweep;

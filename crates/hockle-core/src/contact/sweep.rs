@@ -29,7 +29,7 @@ use nalgebra::Vector3;
 /// within D/2 of another that started D apart ([`Sweep::crossing`]).
 const SKIP_BELOW: f64 = 0.24;
 /// Samples of τ at least, for the sign of V and the planar distances.
-const MIN_SAMPLES: usize = 8;
+pub const MIN_SAMPLES: usize = 8;
 /// Samples of τ at most (a motion that needs more is far beyond a resolved step).
 const MAX_SAMPLES: usize = 64;
 
@@ -70,6 +70,19 @@ impl Sweep {
         model: &ContactModel,
         from: &[Vector3<f64>],
         to: &[Vector3<f64>],
+    ) -> Option<Crossing> {
+        self.crossing_sampled(model, from, to, MAX_SAMPLES)
+    }
+
+    /// [`Sweep::crossing`] with at most `max_samples` samples of τ per pair (at least
+    /// [`MIN_SAMPLES`]): fewer may miss a pair that passes through and back within one
+    /// sample, and a tube moving in the other's plane.
+    pub fn crossing_sampled(
+        &mut self,
+        model: &ContactModel,
+        from: &[Vector3<f64>],
+        to: &[Vector3<f64>],
+        max_samples: usize,
     ) -> Option<Crossing> {
         let segments = from.len().min(to.len()).saturating_sub(1);
         if segments <= model.exclusion_segments {
@@ -132,7 +145,7 @@ impl Sweep {
                 if !(0..3).all(|c| ba.0[c] <= bb.1[c] && bb.0[c] <= ba.1[c]) {
                     continue;
                 }
-                if let Some(c) = pair_crossing(model, from, to, a, b)
+                if let Some(c) = pair_crossing(model, from, to, a, b, max_samples)
                     && found.is_none_or(|f| (c.a, c.b) < (f.a, f.b))
                 {
                     found = Some(c);
@@ -150,6 +163,7 @@ fn pair_crossing(
     to: &[Vector3<f64>],
     a: usize,
     b: usize,
+    max_samples: usize,
 ) -> Option<Crossing> {
     let at = |tau: f64, i: usize| from[i] + (to[i] - from[i]) * tau;
     let points = |tau: f64| [at(tau, a), at(tau, a + 1), at(tau, b), at(tau, b + 1)];
@@ -168,7 +182,8 @@ fn pair_crossing(
         .iter()
         .flat_map(|&i| [b, b + 1].map(|j| ((to[i] - from[i]) - (to[j] - from[j])).norm()))
         .fold(0.0_f64, f64::max);
-    let samples = ((4.0 * relative / limit).ceil() as usize).clamp(MIN_SAMPLES, MAX_SAMPLES);
+    let samples =
+        ((4.0 * relative / limit).ceil() as usize).clamp(MIN_SAMPLES, max_samples.max(MIN_SAMPLES));
     let mut previous = (0.0, volume(0.0));
     for k in 1..=samples {
         let tau = k as f64 / samples as f64;

@@ -47,11 +47,21 @@ fn the_polygon_link_keeps_the_twist_until_the_rod_passes_through_itself() {
         scene.numerics.space_order = order;
         let mut sim = Simulation::new(&scene).expect("scene");
         let (mut before, mut mixed, mut after) = (0.0_f64, 0.0_f64, None);
+        // The crossing watch against the link: steps whose link moved, and steps the watch
+        // flagged whose link did not (two crossings of opposite sign, or a false alarm).
+        let (mut last_passes, mut last_count, mut unflagged, mut unlinked) = (0.0, 0, 0, 0);
         while !sim.protocol_done() {
             sim.step().expect("the step");
             let line = sim.centerline();
             let off = polygon_link(line, &Vector3::z()) - r;
             let passes = (off / 2.0).round();
+            let count = sim.self_crossings().count;
+            match (passes != last_passes, count > last_count) {
+                (true, false) => unflagged += 1,
+                (false, true) => unlinked += 1,
+                _ => {}
+            }
+            (last_passes, last_count) = (passes, count);
             if passes == 0.0 && after.is_none() {
                 before = before.max(off.abs());
                 let wr = writhe_gauss(&line.positions, &Vector3::z());
@@ -72,5 +82,42 @@ fn the_polygon_link_keeps_the_twist_until_the_rod_passes_through_itself() {
         let (passes, stray) = after.expect("the rod passes through itself before d = 0.36");
         assert!(passes != 0.0);
         assert!(stray < 1e-7, "{order:?}: Lk − R − 2k = {stray:.3e}");
+        let found = sim.self_crossings();
+        println!(
+            "{order:?}: the watch flagged {} substeps, first at {:?}; steps whose link moved \
+             unflagged {unflagged}, flagged steps whose link stayed {unlinked}",
+            found.count, found.first
+        );
+        assert!(found.count > 0);
+        assert_eq!(unflagged, 0, "{order:?}: a crossing the watch did not see");
+        assert_eq!(
+            unlinked, 0,
+            "{order:?}: the watch flagged a step whose link stayed"
+        );
     }
+}
+
+#[test]
+fn a_rod_with_contact_on_is_not_watched_and_one_that_does_not_cross_is_never_flagged() {
+    // R = −3 with contact: it never passes through itself, and is not watched.
+    let mut scene = Scene::default();
+    scene.loading.twist_turns = -3.0;
+    scene.loading.d_end = 0.36;
+    scene.set_self_contact(true);
+    let mut sim = Simulation::new(&scene).expect("scene");
+    while !sim.protocol_done() {
+        sim.step().expect("the step");
+    }
+    assert_eq!(sim.self_crossings(), Default::default());
+    assert_eq!(sim.snapshot().self_crossings, Default::default());
+    // R = 1 without contact, buckled to d = 0.6 past its spatial bifurcation: never near
+    // itself, never flagged.
+    let mut scene = Scene::default();
+    scene.loading.twist_turns = 1.0;
+    scene.loading.d_end = 0.6;
+    let mut sim = Simulation::new(&scene).expect("scene");
+    while !sim.protocol_done() {
+        sim.step().expect("the step");
+    }
+    assert_eq!(sim.self_crossings().count, 0);
 }
