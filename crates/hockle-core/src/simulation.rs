@@ -516,7 +516,7 @@ impl Simulation {
             coupling_work_j: 0.0,
             coupling_history: std::collections::VecDeque::with_capacity(COUPLING_WINDOW_STEPS + 1),
             crossing_watch: (!scene.contact.self_contact)
-                .then(|| CrossingWatch::new(scene.rod.ds())),
+                .then(|| CrossingWatch::new(scene.rod.intervals, scene.rod.ds())),
             adaptive_substeps: false,
             hybrid_substep: scene.numerics.dt_s,
             flow_interval: None,

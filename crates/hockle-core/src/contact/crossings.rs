@@ -55,14 +55,15 @@ pub struct CrossingWatch {
 }
 
 impl CrossingWatch {
-    /// A watch for a rod whose segments are `ds_m` long (m).
-    pub fn new(ds_m: f64) -> Self {
+    /// A watch for a rod of `segments` segments, each `ds_m` long (m); it allocates nothing
+    /// after this.
+    pub fn new(segments: usize, ds_m: f64) -> Self {
         // Only the diameter and the segments' length matter to the sweep: the barrier's
         // stiffness is never used.
         let model = ContactModel::for_rod(WATCHED_DIAMETER * ds_m, 1.0, ds_m);
         CrossingWatch {
             model,
-            sweep: Sweep::new(),
+            sweep: Sweep::with_segments(segments),
             found: SelfCrossings::default(),
         }
     }
@@ -118,7 +119,7 @@ mod tests {
 
     #[test]
     fn a_strand_moved_through_another_is_counted_and_one_stopped_short_is_not() {
-        let mut watch = CrossingWatch::new(0.01);
+        let mut watch = CrossingWatch::new(31, 0.01);
         let (from, short) = strands(0.099);
         assert!(!watch.watch(&from, &short, 1.0, 0.1));
         let (from, through) = strands(0.101);

@@ -62,6 +62,16 @@ impl Sweep {
         Sweep::default()
     }
 
+    /// Storage for `segments` segments, allocated now, so that no check of that many
+    /// allocates.
+    pub fn with_segments(segments: usize) -> Self {
+        Sweep {
+            boxes: Vec::with_capacity(segments),
+            order: Vec::with_capacity(segments),
+            axis: 0,
+        }
+    }
+
     /// The first pair (in segment order) whose tubes pass through each other on the
     /// straight motion of the nodes from `from` to `to` (m, inertial; same length), or
     /// `None`.
