@@ -213,6 +213,8 @@ struct CaseResult {
     /// After a reported failure, what one more `step()` did: `Some(true)` it succeeded,
     /// `Some(false)` it was reported again (cleanly), `None` not tried.
     retry_ok: Option<bool>,
+    /// Accepted substeps in which the rod (self-contact off) passed through itself.
+    crossings: u32,
 }
 
 /// The snapshot with the one diagnostic a failed step may legitimately change (the Newton
@@ -239,6 +241,7 @@ fn run_case(scene: &Scene, limit: usize) -> CaseResult {
         wall_s: 0.0,
         out_of_bounds: None,
         retry_ok: None,
+        crossings: 0,
     };
     if let Err(e) = scene.validate() {
         result.outcome = Outcome::Violation(format!("the generator made an invalid scene: {e:?}"));
@@ -281,6 +284,7 @@ fn run_steps(scene: &Scene, limit: usize, r: &mut CaseResult) -> Outcome {
                     ));
                 }
                 let obs = sim.observables();
+                r.crossings = sim.self_crossings().count;
                 r.worst_closure = r.worst_closure.max(obs.closure_error);
                 r.max_energy = r.max_energy.max(obs.strain_energy);
                 r.d_reached = r.d_reached.max(obs.d);
@@ -589,6 +593,30 @@ fn summary(results: &[CaseResult], seed: u64, budget: usize, wall: f64) -> Strin
         out,
         "  of all reported: {fed} name the tension–torsion coupling's feed (the motion that \
          failed gained energy from eq. 19 itself, docs/numerics.md §15)"
+    );
+    // Cases without contact that passed through themselves: their later shapes are not a
+    // real rod's (docs/numerics.md §13), whether they complete or not.
+    let crossed: Vec<_> = results.iter().filter(|r| r.crossings > 0).collect();
+    let crossed_done = crossed
+        .iter()
+        .filter(|r| matches!(r.outcome, Outcome::Completed) && r.out_of_bounds.is_none())
+        .count();
+    let crossed_reported: Vec<_> = crossed
+        .iter()
+        .filter(|r| matches!(r.outcome, Outcome::Reported { .. }))
+        .map(|r| format!("#{}", r.case))
+        .collect();
+    let _ = writeln!(
+        out,
+        "\npassed through themselves (self-contact off): {} of {cases} cases ({crossed_done} of \
+         them completed in bounds): {}; reported after it: {}",
+        crossed.len(),
+        crossed
+            .iter()
+            .map(|r| format!("#{}", r.case))
+            .collect::<Vec<_>>()
+            .join(", "),
+        crossed_reported.join(", ")
     );
     // Outcomes by clamp rate: where the solver stops coping.
     let _ = writeln!(
