@@ -601,22 +601,26 @@ fn summary(results: &[CaseResult], seed: u64, budget: usize, wall: f64) -> Strin
         .iter()
         .filter(|r| matches!(r.outcome, Outcome::Completed) && r.out_of_bounds.is_none())
         .count();
-    let crossed_reported: Vec<_> = crossed
-        .iter()
-        .filter(|r| matches!(r.outcome, Outcome::Reported { .. }))
-        .map(|r| format!("#{}", r.case))
-        .collect();
+    let cases_of = |rs: &mut dyn Iterator<Item = &&CaseResult>| {
+        let names: Vec<String> = rs.map(|r| format!("#{}", r.case)).collect();
+        if names.is_empty() {
+            "none".to_string()
+        } else {
+            names.join(", ")
+        }
+    };
+    let crossed_reported = cases_of(
+        &mut crossed
+            .iter()
+            .filter(|r| matches!(r.outcome, Outcome::Reported { .. })),
+    );
     let _ = writeln!(
         out,
         "\npassed through themselves (self-contact off): {} of {cases} cases ({crossed_done} of \
          them completed in bounds): {}; reported after it: {}",
         crossed.len(),
-        crossed
-            .iter()
-            .map(|r| format!("#{}", r.case))
-            .collect::<Vec<_>>()
-            .join(", "),
-        crossed_reported.join(", ")
+        cases_of(&mut crossed.iter()),
+        crossed_reported
     );
     // Outcomes by clamp rate: where the solver stops coping.
     let _ = writeln!(
