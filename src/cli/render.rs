@@ -106,6 +106,13 @@ pub fn run_render_with<M: RodModel>(
         })
     });
     out.flush()?;
+    if let Some(warning) = frames
+        .last()
+        .and_then(|f| f.self_crossings.warning())
+        .filter(|_| !opts.quiet)
+    {
+        eprintln!("hockle render: warning: {warning}");
+    }
 
     // Render what was simulated (also the frames before a solver failure).
     let run = run_cameras(&frames, opts.size, opts.camera);
