@@ -451,11 +451,12 @@ pub fn polygon_twist(c: &Centerline, axis: &Vector3<f64>) -> f64 {
 }
 
 /// Link of the polygon ribbon of `c` closed by rays along `axis` (turns): [`polygon_twist`]
-/// plus the polyline's [`writhe_gauss`]. For a rod clamped R turns apart it stays R (to the
-/// 2e-8 of the rays' finite closure and the closure of the far end) while the polyline
-/// does not pass through itself, and moves by exactly ±2 at each crossing: a topology
-/// check with no discretization error, unlike the twist integral plus the writhe, whose
-/// O((κΔs)²) differ.
+/// plus the polyline's [`writhe_gauss`]. For a rod whose clamps hold their angle it keeps
+/// the value it started with while the polyline does not pass through itself, and moves by
+/// exactly ±2 at each crossing: a topology check with no discretization error, unlike the
+/// twist integral plus the writhe, whose O((κΔs)²) differ. That start is R turns to within
+/// what the start's construction adds (measured: 1.9e-8 for the equilibrium start of the
+/// Table-1 rod, 2.4e-6 for an S-bend start between offset clamps; docs/numerics.md §8).
 pub fn polygon_link(c: &Centerline, axis: &Vector3<f64>) -> f64 {
     polygon_twist(c, axis) + writhe_gauss(&c.positions, axis)
 }

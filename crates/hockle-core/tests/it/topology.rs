@@ -34,7 +34,7 @@ fn the_polygon_link_of_a_straight_twisted_rod_is_its_twist() {
 
 /// The Table-1 rod at R = −3 without contact, through its pop-out at d ≈ 0.35, where it
 /// passes through itself (twice from the hybrid runs' equilibrium start): the polygon link
-/// stays at R to the 2e-8 of the rays' finite closure before, and is R + 2k, k ≠ 0, to the
+/// stays at R to the 2e-8 its equilibrium start carries before, and is R + 2k, k ≠ 0, to the
 /// same after (measured at both space orders). The twist integral plus the polyline's writhe
 /// is off by up to 1.3e-4 before the crossing (order 2, measured).
 #[test]
