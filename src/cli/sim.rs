@@ -97,7 +97,8 @@ pub fn simulate(
     );
     let rows = out.rows();
     out.finish()?;
-    if let Some(warning) = crossings.warning().filter(|_| !quiet) {
+    // A failure says it itself (`StepFailure::passed_through`).
+    if let Some(warning) = crossings.warning().filter(|_| !quiet && run.is_ok()) {
         eprintln!("hockle sim: warning: {warning}");
     }
     match run {

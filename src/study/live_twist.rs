@@ -34,7 +34,7 @@ pub fn live_twist() -> Result<Record, StudyError> {
     let failed = |source: SimError| StudyError::Run {
         problem: "livetwist",
         settings: format!("d = {HELD_D}, R 0 -> {TWIST_TARGET}"),
-        source,
+        source: Box::new(source),
     };
     let mut sim = Simulation::new(&scene).map_err(failed)?;
     sim.loading_mut().rate_m_per_s = APPROACH_RATE;

@@ -90,7 +90,7 @@ fn run_error<'a>(problem: &'static str, scene: &'a Scene) -> impl Fn(SimError) -
             scene.numerics.rho_inf,
             scene.numerics.reuse_factors
         ),
-        source,
+        source: Box::new(source),
     }
 }
 

@@ -15,9 +15,9 @@ pub enum StudyError {
         problem: &'static str,
         /// Human-readable settings of the run.
         settings: String,
-        /// The simulation's error.
+        /// The simulation's error (boxed: a step failure carries its notes).
         #[source]
-        source: SimError,
+        source: Box<SimError>,
     },
     /// A preset could not be loaded.
     #[error(transparent)]

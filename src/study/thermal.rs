@@ -29,7 +29,7 @@ pub fn dna_speed(inertia: InertiaModel) -> Result<Record, StudyError> {
     let failed = |source| StudyError::Run {
         problem: "dna",
         settings: format!("rod.inertia_model = \"{}\"", inertia.name()),
-        source,
+        source: Box::new(source),
     };
     let started = Instant::now();
     let mut sim = Simulation::new(&scene).map_err(failed)?;

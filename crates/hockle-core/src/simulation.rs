@@ -67,9 +67,10 @@ pub enum SimError {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error(
     "step {step} from t = {start_time_s:.6} s failed{} (substep {substep_s:.3e} s): {cause}; \
-     the last good state (t = {kept_time_s:.6} s) is kept{}",
+     the last good state (t = {kept_time_s:.6} s) is kept{}{}",
     match halvings { Some(k) => format!(" after {k} halvings"), None => String::new() },
-    match coupling_feed { Some(feed) => format!("; {feed}"), None => String::new() }
+    match coupling_feed { Some(feed) => format!("; {feed}"), None => String::new() },
+    match passed_through.as_ref().and_then(|p| p.warning()) { Some(w) => format!("; {w}"), None => String::new() }
 )]
 pub struct StepFailure {
     /// The number of the step that failed (1 for the first step).
@@ -90,6 +91,10 @@ pub struct StepFailure {
     /// before the failure (the motion the step could not follow gained energy from eq. 19
     /// itself, docs/numerics.md §15).
     pub coupling_feed: Option<Box<CouplingFeed>>,
+    /// Set when the rod, with self-contact off, had passed through itself before the
+    /// failure ([`Simulation::self_crossings`]): the step started from a shape no real rod
+    /// takes.
+    pub passed_through: Option<Box<SelfCrossings>>,
 }
 
 /// Energy the tension–torsion coupling fed into the rod shortly before a failed step
@@ -821,7 +826,23 @@ impl Simulation {
         } else {
             self.step_fixed()
         };
-        self.watch_coupling(result)
+        let result = self.watch_coupling(result);
+        self.name_crossings(result)
+    }
+
+    /// Names in a failure that the rod had passed through itself before it (self-contact
+    /// off; [`StepFailure::passed_through`]).
+    fn name_crossings(&self, result: Result<StepReport, SimError>) -> Result<StepReport, SimError> {
+        match result {
+            Err(SimError::Solver(mut failure)) => {
+                let crossings = self.self_crossings();
+                if crossings.count > 0 {
+                    failure.passed_through = Some(Box::new(crossings));
+                }
+                Err(SimError::Solver(failure))
+            }
+            other => other,
+        }
     }
 
     /// Keeps the coupling's work over the last [`COUPLING_WINDOW_STEPS`] steps (with coupling
@@ -906,7 +927,8 @@ impl Simulation {
             let result = self
                 .advance_adaptive(target)
                 .inspect(|_| self.steps += intervals);
-            return self.watch_coupling(result);
+            let result = self.watch_coupling(result);
+            return self.name_crossings(result);
         }
         let mut total = StepReport {
             t: self.solver.time(),
@@ -1069,6 +1091,7 @@ impl Simulation {
                             halvings: Some(halvings),
                             cause,
                             coupling_feed: None,
+                            passed_through: None,
                         }));
                     }
                     halvings += 1;
@@ -1197,6 +1220,7 @@ impl Simulation {
                     halvings: None,
                     cause: FailureCause::SubstepBudget { substeps },
                     coupling_feed: None,
+                    passed_through: None,
                 }));
             }
             let remaining = target_s - self.solver.time();
@@ -1293,6 +1317,7 @@ impl Simulation {
                             halvings: None,
                             cause: last_cause.unwrap_or(FailureCause::NonFinite),
                             coupling_feed: None,
+                            passed_through: None,
                         }));
                     }
                 }

@@ -27,6 +27,7 @@
 //! `HOCKLE_STRESS_UNCOUPLED=1` the same cases with k_c = 0 (CI runs them so too, in
 //! `without_coupling_no_case_accepts_a_state_above_the_energy_of_its_loops`).
 
+use hockle_core::contact::crossings::SelfCrossings;
 use hockle_core::rod::{DisturbanceKind, Fluid};
 use hockle_core::scenario::Scene;
 use hockle_core::simulation::{CouplingFeed, SimError, Simulation, StepFailure};
@@ -435,6 +436,9 @@ fn env_usize(name: &str) -> Option<usize> {
 /// What a failure message says when the coupling fed the motion that failed
 /// ([`hockle_core::simulation::CouplingFeed`]).
 const COUPLING_FED: &str = "tension–torsion coupling fed";
+/// What a failure message says when the rod had passed through itself before it
+/// ([`hockle_core::simulation::StepFailure::passed_through`]).
+const PASSED_THROUGH: &str = "the rod passed through itself";
 
 /// The short reason of a failure message (what Newton said).
 fn reason(message: &str) -> &str {
@@ -589,10 +593,25 @@ fn summary(results: &[CaseResult], seed: u64, budget: usize, wall: f64) -> Strin
         .iter()
         .filter(|(_, _, _, m)| m.contains(COUPLING_FED))
         .count();
+    let passed = reported
+        .iter()
+        .filter(|(_, _, _, m)| m.contains(PASSED_THROUGH))
+        .count();
+    let unnamed: Vec<String> = reported
+        .iter()
+        .filter(|(_, _, _, m)| !m.contains(COUPLING_FED) && !m.contains(PASSED_THROUGH))
+        .map(|(case, _, _, _)| format!("#{case}"))
+        .collect();
     let _ = writeln!(
         out,
         "  of all reported: {fed} name the tension–torsion coupling's feed (the motion that \
-         failed gained energy from eq. 19 itself, docs/numerics.md §15)"
+         failed gained energy from eq. 19 itself, docs/numerics.md §15), {passed} that the rod \
+         had passed through itself before (self-contact off, §13); neither: {}",
+        if unnamed.is_empty() {
+            "none".to_string()
+        } else {
+            unnamed.join(", ")
+        }
     );
     // Cases without contact that passed through themselves: their later shapes are not a
     // real rod's (docs/numerics.md §13), whether they complete or not.
@@ -788,6 +807,7 @@ fn failure_messages_parse() {
             residual: 0.7199,
         },
         coupling_feed: None,
+        passed_through: None,
     };
     let m = failure.to_string();
     assert_eq!(
@@ -817,6 +837,25 @@ fn failure_messages_parse() {
         "{m}"
     );
     assert!(m.contains(COUPLING_FED));
+    assert_eq!(reason(&m), "Newton did not converge in 25 iterations");
+    // A rod that had passed through itself says so after the kept state.
+    let crossed = StepFailure {
+        passed_through: Some(Box::new(SelfCrossings {
+            count: 1,
+            first: Some((1.25, 0.42)),
+        })),
+        ..failure.clone()
+    };
+    let m = crossed.to_string();
+    assert!(
+        m.ends_with(
+            "(t = 0.212500 s) is kept; the rod passed through itself once, first at \
+             t = 1.2500 s (d = 0.4200): with self-contact off its shapes from there on are not \
+             a real rod's (contact on prevents it)"
+        ),
+        "{m}"
+    );
+    assert!(m.contains(PASSED_THROUGH));
     assert_eq!(reason(&m), "Newton did not converge in 25 iterations");
     let many = StepFailure {
         coupling_feed: Some(Box::new(CouplingFeed {
