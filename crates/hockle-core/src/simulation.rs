@@ -1116,6 +1116,7 @@ impl Simulation {
     /// allocating.
     fn save_step_start(&mut self) {
         self.solver.save_step_start();
+        let crossings = self.self_crossings();
         let s = &mut self.step_start;
         s.centerline.frames.copy_from_slice(&self.centerline.frames);
         s.centerline
@@ -1134,11 +1135,7 @@ impl Simulation {
         s.thermal_rng = self.thermal_rng.clone();
         s.base = self.base;
         s.coupling_work_j = self.coupling_work_j;
-        s.crossings = self
-            .crossing_watch
-            .as_ref()
-            .map(CrossingWatch::found)
-            .unwrap_or_default();
+        s.crossings = crossings;
     }
 
     /// Returns to what [`Simulation::save_step_start`] saved. A target the step took from
@@ -1166,9 +1163,8 @@ impl Simulation {
         self.thermal_rng = s.thermal_rng.clone();
         self.base = s.base;
         self.coupling_work_j = s.coupling_work_j;
-        let crossings = s.crossings;
         if let Some(watch) = self.crossing_watch.as_mut() {
-            watch.set_found(crossings);
+            watch.set_found(s.crossings);
         }
     }
 
