@@ -984,6 +984,12 @@ impl Simulation {
         let mut failed = false;
         let mut iters = 0;
         let mut substeps = 0;
+        // Set once error-controlled substeps have taken over part of the step (hybrid steps
+        // only): whether the run's start was relaxed to its equilibrium for them.
+        let mut rescue: Option<bool> = None;
+        // Error-controlled substeps taken so far in this step (`numerics.max_substeps` bounds
+        // them over the whole step).
+        let mut adaptive_spent: u64 = 0;
         while remaining > SLIVER * dt {
             h = h.min(remaining);
             let (d1, speed1, r1, motion) = self.plan_clamp(h);
@@ -1054,49 +1060,65 @@ impl Simulation {
                         self.save_step_start();
                     }
                     if halvings >= max_halvings && hybrid {
-                        // Error-controlled substeps take the whole step over, from its start
-                        // (the halved substeps leave Baumgarte velocities ~ e·gain/h behind).
-                        self.restore_step_start();
-                        // The first step from the imperfect shape at rest: its force is not
-                        // yet solved for, which error-controlled substeps cannot absorb
-                        // (with tension–torsion coupling the twist would have to jump with
-                        // it); they start from the equilibrium instead, if it is found.
-                        let relaxed = self.steps == 0
-                            && self.solver.time() == 0.0
-                            && !self.relaxed_start
-                            && match self.relax_start() {
-                                Ok(()) => {
-                                    self.fill_tangents(false);
-                                    true
-                                }
-                                Err(_) => {
-                                    self.restore_step_start();
-                                    false
-                                }
-                            };
-                        self.rescued_steps += 1;
+                        // Error-controlled substeps take over for a window of the shortest
+                        // halved length `h`, after which halved substeps of that length are
+                        // tried again (a failure of one starts the next window here). The
+                        // first window starts from the step's start: the substeps of a hard
+                        // start or snap are error-controlled from where it began.
+                        if rescue.is_none() {
+                            self.restore_step_start();
+                            // The first step from the imperfect shape at rest: its force is
+                            // not yet solved for, which error-controlled substeps cannot
+                            // absorb (with tension–torsion coupling the twist would have to
+                            // jump with it); they start from the equilibrium instead, if it
+                            // is found.
+                            let relaxed = self.steps == 0
+                                && self.solver.time() == 0.0
+                                && !self.relaxed_start
+                                && match self.relax_start() {
+                                    Ok(()) => {
+                                        self.fill_tangents(false);
+                                        true
+                                    }
+                                    Err(_) => {
+                                        self.restore_step_start();
+                                        false
+                                    }
+                                };
+                            self.rescued_steps += 1;
+                            rescue = Some(relaxed);
+                            // The halved substeps accepted so far are undone.
+                            substeps = 0;
+                        }
+                        let end = start_time + dt;
+                        let window_end = self.solver.time() + h;
+                        // No window shorter than half of `h` is left at the end.
+                        let target = if end - window_end < 0.5 * h {
+                            end
+                        } else {
+                            window_end
+                        };
                         self.controller.restart_from(h);
-                        let target = start_time + dt;
-                        let report =
-                            match self.advance_adaptive_from(target, start_time, self.steps + 1) {
-                                Ok(report) => report,
-                                Err(SimError::Solver(failure))
-                                    if relaxed && failure.kept_time_s == start_time =>
-                                {
-                                    // Nothing accepted: the last good state is the shape as
-                                    // it was, not its relaxation.
-                                    self.restore_step_start();
-                                    return Err(SimError::Solver(failure));
-                                }
-                                Err(e) => return Err(e),
-                            };
-                        self.steps += 1;
-                        self.last_iters = iters + report.newton_iters;
-                        return Ok(StepReport {
-                            t: report.t,
-                            newton_iters: iters + report.newton_iters,
-                            substeps: report.substeps,
-                        });
+                        let spent = adaptive_spent;
+                        match self.advance_adaptive_from(target, start_time, self.steps + 1, spent)
+                        {
+                            Ok(report) => {
+                                iters += report.newton_iters;
+                                substeps += report.substeps;
+                                adaptive_spent += u64::from(report.substeps);
+                            }
+                            Err(SimError::Solver(failure))
+                                if rescue == Some(true) && failure.kept_time_s == start_time =>
+                            {
+                                // Nothing accepted: the last good state is the shape as it
+                                // was, not its relaxation.
+                                self.restore_step_start();
+                                return Err(SimError::Solver(failure));
+                            }
+                            Err(e) => return Err(e),
+                        }
+                        remaining = end - self.solver.time();
+                        continue;
                     }
                     if halvings >= max_halvings {
                         self.last_iters = iters;
@@ -1118,7 +1140,8 @@ impl Simulation {
         }
         self.steps += 1;
         self.last_iters = iters;
-        if hybrid {
+        // A rescued step leaves the next one to start from the substep it began with.
+        if hybrid && rescue.is_none() {
             self.hybrid_substep = if failed { h } else { (2.0 * h).min(dt) };
         }
         Ok(StepReport {
@@ -1191,20 +1214,22 @@ impl Simulation {
     /// too large, and on acceptance the far end is projected onto its clamp. Steps are cut
     /// to land on `target_s`; such a cut does not shrink the controller's proposal.
     fn advance_adaptive(&mut self, target_s: f64) -> Result<StepReport, SimError> {
-        self.advance_adaptive_from(target_s, self.solver.time(), self.steps + 1)
+        self.advance_adaptive_from(target_s, self.solver.time(), self.steps + 1, 0)
     }
 
     /// [`Simulation::advance_adaptive`] as part of step `step`, which started at
-    /// `start_time` (s), for the failure report.
+    /// `start_time` (s), for the failure report, and which has taken `spent` error-controlled
+    /// substeps before (they count against `numerics.max_substeps`).
     fn advance_adaptive_from(
         &mut self,
         target_s: f64,
         start_time: f64,
         step: u64,
+        spent: u64,
     ) -> Result<StepReport, SimError> {
         self.solver.set_adaptive(true);
         self.adaptive_substeps = true;
-        let result = self.adaptive_substeps(target_s, start_time, step);
+        let result = self.adaptive_substeps(target_s, start_time, step, spent);
         self.adaptive_substeps = false;
         self.solver.set_adaptive(self.scene.numerics.is_adaptive());
         result
@@ -1215,10 +1240,11 @@ impl Simulation {
         target_s: f64,
         start_time: f64,
         step: u64,
+        spent: u64,
     ) -> Result<StepReport, SimError> {
         let mut iters = 0;
         let mut substeps = 0;
-        let budget = self.scene.numerics.max_substeps;
+        let budget = self.scene.numerics.max_substeps.saturating_sub(spent);
         let mut last_cause = None;
         // What is left of the interval below SLIVER × Δt is the round-off of the substeps'
         // times, not a step to take (a substep of 2e-13 s makes Newton's matrix singular).
@@ -1231,7 +1257,9 @@ impl Simulation {
                     kept_time_s: self.solver.time(),
                     substep_s: self.controller.proposal(),
                     halvings: None,
-                    cause: FailureCause::SubstepBudget { substeps },
+                    cause: FailureCause::SubstepBudget {
+                        substeps: spent + substeps,
+                    },
                     coupling_feed: None,
                     passed_through: None,
                 }));

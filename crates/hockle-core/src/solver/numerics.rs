@@ -100,9 +100,10 @@ pub enum DtMode {
     /// protocol with its Table-1 Δt); a step that still fails is reported.
     Fixed,
     /// [`DtMode::Fixed`], but a step that fails after its halvings is taken over by
-    /// [`DtMode::Adaptive`] substeps to the end of that Δt instead of being reported: the
-    /// paper's steps wherever they work, error control where they do not (a fast start, a
-    /// snap).
+    /// [`DtMode::Adaptive`] substeps for a window of the shortest halved length, after which
+    /// substeps of that length are tried again (and a failing one opens the next window),
+    /// instead of being reported: the paper's steps wherever they work, error control where
+    /// they do not (a fast start, a snap).
     #[default]
     Hybrid,
 }

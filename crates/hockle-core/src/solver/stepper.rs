@@ -380,6 +380,13 @@ const CHORD_CONTRACTION: f64 = 0.3;
 /// Jacobian are tried; farther off, undamped iterations may run to a wrong root, so damped
 /// Newton goes on directly. Fig. 7's fresh chords start at a median 4e-10, 90 % below 1e-4.
 const FRESH_CHORD_REACH: f64 = 1e-2;
+/// Longest step, as a multiple of the last accepted one, over which the quadratic predictor
+/// extrapolates the change of the rates that step measured (4: the largest growth the step
+/// controller allows). Longer steps, such as a full Δt after a step's halved or
+/// error-controlled substeps, start from the linear predictor: the change over a substep
+/// 64 times shorter, extrapolated as h², sent Newton to a spurious root (stress case #5
+/// of the CI seed, docs/numerics.md §5).
+const QUADRATIC_REACH: f64 = 4.0;
 
 /// Chord (simplified Newton) iterations with the factors kept in `w.jac` from an earlier
 /// Jacobian of the same step length. Returns `Some(iterations)` when converged, `None` when
@@ -1334,11 +1341,14 @@ impl RodSolver {
         let mut work = std::mem::take(&mut self.work);
         // Where the motion changes abruptly (the clamp starting, a snap) the quadratic term
         // can overshoot: then the linear predictor is tried before the caller halves the step.
-        let predictors: &[bool] = if self.numerics.quadratic_predictor {
-            &[true, false]
-        } else {
-            &[false]
-        };
+        // The change of the rates over the last step is extrapolated only over steps it can
+        // speak for (docs/numerics.md §5).
+        let quadratic = self.numerics.quadratic_predictor
+            && self
+                .level
+                .h_last
+                .is_none_or(|h_last| h <= QUADRATIC_REACH * h_last);
+        let predictors: &[bool] = if quadratic { &[true, false] } else { &[false] };
         let mut result = Err(FailureCause::NonFinite);
         for &quadratic in predictors {
             self.predict(h, quadratic, &mut work.x);

@@ -108,7 +108,8 @@ fn adaptive_steps_keep_the_far_end_on_its_clamp_to_round_off() {
 #[test]
 fn a_spent_substep_budget_is_reported_and_the_run_goes_on_from_the_last_good_state() {
     let mut scene = fast_start(DtMode::Hybrid);
-    scene.numerics.max_substeps = 30;
+    // The start's first window of error-controlled substeps takes five.
+    scene.numerics.max_substeps = 3;
     let mut sim = Simulation::new(&scene).expect("scene");
     match sim.step() {
         Err(SimError::Solver(failure)) => {
@@ -116,7 +117,7 @@ fn a_spent_substep_budget_is_reported_and_the_run_goes_on_from_the_last_good_sta
             assert_eq!(failure.halvings, None);
             assert_eq!(
                 failure.cause,
-                FailureCause::SubstepBudget { substeps: 30 },
+                FailureCause::SubstepBudget { substeps: 3 },
                 "{failure}"
             );
             assert_eq!(failure.kept_time_s, sim.solver().time());
@@ -422,5 +423,50 @@ fn hybrid_runs_stop_the_clamp_without_a_jump() {
             "k_c = {k_c}: the mean speed jumps by {worst} m/s between steps"
         );
         assert!((sim.end_shortening() - hockle_core::simulation::MIN_D_TARGET).abs() < 1e-12);
+    }
+}
+
+/// A hybrid step of Δt = 1 s that starts the clamp at 0.36 m/s with tension–torsion coupling
+/// (stress case #68 of the CI seed, rounded): its error-controlled substeps used to take the
+/// whole second and spent the 5 000-substep budget by t = 0.49 s, resolving the torsional
+/// waves of the grid that the coupling drives (docs/numerics.md §11, "The rescue hands
+/// back"). Handed back to halved substeps after a window, the run starts and reaches
+/// d = 1.5, and once held there it settles where a gentle sweep of the same rod settles.
+#[test]
+fn hybrid_runs_start_fast_on_steps_of_one_second_and_settle_as_a_gentle_sweep() {
+    let scene = |rate: f64, dt: f64| {
+        let mut scene = Scene::default();
+        scene.loading.rate_m_per_s = rate;
+        scene.loading.twist_turns = -0.75;
+        scene.rod.coupling = -0.15;
+        scene.loading.d_end = 1.5;
+        scene.numerics.dt_s = dt;
+        scene.numerics.dt_max_s = dt;
+        scene
+    };
+    let settle = |scene: &Scene, hold_s: f64| {
+        let mut sim = Simulation::new(scene).expect("scene");
+        while !sim.protocol_done() {
+            sim.step().unwrap_or_else(|e| panic!("{e}"));
+            assert!(sim.closure_error() < 1e-9);
+        }
+        assert!((sim.end_shortening() - 1.5).abs() < 1e-12);
+        let steps = (hold_s / scene.numerics.dt_s).round() as usize;
+        for _ in 0..steps {
+            sim.step().unwrap_or_else(|e| panic!("{e}"));
+        }
+        sim.observables()
+    };
+    let fast = settle(&scene(0.36, 1.0), 30.0);
+    let gentle = settle(&scene(0.01, 0.1), 30.0);
+    // Measured: P −1.5648916 and −1.5648910, Tw 0.1868788 and 0.1868787, Wr −0.937270 and
+    // −0.937280 after 30 s held (the remaining ringing of the fast start).
+    let close = [
+        ("P", fast.end_tension, gentle.end_tension, 1e-5),
+        ("Tw", fast.twist, gentle.twist, 1e-6),
+        ("Wr", fast.writhe, gentle.writhe, 1e-4),
+    ];
+    for (what, a, b, tol) in close {
+        assert!((a - b).abs() < tol, "{what}: fast start {a}, gentle {b}");
     }
 }
