@@ -987,10 +987,24 @@ impl Simulation {
         // Set once error-controlled substeps have taken over part of the step (hybrid steps
         // only): whether the run's start was relaxed to its equilibrium for them.
         let mut rescue: Option<bool> = None;
-        // Error-controlled substeps taken so far in this step (`numerics.max_substeps` bounds
-        // them over the whole step).
-        let mut adaptive_spent: u64 = 0;
         while remaining > SLIVER * dt {
+            // From a rescue on, `numerics.max_substeps` bounds the substeps of the step, the
+            // halved ones between its windows with the error-controlled ones.
+            if rescue.is_some() && u64::from(substeps) >= self.scene.numerics.max_substeps {
+                self.last_iters = iters;
+                return Err(SimError::Solver(StepFailure {
+                    step: self.steps + 1,
+                    start_time_s: start_time,
+                    kept_time_s: self.solver.time(),
+                    substep_s: h,
+                    halvings: None,
+                    cause: FailureCause::SubstepBudget {
+                        substeps: u64::from(substeps),
+                    },
+                    coupling_feed: None,
+                    passed_through: None,
+                }));
+            }
             h = h.min(remaining);
             let (d1, speed1, r1, motion) = self.plan_clamp(h);
             self.draw_flow(h);
@@ -1099,13 +1113,12 @@ impl Simulation {
                             window_end
                         };
                         self.controller.restart_from(h);
-                        let spent = adaptive_spent;
+                        let spent = u64::from(substeps);
                         match self.advance_adaptive_from(target, start_time, self.steps + 1, spent)
                         {
                             Ok(report) => {
                                 iters += report.newton_iters;
                                 substeps += report.substeps;
-                                adaptive_spent += u64::from(report.substeps);
                             }
                             Err(SimError::Solver(failure))
                                 if rescue == Some(true) && failure.kept_time_s == start_time =>
@@ -1218,8 +1231,8 @@ impl Simulation {
     }
 
     /// [`Simulation::advance_adaptive`] as part of step `step`, which started at
-    /// `start_time` (s), for the failure report, and which has taken `spent` error-controlled
-    /// substeps before (they count against `numerics.max_substeps`).
+    /// `start_time` (s), for the failure report, and which has taken `spent` substeps before
+    /// (they count against `numerics.max_substeps`).
     fn advance_adaptive_from(
         &mut self,
         target_s: f64,

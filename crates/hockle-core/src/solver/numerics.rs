@@ -19,7 +19,9 @@ pub struct Numerics {
     /// Tolerance of the adaptive controller on the local error estimate, in the scaled
     /// units of the unknowns (docs/numerics.md §11) (–).
     pub error_tol: f64,
-    /// Most adaptive substeps within one Δt before the step is reported as failed (–).
+    /// Most substeps within one Δt once error-controlled substeps take part in it (every
+    /// substep of an adaptive step, those of a hybrid step from its first error-controlled
+    /// window on) before the step is reported as failed (–).
     pub max_substeps: u64,
     /// Spectral radius at infinity of the generalized-α scheme, ρ∞ ∈ [0, 1]
     /// (1: no numerical dissipation).

@@ -62,11 +62,9 @@ pub enum FailureCause {
         /// `numerics.error_tol` (–).
         tol: f64,
     },
-    /// The adaptive substeps of one Δt used up `numerics.max_substeps` (a motion faster
-    /// than the scene can follow in bounded work; the last good state is kept).
-    #[error(
-        "{substeps} adaptive substeps did not reach the end of the step (numerics.max_substeps)"
-    )]
+    /// The substeps of one Δt under error control used up `numerics.max_substeps` (a motion
+    /// faster than the scene can follow in bounded work; the last good state is kept).
+    #[error("{substeps} substeps did not reach the end of the step (numerics.max_substeps)")]
     SubstepBudget {
         /// Substeps taken (–).
         substeps: u64,
