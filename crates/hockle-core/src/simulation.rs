@@ -88,8 +88,8 @@ pub struct StepFailure {
     /// Why the last attempt failed.
     pub cause: FailureCause,
     /// Set when the tension–torsion coupling fed the rod a large part of its energy shortly
-    /// before the failure (the motion the step could not follow gained energy from eq. 19
-    /// itself, docs/numerics.md §15).
+    /// before the failure, or drew it out (the motion the step could not follow gained or lost
+    /// energy through eq. 19 itself, docs/numerics.md §15).
     pub coupling_feed: Option<Box<CouplingFeed>>,
     /// Set when the rod, with self-contact off, had passed through itself before the
     /// failure ([`Simulation::self_crossings`]): the step started from a shape no real rod
@@ -97,26 +97,41 @@ pub struct StepFailure {
     pub passed_through: Option<Box<SelfCrossings>>,
 }
 
-/// Energy the tension–torsion coupling fed into the rod shortly before a failed step
-/// ([`observe::coupling_work`]): the largest rise of its cumulative work over the last
-/// [`COUPLING_WINDOW_STEPS`] steps, against the rod's mechanical energy where that rise
-/// began.
-#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
-#[error(
-    "in the {} s before it, the tension–torsion coupling fed {work_j:.3e} J into the rod, {} \
-     its energy then: on an inextensible rod eq. 19 does work of its own, and this motion \
-     gained energy from it (docs/numerics.md §15)",
-    seconds(*over_s),
-    share(*work_j / *energy_j)
-)]
+/// Energy the tension–torsion coupling fed into the rod, or drew out of it, shortly before a
+/// failed step ([`observe::coupling_work`]): the largest rise of its cumulative work over the
+/// last [`COUPLING_WINDOW_STEPS`] steps up to the kept state or, where that is small, its
+/// largest fall, against the rod's mechanical energy where that change began.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CouplingFeed {
-    /// Rise of the coupling's cumulative work (J).
+    /// Change of the coupling's cumulative work (J): > 0 fed into the rod, < 0 drawn out.
     pub work_j: f64,
-    /// The rod's mechanical energy (kinetic + strain, box quadrature) where the rise began (J).
+    /// The rod's mechanical energy (kinetic + strain, box quadrature) where the change began
+    /// (J).
     pub energy_j: f64,
-    /// Time from the start of the rise to the kept state (s).
+    /// Time from the start of the change to the kept state (s).
     pub over_s: f64,
 }
+
+impl std::fmt::Display for CouplingFeed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (verb, direction, effect) = if self.work_j >= 0.0 {
+            ("fed", "into", "gained energy from it")
+        } else {
+            ("drew", "out of", "lost energy to it")
+        };
+        write!(
+            f,
+            "in the {} s before it, the tension–torsion coupling {verb} {:.3e} J {direction} the \
+             rod, {} its energy then: on an inextensible rod eq. 19 does work of its own, and \
+             this motion {effect} (docs/numerics.md §15)",
+            seconds(self.over_s),
+            self.work_j.abs(),
+            share(self.work_j.abs() / self.energy_j)
+        )
+    }
+}
+
+impl std::error::Error for CouplingFeed {}
 
 /// A duration (s) with two decimals, or in scientific notation below 0.01 s (the µs of a
 /// DNA scene).
@@ -886,20 +901,24 @@ impl Simulation {
             }
             Err(SimError::Solver(mut failure)) => {
                 let now = self.coupling_work_j;
-                let start = self
-                    .coupling_history
-                    .iter()
-                    .min_by(|a, b| a.1.total_cmp(&b.1));
-                if let Some(&(t0, w0, e0)) = start {
+                let history = &self.coupling_history;
+                // The largest rise up to the kept state, else the largest fall: a motion
+                // that gained energy from the coupling, or lost it to it.
+                let least = history.iter().min_by(|a, b| a.1.total_cmp(&b.1));
+                let most = history.iter().max_by(|a, b| a.1.total_cmp(&b.1));
+                let leading = |&(t0, w0, e0): &(f64, f64, f64)| {
                     let work = now - w0;
-                    if work > COUPLING_FEED_FRACTION * e0 {
-                        failure.coupling_feed = Some(Box::new(CouplingFeed {
-                            work_j: work,
-                            energy_j: e0,
-                            over_s: t - t0,
-                        }));
-                    }
-                }
+                    (work.abs() > COUPLING_FEED_FRACTION * e0).then_some(CouplingFeed {
+                        work_j: work,
+                        energy_j: e0,
+                        over_s: t - t0,
+                    })
+                };
+                let feed = least
+                    .and_then(leading)
+                    .filter(|f| f.work_j > 0.0)
+                    .or_else(|| most.and_then(leading).filter(|f| f.work_j < 0.0));
+                failure.coupling_feed = feed.map(Box::new);
                 Err(SimError::Solver(failure))
             }
             Err(e) => Err(e),

@@ -433,9 +433,17 @@ fn env_usize(name: &str) -> Option<usize> {
     std::env::var(name).ok().and_then(|v| v.trim().parse().ok())
 }
 
-/// What a failure message says when the coupling fed the motion that failed
-/// ([`hockle_core::simulation::CouplingFeed`]).
-const COUPLING_FED: &str = "tension–torsion coupling fed";
+/// What a failure message says when the coupling fed the motion that failed, or drew its
+/// energy ([`hockle_core::simulation::CouplingFeed`]).
+const COUPLING_FED: [&str; 2] = [
+    "tension–torsion coupling fed",
+    "tension–torsion coupling drew",
+];
+
+/// Whether a failure message names the coupling's work.
+fn names_coupling(message: &str) -> bool {
+    COUPLING_FED.iter().any(|c| message.contains(c))
+}
 /// What a failure message says when the rod had passed through itself before it
 /// ([`hockle_core::simulation::StepFailure::passed_through`]).
 const PASSED_THROUGH: &str = "the rod passed through itself";
@@ -591,7 +599,7 @@ fn summary(results: &[CaseResult], seed: u64, budget: usize, wall: f64) -> Strin
     }
     let fed = reported
         .iter()
-        .filter(|(_, _, _, m)| m.contains(COUPLING_FED))
+        .filter(|(_, _, _, m)| names_coupling(m))
         .count();
     let passed = reported
         .iter()
@@ -599,7 +607,7 @@ fn summary(results: &[CaseResult], seed: u64, budget: usize, wall: f64) -> Strin
         .count();
     let unnamed: Vec<String> = reported
         .iter()
-        .filter(|(_, _, _, m)| !m.contains(COUPLING_FED) && !m.contains(PASSED_THROUGH))
+        .filter(|(_, _, _, m)| !names_coupling(m) && !m.contains(PASSED_THROUGH))
         .map(|(case, _, _, _)| format!("#{case}"))
         .collect();
     let _ = writeln!(
@@ -864,7 +872,7 @@ fn failure_messages_parse() {
         ),
         "{m}"
     );
-    assert!(m.contains(COUPLING_FED));
+    assert!(names_coupling(&m));
     assert_eq!(reason(&m), "Newton did not converge in 25 iterations");
     // A rod that had passed through itself says so after the kept state.
     let crossed = StepFailure {
@@ -911,4 +919,23 @@ fn failure_messages_parse() {
         short.to_string().contains("in the 2.50e-6 s before it"),
         "{short}"
     );
+    // Energy the coupling drew out of the rod is named as such.
+    let drawn = StepFailure {
+        coupling_feed: Some(Box::new(CouplingFeed {
+            over_s: 1.2,
+            work_j: -8.321e-3,
+            energy_j: 1.2144e-2,
+        })),
+        ..short
+    };
+    let m = drawn.to_string();
+    assert!(
+        m.ends_with(
+            "in the 1.20 s before it, the tension–torsion coupling drew 8.321e-3 J out of the \
+             rod, 69 % of its energy then: on an inextensible rod eq. 19 does work of its own, \
+             and this motion lost energy to it (docs/numerics.md §15)"
+        ),
+        "{m}"
+    );
+    assert!(names_coupling(&m));
 }

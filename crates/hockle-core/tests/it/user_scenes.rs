@@ -217,7 +217,10 @@ fn full_slider_matrix_on_request() {
                         );
                     }
                     Err(e) => {
-                        fed += usize::from(e.contains("tension–torsion coupling fed"));
+                        fed += usize::from(
+                            e.contains("tension–torsion coupling fed")
+                                || e.contains("tension–torsion coupling drew"),
+                        );
                         println!(
                             "R = {r:+}, {rate} m/s, k_c = {k_c:+}: FAILED {e} ({:.1} s)",
                             t.elapsed().as_secs_f64()
@@ -229,7 +232,7 @@ fn full_slider_matrix_on_request() {
     }
     println!(
         "{done} of {total} complete, {:.0} s; of the {} failures, {fed} name the tension–torsion \
-         coupling's feed",
+         coupling's work (fed or drawn)",
         start.elapsed().as_secs_f64(),
         total - done
     );
