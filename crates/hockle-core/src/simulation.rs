@@ -1095,9 +1095,10 @@ impl Simulation {
                     if halvings >= max_halvings && hybrid {
                         // Error-controlled substeps take over for a window of the shortest
                         // halved length `h`, after which halved substeps of that length are
-                        // tried again (a failure of one starts the next window here). The
-                        // first window starts from the step's start: the substeps of a hard
-                        // start or snap are error-controlled from where it began.
+                        // tried again (a failure of one starts the next window there). The
+                        // first window starts where the halvings began (the step's start, or
+                        // after the substeps it took at the last step's substep length): the
+                        // substeps of a hard start or snap are error-controlled from there.
                         if rescue.is_none() {
                             self.restore_step_start();
                             // The first step from the imperfect shape at rest: its force is
@@ -1120,7 +1121,8 @@ impl Simulation {
                                 };
                             self.rescued_steps += 1;
                             rescue = Some(relaxed);
-                            // The halved substeps accepted so far are undone.
+                            // Counted from here on, for the substep budget (the halved
+                            // substeps since the halvings began are undone).
                             substeps = 0;
                         }
                         let end = start_time + dt;
