@@ -1011,18 +1011,9 @@ impl Simulation {
             // halved ones between its windows with the error-controlled ones.
             if rescue.is_some() && u64::from(substeps) >= self.scene.numerics.max_substeps {
                 self.last_iters = iters;
-                return Err(SimError::Solver(StepFailure {
-                    step: self.steps + 1,
-                    start_time_s: start_time,
-                    kept_time_s: self.solver.time(),
-                    substep_s: h,
-                    halvings: None,
-                    cause: FailureCause::SubstepBudget {
-                        substeps: u64::from(substeps),
-                    },
-                    coupling_feed: None,
-                    passed_through: None,
-                }));
+                let substeps = u64::from(substeps);
+                let cause = FailureCause::SubstepBudget { substeps };
+                return Err(self.failure(self.steps + 1, start_time, h, None, cause));
             }
             h = h.min(remaining);
             let (d1, speed1, r1, motion) = self.plan_clamp(h);
@@ -1156,16 +1147,8 @@ impl Simulation {
                     }
                     if halvings >= max_halvings {
                         self.last_iters = iters;
-                        return Err(SimError::Solver(StepFailure {
-                            step: self.steps + 1,
-                            start_time_s: start_time,
-                            kept_time_s: self.solver.time(),
-                            substep_s: h,
-                            halvings: Some(halvings),
-                            cause,
-                            coupling_feed: None,
-                            passed_through: None,
-                        }));
+                        let step = self.steps + 1;
+                        return Err(self.failure(step, start_time, h, Some(halvings), cause));
                     }
                     halvings += 1;
                     h *= 0.5;
@@ -1182,6 +1165,28 @@ impl Simulation {
             t: self.solver.time(),
             newton_iters: iters,
             substeps,
+        })
+    }
+
+    /// The report of step `step`, begun at `start_time` (s), failing at a substep of
+    /// `substep_s` (s) after `halvings` for `cause`; the kept state is the solver's now.
+    fn failure(
+        &self,
+        step: u64,
+        start_time: f64,
+        substep_s: f64,
+        halvings: Option<u32>,
+        cause: FailureCause,
+    ) -> SimError {
+        SimError::Solver(StepFailure {
+            step,
+            start_time_s: start_time,
+            kept_time_s: self.solver.time(),
+            substep_s,
+            halvings,
+            cause,
+            coupling_feed: None,
+            passed_through: None,
         })
     }
 
@@ -1285,18 +1290,11 @@ impl Simulation {
         while target_s - self.solver.time() > SLIVER * self.scene.numerics.dt_s {
             if substeps >= budget {
                 self.last_iters = iters;
-                return Err(SimError::Solver(StepFailure {
-                    step,
-                    start_time_s: start_time,
-                    kept_time_s: self.solver.time(),
-                    substep_s: self.controller.proposal(),
-                    halvings: None,
-                    cause: FailureCause::SubstepBudget {
-                        substeps: spent + substeps,
-                    },
-                    coupling_feed: None,
-                    passed_through: None,
-                }));
+                let cause = FailureCause::SubstepBudget {
+                    substeps: spent + substeps,
+                };
+                let proposal = self.controller.proposal();
+                return Err(self.failure(step, start_time, proposal, None, cause));
             }
             let remaining = target_s - self.solver.time();
             // The disturbance is drawn once per output interval Δt and held over its
@@ -1384,16 +1382,8 @@ impl Simulation {
                     Some(_) => {
                         self.solver.restore_level();
                         self.last_iters = iters;
-                        return Err(SimError::Solver(StepFailure {
-                            step,
-                            start_time_s: start_time,
-                            kept_time_s: self.solver.time(),
-                            substep_s: h,
-                            halvings: None,
-                            cause: last_cause.unwrap_or(FailureCause::NonFinite),
-                            coupling_feed: None,
-                            passed_through: None,
-                        }));
+                        let cause = last_cause.unwrap_or(FailureCause::NonFinite);
+                        return Err(self.failure(step, start_time, h, None, cause));
                     }
                 }
             }
