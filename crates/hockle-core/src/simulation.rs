@@ -191,6 +191,8 @@ struct StepStart {
     base: (Matrix3<f64>, Vector3<f64>),
     coupling_work_j: f64,
     crossings: SelfCrossings,
+    /// The active contact pairs of the saved state (what a failed step gives back).
+    contacts: Vec<crate::contact::ContactPair>,
 }
 
 /// A rod being simulated.
@@ -534,6 +536,7 @@ impl Simulation {
                 base: (Matrix3::identity(), Vector3::zeros()),
                 coupling_work_j: 0.0,
                 crossings: SelfCrossings::default(),
+                contacts: Vec::new(),
             },
             base: (Matrix3::identity(), Vector3::zeros()),
             trial_base: (Matrix3::identity(), Vector3::zeros()),
@@ -847,7 +850,12 @@ impl Simulation {
         } else {
             self.step_fixed()
         };
-        if result.is_err() {
+        if result.is_err() && self.solver.contact().is_some() {
+            // The kept state's candidates, as a step of Δt from it finds them: the smallest
+            // gap the snapshot reports is theirs, not those of the last failed trial (whose
+            // reach depends on its length).
+            self.solver
+                .begin_contact_step(&self.centerline, self.scene.numerics.dt_s);
             self.solver.restore_contacts(&self.accepted_contacts);
         }
         let result = self.watch_coupling(result);
@@ -1215,6 +1223,8 @@ impl Simulation {
         s.base = self.base;
         s.coupling_work_j = self.coupling_work_j;
         s.crossings = crossings;
+        s.contacts.clear();
+        s.contacts.extend_from_slice(&self.accepted_contacts);
     }
 
     /// Returns to what [`Simulation::save_step_start`] saved. A target the step took from
@@ -1245,6 +1255,10 @@ impl Simulation {
         if let Some(watch) = self.crossing_watch.as_mut() {
             watch.set_found(s.crossings);
         }
+        // The pairs a failed step gives back to the contact set are the saved state's, not
+        // those of substeps this undoes (the set itself is left to the step that goes on).
+        self.accepted_contacts.clear();
+        self.accepted_contacts.extend_from_slice(&s.contacts);
     }
 
     /// Advances to time `target_s` by error-controlled steps (docs/numerics.md §11): each

@@ -738,32 +738,36 @@ fn random_scenes_complete_in_bounds_or_fail_cleanly() {
     assert_clean(&results);
 }
 
-/// Case #46 of the CI seed with self-contact on and hybrid steps fails at its third step
-/// (the rod would pass through itself), and its retry fails again at its first substep:
-/// both leave the state the report names, observables included. The contact set used to
-/// keep the last failed iterate's pairs, so that the retry moved `contact_force` in its
-/// 13th digit (found by the sweep with `HOCKLE_STRESS_CONTACT=on`, docs/numerics.md §13).
+/// Cases #46 and #101 of the CI seed with self-contact on and hybrid steps fail (at steps 3
+/// and 25), and each retry fails again at its first substep: both leave the state the report
+/// names, observables included. The contact set used to keep the last failed iterate's pairs,
+/// so that #46's retry moved `contact_force` in its 13th digit; and the smallest gap it
+/// reports was that of the last failed trial's candidates, whose reach depends on the trial's
+/// length (#101: no pair in reach after the first failure, 3.8 cm after the retry). Found by
+/// the sweep with `HOCKLE_STRESS_CONTACT=on` (docs/numerics.md §13).
 #[test]
 fn a_failed_step_with_contact_leaves_the_observables_of_the_state_it_keeps() {
-    let mut rng = SplitMix(CI_SEED);
-    let mut scene = (0..=46)
-        .map(|case| random_scene(&mut rng, case))
-        .last()
-        .expect("case 46");
-    scene.numerics.dt_mode = DtMode::Hybrid;
-    scene.set_self_contact(true);
-    let limit = step_limit(&scene, BUDGET_NODE_STEPS);
-    let result = run_case(&scene, limit);
-    match &result.outcome {
-        Outcome::Reported { step, .. } => assert_eq!(*step, 3),
-        Outcome::Violation(v) => panic!("a violation: {v}"),
-        Outcome::Completed => panic!("case 46 completed"),
+    for (case, failing_step) in [(46, 3), (101, 25)] {
+        let mut rng = SplitMix(CI_SEED);
+        let mut scene = (0..=case)
+            .map(|k| random_scene(&mut rng, k))
+            .last()
+            .expect("the case");
+        scene.numerics.dt_mode = DtMode::Hybrid;
+        scene.set_self_contact(true);
+        let limit = step_limit(&scene, BUDGET_NODE_STEPS);
+        let result = run_case(&scene, limit);
+        match &result.outcome {
+            Outcome::Reported { step, .. } => assert_eq!(*step, failing_step, "#{case}"),
+            Outcome::Violation(v) => panic!("#{case}: a violation: {v}"),
+            Outcome::Completed => panic!("case {case} completed"),
+        }
+        assert_eq!(
+            result.retry_ok,
+            Some(false),
+            "#{case}: the retry fails again, cleanly"
+        );
     }
-    assert_eq!(
-        result.retry_ok,
-        Some(false),
-        "the retry fails again, cleanly"
-    );
 }
 
 /// Every case completed in bounds or failed cleanly.
