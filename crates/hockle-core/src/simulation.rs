@@ -922,6 +922,9 @@ impl Simulation {
                         over_s: t - t0,
                     })
                 };
+                // The kept state can lie below every entry of the window (a failed step's
+                // substeps drew the energy out), so a "rise" from the least can be negative:
+                // only a true rise counts, and a fall is measured from the most.
                 let feed = least
                     .and_then(leading)
                     .filter(|f| f.work_j > 0.0)
